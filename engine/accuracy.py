@@ -5,9 +5,10 @@ error of every method/setting the engine offers for a scene:
 
 * models of the registry on sphere and chain scenes (engine.bench; error
   against slit-fts with a 3x refined k-quadrature);
-* table resolutions (presets tiny / coarse / default for N = 2, H = 4; error
-  against the direct engine on random configurations, cost per
-  ``Table.response`` evaluation);
+* table resolutions and interpolation orders (presets tiny / coarse /
+  default for N = 2, H = 4, each read with tensor cubic and tensor linear
+  interpolation; error against the direct engine on random configurations,
+  cost per ``Table.response`` evaluation);
 * integrator tolerances (one period of N = 4, H = 6, x = 1.2, theta = 80 deg
   from the shipped table; error of the period and of eps_min against
   rtol = 1e-12);
@@ -39,6 +40,9 @@ COLUMNS = ("method", "setting", "scene", "cost_s", "error", "kind", "n", "h", "g
 """CSV columns: the five of the chart plus the scene's kind and (n, h, gap) for the lookup."""
 
 RESOLUTIONS = ("tiny", "coarse", "default")
+TABLE_ORDERS = (3, 1)
+TABLE_METHODS = {3: "table cubic", 1: "table linear"}
+"""Method name of the table rows per interpolation order (engine.tables.Table ``order``)."""
 RTOLS = (1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10)
 RTOL_REFERENCE = 1e-12
 ENSEMBLES = (100, 300, 1000)
@@ -78,18 +82,22 @@ def _best_time(fun, repeat=3):
     return best
 
 
-def table_rows(out_dir, resolutions=RESOLUTIONS, samples=200, seed=1, scene=TABLE_SCENE):
-    """Table resolutions: build or reuse, then error vs Direct and cost per evaluation.
+def table_rows(out_dir, resolutions=RESOLUTIONS, samples=200, seed=1, scene=TABLE_SCENE,
+               orders=TABLE_ORDERS):
+    """Table resolutions x interpolation orders: error vs Direct and cost per evaluation.
 
     The ``default`` preset is the shipped table's grid; it is reused from the
     shipped tables/ when the grids agree, every other preset is built (or
-    reused) serially under ``out_dir/tables/<preset>``.  The error is the
-    largest normalised error (engine.tablecheck) over the in-domain gap bands
-    of ``samples`` random configurations.
+    reused) serially under ``out_dir/tables/<preset>``.  Each store is read
+    once per order in ``orders`` (3: tensor cubic B-spline, 1: tensor linear;
+    method :data:`TABLE_METHODS`) and measured on the same ``samples`` random
+    configurations: the error is the largest normalised error
+    (engine.tablecheck) over the in-domain gap bands, the cost the best time
+    of one vectorised ``Table.response`` call per point (s).
 
     Returns
     -------
-    list of dict rows (kind ``table``).
+    list of dict rows (kind ``table``), resolution-major.
     """
     from engine.tablebuild import build_table, make_grid
     from engine.tablecheck import measure_errors, sample_configurations
@@ -98,28 +106,30 @@ def table_rows(out_dir, resolutions=RESOLUTIONS, samples=200, seed=1, scene=TABL
     n, h = scene
     rows = []
     for res in resolutions:
-        table = None
+        path = None
         if res == "default":
             try:
                 shipped = open_table(n, h)
                 want = make_grid(n, h, res, shipped.lubricated)
                 if (shipped.grid.n_gap, shipped.grid.n_tilt) == (want.n_gap, want.n_tilt):
-                    table = shipped
+                    path = shipped.path
             except (FileNotFoundError, ValueError):
-                table = None
-        if table is None:
-            rep = build_table(n, h, resolution=res, out=Path(out_dir) / "tables" / res,
-                              scheduler="serial", check_samples=0, progress=False,
-                              manifest=False)
-            table = Table(rep["path"])
-        errs = measure_errors(table, count=samples, seed=seed)
-        err = max(b["max"] for label, b in errs["bands"].items()
-                  if "extrapolated" not in label and b.get("max") is not None)
-        x, p, _ = sample_configurations(n, h, samples, seed, table.grid.eps_min,
-                                        table.grid.c_end)
-        cost = _best_time(lambda: table.response(x, p)) / len(x)
-        setting = f"{res} {table.grid.n_gap}x{table.grid.n_tilt}"
-        rows.append(_row("table", setting, f"table N={n} H={h:g}", cost, err, "table", n, h))
+                path = None
+        if path is None:
+            path = build_table(n, h, resolution=res, out=Path(out_dir) / "tables" / res,
+                               scheduler="serial", check_samples=0, progress=False,
+                               manifest=False)["path"]
+        for order in orders:
+            table = Table(path, order=order)
+            errs = measure_errors(table, count=samples, seed=seed)
+            err = max(b["max"] for label, b in errs["bands"].items()
+                      if "extrapolated" not in label and b.get("max") is not None)
+            x, p, _ = sample_configurations(n, h, samples, seed, table.grid.eps_min,
+                                            table.grid.c_end)
+            cost = _best_time(lambda: table.response(x, p)) / len(x)
+            setting = f"{res} {table.grid.n_gap}x{table.grid.n_tilt}"
+            rows.append(_row(TABLE_METHODS[order], setting, f"table N={n} H={h:g}", cost, err,
+                             "table", n, h))
     return rows
 
 
@@ -261,14 +271,15 @@ def plot(rows, path):
     fig, ax = plt.subplots(figsize=(10, 7))
     markers = {"model": "o", "table": "s", "orbit": "^", "ensemble": "D"}
     floor = 1e-17  # an error of exactly 0 is drawn at the floor
-    for kind, group in _groups(rows):
+    for label, group in _groups(rows):
+        kind = group[0]["kind"]
         cost = np.array([r["cost_s"] for r in group])
         err = np.maximum([r["error"] for r in group], floor)
-        ax.scatter(err, cost, marker=markers.get(kind, "x"), label=kind, s=36)
+        ax.scatter(err, cost, marker=markers.get(kind, "x"), label=label, s=36)
         for r, e, c in zip(group, err, cost):
             if kind == "model":
                 text = f"{r['method']} ({r['scene']})"
-            elif r["method"] in ("table replay", "table", "ensemble"):
+            elif kind == "table" or r["method"] in ("table replay", "ensemble"):
                 text = r["setting"]
             else:
                 text = f"{r['method']} {r['setting']}"
@@ -285,10 +296,15 @@ def plot(rows, path):
     plt.close(fig)
 
 
+def _series(row):
+    """Chart series of a row: its kind, except tables, one series per method (order)."""
+    return row["method"] if row["kind"] == "table" else row["kind"]
+
+
 def _groups(rows):
-    """(kind, rows) in order of first appearance."""
-    kinds = list(dict.fromkeys(r["kind"] for r in rows))
-    return [(k, [r for r in rows if r["kind"] == k]) for k in kinds]
+    """(series label, rows) in order of first appearance (:func:`_series`)."""
+    labels = list(dict.fromkeys(_series(r) for r in rows))
+    return [(k, [r for r in rows if _series(r) == k]) for k in labels]
 
 
 def write_outputs(rows, out_dir, commit_data=False):

@@ -63,8 +63,20 @@ the other eight even (hydrodynamics.md §1)."""
 
 GEOM_LAYOUT = ("n", "h", "eps_min", "n_gap", "n_tilt", "c_end", "tau_end", "share_uniform",
                "share_floor", "share_jam", "tilt_floor", "asinh_norm", "jam_norm",
-               "lubricated", "gap_linear", "blend_gap")
+               "lubricated", "gap_linear", "blend_gap", "order")
 """Entries of :meth:`TableGrid.kernel_geometry` (the ``geom`` vector of the kernels)."""
+
+ORDERS = {1: "tensor linear", 3: "tensor cubic B-spline"}
+"""Interpolation orders of a table (``order`` of engine.tables.Table / open_table)."""
+
+
+def check_order(order):
+    """``order`` as an int, or ValueError naming ``order`` unless it is 1 or 3."""
+    if isinstance(order, (int, np.integer)) and not isinstance(order, (bool, np.bool_)) \
+            and int(order) in ORDERS:
+        return int(order)
+    choices = ", ".join(f"{k} ({v})" for k, v in ORDERS.items())
+    raise ValueError(f"order must be one of {choices}, got {order!r}")
 
 DEFAULT_EPS_MIN = 1e-10
 """Smallest tabulated gap (d): the integrator's contact stop (hydrodynamics.md §7).
@@ -317,14 +329,14 @@ class TableGrid:
         x[-1, :] = np.minimum(x[-1, :], 0.5 * self.h)
         return x, c, eps
 
-    def kernel_geometry(self, lubricated):
+    def kernel_geometry(self, lubricated, order=3):
         """float64 parameter vector read by :mod:`engine.tablekernel`, in the order
-        :data:`GEOM_LAYOUT`."""
+        :data:`GEOM_LAYOUT`; ``order`` 1 or 3 (:data:`ORDERS`) selects the interpolation."""
         tau_end, a_norm, j_norm = self.tilt_constants()
         return np.array([self.n, self.h, self.eps_min, self.n_gap, self.n_tilt, self.c_end,
                          tau_end, self.share_uniform, self.share_floor, self.share_jam,
                          self.tilt_floor, a_norm, j_norm, 1.0 if lubricated else 0.0,
-                         self.gap_linear, self.blend_gap])
+                         self.gap_linear, self.blend_gap, float(check_order(order))])
 
 
 # --------------------------------------------------------------------------

@@ -9,10 +9,13 @@ pure: arrays in, arrays out.  An integrator calls them from its own njit code:
     out = np.empty(OUT_SIZE)
     status = table_point(x, px, py, pz, k.coef, k.geom, out)
 
-``coef`` (n_gap + 2, n_tilt + 2, k) holds the tensor cubic B-spline
-coefficients of the k stored functions (the 11 body functions, then vn/eps
-for tables with the sphere–wall squeeze); ``geom`` the grid constants in the
-order :data:`engine.grid.GEOM_LAYOUT`.
+``coef`` (n_gap + 2, n_tilt + 2, k) holds, for the k stored functions (the
+11 body functions, then vn/eps for tables with the sphere–wall squeeze),
+either the tensor cubic B-spline coefficients (``order`` 3) or the node
+values padded by one ghost layer on each side of both axes (``order`` 1,
+tensor linear: coef[i + 1, j + 1] is node (i, j)); ``geom`` the grid
+constants in the order :data:`engine.grid.GEOM_LAYOUT`, its ``order`` entry
+selecting the interpolation.
 
 Output ``out`` (OUT_SIZE = 17): U (3, gammadot d, lab frame), Omega (3,
 gammadot), S row-major (9, eta gammadot d^3), the chain gap eps (d) and
@@ -33,12 +36,23 @@ STATUS_NAMES = {0: "inside the table", 1: "gap below eps_min (extrapolated in ln
 
 
 @njit(cache=True)
-def _weights(t, m):
-    """Uniform cubic B-spline weights at coordinate t (cell units, nodes 0..m-1).
+def _weights(t, m, order):
+    """Interpolation weights at coordinate t (cell units, nodes 0..m-1) of order 1 or 3.
 
-    Returns (first coefficient index, w0, w1, w2, w3).  For t < 0 the weights
+    Returns (first coefficient index i, w0, w1, w2, w3): the value is
+    sum_b w_b coef[i + b].  Order 3: the uniform cubic B-spline.  Order 1:
+    linear between nodes i and i + 1, i.e. (i, 0, 1 - u, u, 0) on coefficients
+    padded by one ghost layer (coef[i + 1] is node i).  For t < 0 both
     extrapolate linearly from t = 0 (value plus slope).
     """
+    if order == 1:
+        if t < 0.0:
+            return 0, 0.0, 1.0 - t, t, 0.0
+        i = int(t)
+        if i > m - 2:
+            i = m - 2
+        u = t - i
+        return i, 0.0, 1.0 - u, u, 0.0
     if t < 0.0:
         return 0, 1.0 / 6.0 - 0.5 * t, 4.0 / 6.0, 1.0 / 6.0 + 0.5 * t, 0.0
     i = int(t)
@@ -60,6 +74,15 @@ def _accumulate(out, coef, i, j, wa, b0, b1, b2, b3):
     for k in range(coef.shape[2]):
         out[k] += wa * (b0 * coef[i, j, k] + b1 * coef[i, j + 1, k]
                         + b2 * coef[i, j + 2, k] + b3 * coef[i, j + 3, k])
+
+
+@njit(cache=True)
+def _accumulate2(out, coef, i, j, wa, b1, b2):
+    """out[k] += wa * (b1 coef[i, j, k] + b2 coef[i, j + 1, k]) (order 1: two nodes)."""
+    if wa == 0.0:
+        return
+    for k in range(coef.shape[2]):
+        out[k] += wa * (b1 * coef[i, j, k] + b2 * coef[i, j + 1, k])
 
 
 @njit(cache=True)
@@ -115,15 +138,20 @@ def table_point(x, px, py, pz, coef, geom, out):
     if geom[9] > 0.0:
         chi += geom[9] * math.log(0.5 * (h - 1.0) / top) / geom[12]
     chi = min(max(chi, 0.0), 1.0)
-    i0, a0, a1, a2, a3 = _weights(s * (m_s - 1), m_s)
-    j0, b0, b1, b2, b3 = _weights(chi * (m_c - 1), m_c)
+    order = int(geom[16])
+    i0, a0, a1, a2, a3 = _weights(s * (m_s - 1), m_s, order)
+    j0, b0, b1, b2, b3 = _weights(chi * (m_c - 1), m_c, order)
     nf = coef.shape[2]
     for k in range(nf):
         out[k] = 0.0
-    _accumulate(out, coef, i0, j0, a0, b0, b1, b2, b3)
-    _accumulate(out, coef, i0 + 1, j0, a1, b0, b1, b2, b3)
-    _accumulate(out, coef, i0 + 2, j0, a2, b0, b1, b2, b3)
-    _accumulate(out, coef, i0 + 3, j0, a3, b0, b1, b2, b3)
+    if order == 1:  # only the middle two weights are nonzero
+        _accumulate2(out, coef, i0 + 1, j0 + 1, a1, b1, b2)
+        _accumulate2(out, coef, i0 + 2, j0 + 1, a2, b1, b2)
+    else:
+        _accumulate(out, coef, i0, j0, a0, b0, b1, b2, b3)
+        _accumulate(out, coef, i0 + 1, j0, a1, b0, b1, b2, b3)
+        _accumulate(out, coef, i0 + 2, j0, a2, b0, b1, b2, b3)
+        _accumulate(out, coef, i0 + 3, j0, a3, b0, b1, b2, b3)
     u1, u2, w3, s11, s12, s22 = out[0], out[1], out[2], out[3], out[4], out[5]
     u3, w1, w2, s13, s23 = out[6], out[7], out[8], out[9], out[10]
     sb = math.sqrt(max(0.0, 1.0 - c * c))

@@ -2,11 +2,13 @@
 
 A table answers any (x, p) exactly as the engine would, up to interpolation
 error: the 11 functions of (x, c) (engine.orient) are interpolated on the
-grid of :mod:`engine.grid` by a tensor cubic B-spline (C2: smooth right-hand
-sides for adaptive integrators; not-a-knot ends except at the midplane,
-where each function's parity fixes f' = 0 or f'' = 0) and the orientation
-dependence is reconstructed exactly.  Below eps_min the spline continues
-linearly in ln eps (the lubrication asymptote), flagged by a status.
+grid of :mod:`engine.grid` by a tensor cubic B-spline (``order=3``, the
+default; C2: smooth right-hand sides for adaptive integrators; not-a-knot
+ends except at the midplane, where each function's parity fixes f' = 0 or
+f'' = 0) or tensor linearly (``order=1``: cheaper, second order in the node
+spacing, only C0) and the orientation dependence is reconstructed exactly.
+Below eps_min the interpolant continues linearly in ln eps (the lubrication
+asymptote), flagged by a status.
 Layout and attributes of the stores: :mod:`engine.tablestore`; building:
 :mod:`engine.tablebuild`.
 """
@@ -17,7 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from engine import geometry, tablestore
-from engine.grid import SIGN_S1, SIGN_S4
+from engine.grid import SIGN_S1, SIGN_S4, check_order
 from engine.registry import _check_options, get_model
 from engine.tablekernel import OUT_SIZE, STATUS_NAMES, table_batch, table_point
 
@@ -84,6 +86,27 @@ def spline_coefficients(values, gap_ends=None):
     rhs = np.moveaxis(pad, 1, 0).reshape(m_c + 2, -1)
     coef = np.linalg.solve(spline_matrix(m_c), rhs).reshape(m_c + 2, m_s + 2, k)
     return np.ascontiguousarray(np.moveaxis(coef, 0, 1))
+
+
+def linear_coefficients(values):
+    """Order-1 coefficients (m_s + 2, m_c + 2, k): the node values values (m_s, m_c, k)
+    padded by one ghost layer on each side of both axes (coef[i + 1, j + 1] is node
+    (i, j)).  The ghosts (linear extrapolation, 2 f_0 - f_1) only ever get weight 0
+    in engine.tablekernel; they keep every coefficient finite."""
+    values = np.asarray(values, dtype=float)
+    pad = np.pad(values, ((1, 1), (1, 1), (0, 0)), mode="reflect", reflect_type="odd")
+    return np.ascontiguousarray(pad)
+
+
+def interpolation_coefficients(values, order=3):
+    """Coefficients of interpolation ``order`` (1 or 3) for node values (m_s, m_c, k).
+
+    Order 3: :func:`spline_coefficients` with the midplane parity conditions
+    (:func:`gap_end_conditions`); order 1: :func:`linear_coefficients`.
+    """
+    if check_order(order) == 1:
+        return linear_coefficients(values)
+    return spline_coefficients(values, gap_end_conditions(np.shape(values)[2]))
 
 
 @dataclass(frozen=True)
@@ -165,17 +188,22 @@ class Table:
     Parameters
     ----------
     path : str or Path, a complete store written by ``chainslit tabulate``.
+    order : int, interpolation order: 3 (tensor cubic B-spline, default) or 1
+        (tensor linear between the nodes); ValueError naming ``order`` otherwise.
+        The stored ``interpolation_error`` (meta) was measured for order 3.
 
     Attributes
     ----------
     n, h, model, options : the chain, slit and model of the table.
+    order : the interpolation order (1 or 3).
     grid : :class:`engine.grid.TableGrid` rebuilt from the store.
     meta : dict, the store's attributes (provenance, units, measured errors) plus ``path``.
     values : (n_gap, n_tilt, k) stored functions at the nodes (k = 11, or 12 with vn/eps).
     kernel : :class:`TableKernel` for compiled callers.
     """
 
-    def __init__(self, path, require_complete=True):
+    def __init__(self, path, require_complete=True, order=3):
+        order = check_order(order)
         zarr = tablestore._zarr()
         path = Path(path)
         if not (path / "zarr.json").is_file():
@@ -203,12 +231,14 @@ class Table:
             raise _corrupt(path, exc) from None
         if np.isnan(self.values).any():
             raise ValueError(f"table {path} has missing tiles; resume it with 'chainslit tabulate'")
-        coef = spline_coefficients(self.values, gap_end_conditions(self.values.shape[2]))
-        self.kernel = TableKernel(coef=coef, geom=self.grid.kernel_geometry(self.lubricated))
+        self.order = order
+        self.kernel = TableKernel(coef=interpolation_coefficients(self.values, order),
+                                  geom=self.grid.kernel_geometry(self.lubricated, order))
 
     def __repr__(self):
         return (f"Table(n={self.n}, h={self.h:g}, model={self.model!r}, options={self.options}, "
-                f"grid={self.grid.n_gap}x{self.grid.n_tilt}, path={str(self.path)!r})")
+                f"grid={self.grid.n_gap}x{self.grid.n_tilt}, order={self.order}, "
+                f"path={str(self.path)!r})")
 
     def evaluate(self, x, p):
         """Vectorised answers with diagnostics (:class:`TableEvaluation`); no domain errors.
@@ -329,7 +359,7 @@ def available_tables(path=None):
     return out
 
 
-def open_table(n, h, path=None, model="slit-fts", **options):
+def open_table(n, h, path=None, model="slit-fts", order=3, **options):
     """Open the table of a chain of n spheres in a slit h.
 
     Parameters
@@ -339,6 +369,8 @@ def open_table(n, h, path=None, model="slit-fts", **options):
         ``CHAINSLIT_TABLES``) or the path of one store.
     model : str, the model the table was built with; **options : its options
         (default: the model's defaults), matched against the stored ones.
+    order : int, interpolation order of the returned table: 3 (tensor cubic
+        B-spline, default) or 1 (tensor linear); see :class:`Table`.
 
     Returns
     -------
@@ -346,14 +378,15 @@ def open_table(n, h, path=None, model="slit-fts", **options):
 
     Raises
     ------
-    ValueError for a bad n, h, model or option, or an unknown schema version;
+    ValueError for a bad n, h, order, model or option, or an unknown schema version;
     :class:`TableNotFoundError` listing the (n, h) available otherwise.
     """
     n = geometry._check_n(n)
     h = geometry._check_h(h)
+    order = check_order(order)
     want = resolved_options(model, options)
     if path is not None and (Path(path) / "zarr.json").is_file():
-        table = Table(path)
+        table = Table(path, order=order)
         if (table.n, table.model) != (n, model) or not math.isclose(table.h, h, rel_tol=1e-9):
             raise ValueError(f"path: the table at {path} is n = {table.n}, h = {table.h:g}, "
                              f"model {table.model!r}, not n = {n}, h = {h:g}, model {model!r}")
@@ -363,7 +396,7 @@ def open_table(n, h, path=None, model="slit-fts", **options):
     for entry in found:
         if (entry["n"] == n and math.isclose(float(entry["h"]), h, rel_tol=1e-9)
                 and entry["model"] == model and entry["resolved_options"] == want):
-            return Table(entry["path"])
+            return Table(entry["path"], order=order)
     listing = "; ".join(f"(n={e['n']}, h={float(e['h']):g}) {e['model']}"
                         + (f" {e['options']}" if e["options"] else "")
                         for e in found) or "none"
@@ -372,4 +405,5 @@ def open_table(n, h, path=None, model="slit-fts", **options):
 
 
 __all__ = ["Table", "TableEvaluation", "TableKernel", "TableNotFoundError", "open_table",
-           "available_tables", "spline_coefficients", "STATUS_NAMES"]
+           "available_tables", "spline_coefficients", "linear_coefficients",
+           "interpolation_coefficients", "STATUS_NAMES"]

@@ -100,6 +100,10 @@ def test_committed_data_holds_every_kind():
     assert kinds == {"model", "table", "orbit", "ensemble"}
     assert all(math.isfinite(r["cost_s"]) and r["cost_s"] > 0 for r in rows)
     assert {r["method"] for r in rows if r["kind"] == "model"} == set(engine.models())
+    table = [(r["method"], r["setting"]) for r in rows if r["kind"] == "table"]
+    settings = {s for _, s in table}
+    assert sorted(table) == sorted((m, s) for m in ("table cubic", "table linear")
+                                   for s in settings)
 
 
 def test_cli_tolerance(data, tmp_path, capsys):
@@ -137,7 +141,9 @@ def test_cli_tolerance(data, tmp_path, capsys):
 # --------------------------------------------------------------------------
 def test_measurements_and_chart(tmp_path):
     rows = accuracy.table_rows(tmp_path, resolutions=("tiny",), samples=30)
-    assert rows[0]["setting"] == "tiny 12x12" and 1e-5 < rows[0]["error"] < 1.0
+    assert [(r["method"], r["setting"]) for r in rows] == [("table cubic", "tiny 12x12"),
+                                                           ("table linear", "tiny 12x12")]
+    assert 1e-5 < rows[0]["error"] < rows[1]["error"] < 1.0
     orbit = accuracy.orbit_rows(rtols=(1e-5, 1e-8), repeat=1)
     assert orbit[0]["error"] > orbit[1]["error"] > 0
     ens = accuracy.ensemble_rows(sizes=(20, 80), t_max=20.0)
@@ -149,7 +155,8 @@ def test_measurements_and_chart(tmp_path):
         assert (tmp_path / "out" / name).stat().st_size > 0
     back = accuracy.read_csv(tmp_path / "out" / "speed_accuracy.csv")
     assert [r["setting"] for r in back] == [r["setting"] for r in rows]
-    assert "| table N=2 H=4 | table | tiny 12x12 |" in text
+    assert "| table N=2 H=4 | table cubic | tiny 12x12 |" in text
+    assert "| table N=2 H=4 | table linear | tiny 12x12 |" in text
     assert not list((tmp_path / "out").glob("*.tmp"))
 
 

@@ -15,7 +15,8 @@ from engine.grid import (SIGN_S1, SIGN_S4, TableGrid, nearest_normal_velocity,
 from engine.orient import FUNCTION_NAMES, body_functions
 from engine.tablecheck import components, nearest_normal_velocity as lab_normal_velocity
 from engine.tablekernel import OUT_SIZE, _weights, table_point
-from engine.tables import Table, TableNotFoundError, open_table, spline_coefficients
+from engine.tables import (Table, TableNotFoundError, linear_coefficients, open_table,
+                           spline_coefficients)
 
 NOLUB = {"lubrication": False}
 TINY = "gap=12,tilt=8,tile=4"
@@ -130,10 +131,73 @@ def test_spline_reproduces_cubics_exactly():
     poly = lambda a, b: 1 + 0.3 * a - 0.02 * a**3 + 0.5 * a * b**2 - 0.01 * (a * b) ** 3
     coef = spline_coefficients(poly(s, t)[..., None] * np.ones(11))
     for a, b in [(0.3, 0.2), (2.5, 3.7), (5.9, 0.01), (6.0, 4.0)]:
-        i, *wa = _weights(a, m_s)
-        j, *wb = _weights(b, m_c)
+        i, *wa = _weights(a, m_s, 3)
+        j, *wb = _weights(b, m_c, 3)
         val = np.einsum("i,j,ijk->k", wa, wb, coef[i:i + 4, j:j + 4])
         assert np.allclose(val, poly(a, b), rtol=1e-12)
+
+
+def _interpolate(coef, a, b, m_s, m_c, order):
+    """The kernels' tensor sum at cell coordinates (a, b) of coefficients coef."""
+    i, *wa = _weights(a, m_s, order)
+    j, *wb = _weights(b, m_c, order)
+    return np.einsum("i,j,ijk->k", wa, wb, coef[i:i + 4, j:j + 4])
+
+
+def test_linear_order_is_exact_at_nodes_and_for_bilinear_functions():
+    m_s, m_c = 7, 5
+    s = np.arange(m_s)[:, None]
+    t = np.arange(m_c)[None, :]
+    smooth = lambda a, b: np.sin(0.7 * a) * np.cos(0.4 * b) + 0.1 * a * b
+    bilinear = lambda a, b: 1.0 + 0.3 * a - 0.7 * b + 0.05 * a * b
+    lin = linear_coefficients(smooth(s, t)[..., None] * np.ones(11))
+    cub = spline_coefficients(smooth(s, t)[..., None] * np.ones(11))
+    for a in range(m_s):
+        for b in range(m_c):
+            assert np.all(_interpolate(lin, a, b, m_s, m_c, 1) == smooth(a, b))
+            assert np.allclose(_interpolate(cub, a, b, m_s, m_c, 3), smooth(a, b), rtol=1e-12)
+    lin = linear_coefficients(bilinear(s, t)[..., None] * np.ones(11))
+    assert np.isfinite(lin).all() and lin.shape == (m_s + 2, m_c + 2, 11)
+    # between the nodes, up to the last node, and linearly extrapolated below node 0
+    for a, b in [(0.3, 0.2), (2.5, 3.7), (5.9, 0.01), (6.0, 4.0), (-0.4, 1.5), (-0.2, -0.3)]:
+        assert np.allclose(_interpolate(lin, a, b, m_s, m_c, 1), bilinear(a, b), rtol=1e-14)
+
+
+def test_linear_table_equals_cubic_at_the_grid_nodes(tiny):
+    cubic, linear = Table(tiny), Table(tiny, order=1)
+    assert (cubic.order, linear.order) == (3, 1) and "order=1" in repr(linear)
+    x, c, _ = cubic.grid.nodes()
+    xs = x.ravel()
+    cs = np.broadcast_to(c, x.shape).ravel()
+    p = np.stack([cs, np.sqrt(1 - cs**2) * math.cos(0.3), np.sqrt(1 - cs**2) * math.sin(0.3)], 1)
+    a, b = cubic.evaluate(xs, p), linear.evaluate(xs, p)
+    for name in ("U", "Omega", "S", "gap"):
+        assert np.allclose(getattr(a, name), getattr(b, name), rtol=1e-9, atol=1e-11), name
+    # the normal velocity (gap_rate alone divides round-off by gaps down to 1e-10)
+    assert np.allclose(a.gap_rate * a.gap, b.gap_rate * b.gap, rtol=1e-9, atol=1e-15)
+    mid = xs + 0.37 * (0.5 * cubic.h - xs) * (xs < 0.5 * cubic.h)  # off the nodes: they differ
+    assert np.abs(linear.evaluate(mid, p).S - cubic.evaluate(mid, p).S).max() > 1e-6
+
+
+def _mean_error(tables, n, h, direct, count, seed):
+    """Mean over uniform random configurations of the largest normalised error
+    (engine.tablecheck.components, scaled by the largest |direct| of each component)."""
+    x, p = random_configs(np.random.default_rng(seed), n, h, count)
+    ref = components(x, *direct.response(x, p))
+    scale = np.abs(ref).max(axis=0)
+    scale = np.maximum(scale, 1e-3 * scale.max())
+    return [float(np.mean(np.max(np.abs(components(x, *t.response(x, p)) - ref) / scale, 1)))
+            for t in tables]
+
+
+def test_linear_order_converges_at_second_order_and_trails_cubic(tiny, tmp_path):
+    """tiny (12 x 8 nodes) against the same grid refined twice (23 x 15: every old node kept)."""
+    fine = build(tmp_path, resolution="gap=23,tilt=15,tile=8", check=0, manifest=False)["path"]
+    direct = Direct(2, 3.0, **NOLUB)
+    lin = _mean_error([Table(tiny, order=1), Table(fine, order=1)], 2, 3.0, direct, 40, 3)
+    cub = _mean_error([Table(tiny), Table(fine)], 2, 3.0, direct, 40, 3)
+    assert cub[0] < lin[0] and cub[1] < lin[1]
+    assert 1.6 < math.log2(lin[0] / lin[1]) < 2.5  # measured 1.9-2.1 over seeds
 
 
 # --------------------------------------------------------------------------
@@ -363,3 +427,24 @@ def test_shipped_demonstration_table_opens_from_the_default_path():
     u, om, s = table.response(x, p)
     du, dom, ds = Direct(1, 2.4).response(x, p)
     assert np.abs(s - ds).max() < 1e-4 * engine.S_INF and np.abs(u - du).max() < 1e-5
+
+
+def test_shipped_table_linear_order_is_less_accurate_than_cubic():
+    try:
+        cubic = engine.open_table(2, 4.0)
+    except TableNotFoundError:
+        pytest.skip("shipped N = 2, H = 4 table not built")
+    linear = engine.open_table(2, 4.0, order=1)
+    assert linear.path == cubic.path and linear.order == 1
+    e_lin, e_cub = _mean_error([linear, cubic], 2, 4.0, Direct(2, 4.0), 24, 0)
+    assert e_cub < e_lin < 1e-2
+
+
+@pytest.mark.parametrize("bad", [0, 2, 4, 3.0, "3", True, None])
+def test_bad_order_names_order(tiny, bad):
+    with pytest.raises(ValueError, match="order must be one of 1 .* 3"):
+        Table(tiny, order=bad)
+    with pytest.raises(ValueError, match="order must be one of 1"):
+        open_table(2, 3.0, path=tiny, order=bad, **NOLUB)
+    with pytest.raises(ValueError, match="order must be one of 1"):
+        TableGrid.create(2, 3.0, 6, 6).kernel_geometry(False, bad)
