@@ -9,9 +9,13 @@ Layers (shared/design/style.md §4.9):
 * :mod:`app.components` holds one ``param`` class per view: orbit explorer,
   period distribution, stress decay, confinement summary, table explorer and
   speed–accuracy chart;
+* :mod:`app.tolerance` is the tolerance control shared by the views: the
+  orbit explorer's rtol and the ensemble views' size are the cheapest
+  measured ones meeting it (engine.accuracy lookups), with a line saying why;
 * :mod:`app.main` composes them (``create_app``, ``.servable()`` for
   ``panel serve app/main.py``) and implements ``chainslit serve``.
 
-Serve it with ``chainslit serve --port P --address A`` (default 127.0.0.1:5006)
-or ``make serve``; every resource comes from the local server.
+Serve it with ``chainslit serve --port P --address A [--tolerance TOL]`` (default
+127.0.0.1:5006, tolerance off) or ``make serve``; every resource comes from the
+local server.
 """

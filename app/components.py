@@ -214,6 +214,7 @@ class OrbitExplorer(SystemView):
     phi0 = param.Number(90.0, bounds=(0.0, 360.0), step=1.0, label="φ0 [deg] (in x–y from x)")
     periods = param.Selector(objects=[0.5, 1.0, 2.0, 3.0], default=1.0, label="periods")
     t_now = param.Number(0.0, bounds=(0.0, 1.0), label="γ̇t of the chain drawing")
+    rtol = param.Number(1e-8, bounds=(1e-14, 1e-2), precedence=-1, doc="set by app.tolerance")
 
     def __init__(self, systems, **params):
         super().__init__(systems, **params)
@@ -228,7 +229,7 @@ class OrbitExplorer(SystemView):
         self.alert = pn.pane.Alert("", alert_type="warning", visible=False, width=330)
         self._curves, self._views = LivePanes(6), LivePanes(2)
         self.param.watch(self._h_changed, "h")
-        self.param.watch(self.update, ["n", "h", "x0", "theta0", "phi0", "periods"])
+        self.param.watch(self.update, ["n", "h", "x0", "theta0", "phi0", "periods", "rtol"])
         self.param.watch(self._draw_chain, "t_now")
         self.update()
 
@@ -254,13 +255,12 @@ class OrbitExplorer(SystemView):
     @batched
     def update(self, *events):
         """Replay the orbit of the current parameters and redraw."""
-        key = (self.n, self.h, self.x0, self.theta0, self.phi0, self.periods)
+        key = (self.n, self.h, self.x0, self.theta0, self.phi0, self.periods, self.rtol)
         if not self.valid() or key == self._shown:
             return
         self._shown = key
         try:
-            orb, x_used = data.orbit(self.n, self.h, self.x0, self.theta0, self.phi0,
-                                     self.periods)
+            orb, x_used = data.orbit(*key)  # (n, h, x0, theta0, phi0, periods, rtol)
         except ValueError as exc:
             self.alert.object = str(exc)
             self.alert.visible = True
@@ -283,7 +283,8 @@ class OrbitExplorer(SystemView):
         self.summary.object = (f"**{data.system_label(self.n, self.h)}**  \n**period** {per}  \n"
                                f"**ε_min** = {orb.eps_min:.3g} d  \n"
                                f"**x0** = {x_used:.4g} d{clamp}  \n**status**: {orb.message}  \n"
-                               f"{len(orb.t)} steps in {1e3 * orb.seconds:.1f} ms")
+                               f"{len(orb.t)} steps in {1e3 * orb.seconds:.1f} ms, "
+                               f"rtol {self.rtol:g}")
 
     @batched
     def _draw_chain(self, *events):

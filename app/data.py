@@ -11,7 +11,7 @@ angular velocities in gammadot, stresslets over S_INF = 5 pi/12 eta gammadot d^3
 Caching (one server process, shared by all sessions):
 
 * tables are opened once per (N, H) with ``pn.cache``;
-* orbits are cached per (N, H, x0, theta0, phi0, periods) with ``pn.cache``;
+* orbits are cached per (N, H, x0, theta0, phi0, periods, rtol) with ``pn.cache``;
 * start-up ensembles are cached per (N, H, size, seed) in a dict guarded by a
   lock (their computation reports progress, which ``pn.cache`` cannot key on).
 """
@@ -119,7 +119,7 @@ def height_range(n, h, p):
 
 
 @pn.cache(max_items=128)
-def orbit(n, h, x0, theta_deg, phi_deg, periods=1.0):
+def orbit(n, h, x0, theta_deg, phi_deg, periods=1.0, rtol=1e-8):
     """Replay one orbit from the shipped table (``engine.replay``).
 
     Parameters
@@ -127,6 +127,8 @@ def orbit(n, h, x0, theta_deg, phi_deg, periods=1.0):
     n, h : the system; x0 : start height (d), clamped into the allowed range.
     theta_deg, phi_deg : start orientation (paper Eq. 9 angles, degrees).
     periods : number of periods to integrate (multiple of 1/2).
+    rtol : relative tolerance of the integrator; atol is min(1e-10, rtol/100), as
+        ``chainslit orbit --tolerance``.
 
     Returns
     -------
@@ -136,7 +138,8 @@ def orbit(n, h, x0, theta_deg, phi_deg, periods=1.0):
     p0 = orientation(math.radians(theta_deg), math.radians(phi_deg))
     lo, hi = height_range(n, h, p0)
     x_used = min(max(float(x0), lo), hi)
-    orb = engine.replay(table(n, h), x_used, p0, 5000.0, periods=periods)
+    orb = engine.replay(table(n, h), x_used, p0, 5000.0, periods=periods, rtol=rtol,
+                        atol=min(1e-10, 1e-2 * float(rtol)))
     return orb, x_used
 
 

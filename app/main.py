@@ -1,7 +1,9 @@
 """Composition root of the dashboard, and the ``chainslit serve`` subcommand.
 
 ``panel serve app/main.py`` serves :func:`create_app` (``.servable()`` below);
-``chainslit serve --port P --address A`` does the same through ``pn.serve``.
+``chainslit serve --port P --address A [--tolerance TOL]`` does the same
+through ``pn.serve``; TOL is the initial value of the tolerance control
+shared by the views (:mod:`app.tolerance`).
 Panel, HoloViews and the engine are imported inside the functions, so that
 ``chainslit --help`` stays fast and works without the ``dashboard`` extra.
 Every JavaScript and CSS resource is served by the Panel server itself: the
@@ -22,8 +24,13 @@ wall moves with γ̇H along the flow y, z is the vorticity axis. Units: lengths 
 S1 = S_yy − S_xx, S2 = S_xx − S_zz. Shipped tables ({count}): {systems}."""
 
 
-def create_app():
-    """Build one session's dashboard: a header and one tab per view.
+def create_app(tolerance=None):
+    """Build one session's dashboard: a header, the tolerance control and one tab per view.
+
+    Parameters
+    ----------
+    tolerance : float or str, optional
+        Initial value of the tolerance control (default off; see app.tolerance).
 
     Returns
     -------
@@ -31,7 +38,7 @@ def create_app():
     """
     import panel as pn
 
-    from app import components, data
+    from app import components, data, tolerance as tol
 
     pn.extension()
     systems = data.systems()
@@ -46,10 +53,13 @@ def create_app():
     views = (components.OrbitExplorer(systems), components.PeriodDistribution(systems),
              components.StressDecay(systems), components.ConfinementSummary(systems),
              components.TableExplorer(systems), components.SpeedAccuracy())
+    control = tol.ToleranceControl(tolerance)
+    links = [tol.link(control, view) for view in views]
     # Not dynamic=True: with Panel 1.9.4, updating a Markdown pane of a hidden dynamic tab
     # (e.g. an ensemble's progress text) re-patches the document's shared stylesheets to
     # cdn.holoviz.org, which breaks the page offline; rendering every tab keeps them local.
-    tabs = pn.Tabs(*[(title, view.panel()) for title, view in zip(VIEWS, views)])
+    tabs = pn.Tabs(*[(title, view.panel() if ln is None else pn.Column(ln.line, view.panel()))
+                     for title, view, ln in zip(VIEWS, views, links)])
 
     def shown(event):
         hook = getattr(views[event.new], "on_show", None)
@@ -57,10 +67,10 @@ def create_app():
             hook()
 
     tabs.param.watch(shown, "active")
-    return pn.Column(header, tabs, sizing_mode="stretch_width")
+    return pn.Column(header, control.panel(), tabs, sizing_mode="stretch_width")
 
 
-def serve(port=DEFAULT_PORT, address=DEFAULT_ADDRESS, origins=(), show=False):
+def serve(port=DEFAULT_PORT, address=DEFAULT_ADDRESS, origins=(), show=False, tolerance=None):
     """Serve :func:`create_app` until interrupted (``pn.serve``).
 
     Parameters
@@ -69,6 +79,7 @@ def serve(port=DEFAULT_PORT, address=DEFAULT_ADDRESS, origins=(), show=False):
     address : str, address to listen on.
     origins : iterable of str, extra allowed websocket origins ``host[:port]``.
     show : bool, open a browser tab.
+    tolerance : float, optional, initial value of the tolerance control (None: off).
     """
     import panel as pn
 
@@ -80,7 +91,11 @@ def serve(port=DEFAULT_PORT, address=DEFAULT_ADDRESS, origins=(), show=False):
 
         replay(data.table(*systems[0]), 0.5 * systems[0][1], (0.0, 1.0, 0.0), 1.0)
     hosts = {f"{address}:{port}", f"localhost:{port}", f"127.0.0.1:{port}", *origins}
-    pn.serve(create_app, port=port, address=address, websocket_origin=sorted(hosts),
+
+    def session():
+        return create_app(tolerance)
+
+    pn.serve(session, port=port, address=address, websocket_origin=sorted(hosts),
              show=show, title="chainslit dashboard")
 
 
@@ -94,19 +109,29 @@ def add_serve_arguments(parser):
                         metavar="HOST[:PORT]",
                         help="extra allowed browser origin, repeatable (e.g. for a tunnel)")
     parser.add_argument("--show", action="store_true", help="open a browser tab")
+    parser.add_argument("--tolerance", default=None, metavar="TOL",
+                        help="initial value of the dashboard's tolerance control ('off' or a "
+                             "number > 0): the orbit explorer picks the cheapest measured "
+                             "integrator rtol, the ensemble views the smallest ensemble, whose "
+                             "error (engine/data/speed_accuracy.csv) is <= TOL (default off)")
 
 
 def run_serve(args):
     """Run the dashboard server (see :func:`add_serve_arguments`); returns 0 when stopped."""
     if not 0 <= args.port <= 65535:
         raise ValueError(f"--port must be in 0..65535, got {args.port}")
+    from engine.accuracy import check_tolerance
+
+    text = args.tolerance
+    tolerance = (None if text is None or text.strip().lower() == "off"
+                 else check_tolerance(text))
     try:
         import holoviews  # noqa: F401
         import panel  # noqa: F401
     except ImportError as exc:
         raise ValueError(f"the dashboard needs the 'dashboard' extra ({exc}); install it with "
                          "pip install -e '.[dashboard]'") from None
-    serve(args.port, args.address, args.allow_websocket_origin, args.show)
+    serve(args.port, args.address, args.allow_websocket_origin, args.show, tolerance)
     return 0
 
 

@@ -22,7 +22,8 @@ import pytest
 pytest.importorskip("panel")
 hv = pytest.importorskip("holoviews")
 
-from app import data, plots  # noqa: E402
+from app import components, data, plots, tolerance  # noqa: E402
+from engine import accuracy  # noqa: E402
 from engine.cli import main as cli_main  # noqa: E402
 
 CHROMIUM_ARGS = ["--no-sandbox", "--disable-gpu", "--disable-background-networking",
@@ -164,9 +165,95 @@ def test_speed_accuracy(tmp_path):
 
 def test_serve_cli_help_and_bad_port(capsys):
     assert cli_main(["serve", "--help"]) == 0
-    assert "--port" in capsys.readouterr().out
+    out = capsys.readouterr().out
+    assert "--port" in out and "--tolerance" in out
     assert cli_main(["serve", "--port", "70000"]) == 2
     assert "--port" in capsys.readouterr().err
+    for bad in ("abc", "-1", "nan"):
+        assert cli_main(["serve", "--tolerance", bad]) == 2
+        cap = capsys.readouterr()
+        lines = cap.err.splitlines()
+        assert len(lines) == 1 and lines[0].startswith("chainslit: error: --tolerance"), cap.err
+        assert "Traceback" not in cap.err + cap.out
+
+
+# --------------------------------------------------------------------------
+# the tolerance control (app.tolerance) on the views, without a browser
+# --------------------------------------------------------------------------
+SPEED_ROWS = [  # synthetic measurements: what the picks are does not depend on bench runs
+    ("table replay", "rtol=1e-04", "orbit N=4 H=6", 6e-4, 4e-4, "orbit", 4, 6.0, 0.02),
+    ("table replay", "rtol=1e-06", "orbit N=4 H=6", 7e-4, 3e-6, "orbit", 4, 6.0, 0.02),
+    ("table replay", "rtol=1e-09", "orbit N=4 H=6", 9e-4, 4e-8, "orbit", 4, 6.0, 0.02),
+    ("table interpolation", "vs direct rtol=1e-08", "orbit N=4 H=6", 9e-4, 2e-6, "orbit",
+     4, 6.0, 0.02),
+    ("direct replay", "rtol=1e-08", "orbit N=4 H=6", 7.0, 3e-7, "orbit", 4, 6.0, 0.02),
+    ("ensemble", "n=24", "startup N=2 H=4", 0.05, 0.08, "ensemble", 2, 4.0, math.nan),
+    ("ensemble", "n=40", "startup N=2 H=4", 0.1, 0.05, "ensemble", 2, 4.0, math.nan),
+    ("ensemble", "n=20000", "startup N=2 H=4", 20.0, 1e-3, "ensemble", 2, 4.0, math.nan),
+]
+
+
+@pytest.fixture
+def speed_data(tmp_path, monkeypatch):
+    """The synthetic rows installed as the data the tolerance lookups read."""
+    path = tmp_path / "speed_accuracy.csv"
+    accuracy.write_csv([accuracy._row(*r) for r in SPEED_ROWS], path)
+    monkeypatch.setattr(accuracy, "DATA_FILE", path)
+    return path
+
+
+def test_tolerance_picks_the_orbit_rtol(system, speed_data):
+    control = tolerance.ToleranceControl()
+    view = components.OrbitExplorer([system])
+    link = tolerance.link(control, view)
+    assert view.rtol == tolerance.DEFAULT_RTOL and not link.line.visible
+    control.text = "1e-4"
+    pick = accuracy.pick_orbit(1e-4)
+    assert pick["source"] == "table" and view.rtol == pick["rtol"] == 1e-6
+    assert view._shown[-1] == pick["rtol"] and "rtol 1e-06" in view.summary.object
+    assert link.line.visible and link.line.alert_type == "info"
+    assert link.line.object.startswith("tolerance 1e-4 → picked rtol=1e-6 (table, measured "
+                                       "error 5e-6, cost 0.7 ms): ")
+    assert pick["reason"] in link.line.object
+    control.text = "1e-6"  # only the direct engine meets it: the finest table rtol, said so
+    assert accuracy.pick_orbit(1e-6)["source"] == "direct" and view.rtol == 1e-9
+    assert "direct engine" in link.line.object and "rtol=1e-9" in link.line.object
+    assert link.line.alert_type == "warning"
+    for text, message in (("1e-30", "no measured orbit source/tolerance meets tolerance 1e-30"),
+                          ("abc", "tolerance must be a number > 0, got 'abc'")):
+        control.text = text
+        assert view.rtol == tolerance.DEFAULT_RTOL and view.orbit is not None
+        assert link.line.visible and link.line.object.startswith(message), link.line.object
+        assert link.line.alert_type == "warning"
+    control.text = "off"
+    assert view.rtol == tolerance.DEFAULT_RTOL and not link.line.visible
+
+
+def test_tolerance_picks_the_ensemble_size(system, speed_data):
+    n, h = system
+    control = tolerance.ToleranceControl("0.06")
+    views = [components.StressDecay([system]), components.PeriodDistribution([system]),
+             components.ConfinementSummary([system])]
+    links = [tolerance.link(control, v) for v in views]  # one control shared by three views
+    pick = accuracy.pick_ensemble(0.06)
+    for view, link in zip(views, links):
+        assert view.size == pick["trajectories"] == 40 and 40 in view.param.size.objects
+        assert link.line.object.startswith("tolerance 0.06 → picked 40 trajectories "
+                                           "(measured error 0.05, cost 100 ms): ")
+        assert pick["reason"] in link.line.object
+    assert views[0].result.info["trajectories"] == 40  # the ensemble shown is the picked one
+    views[0].size = 200
+    assert "by hand" in links[0].line.object and links[0].line.alert_type == "warning"
+    control.text = "1e-30"
+    for view, link in zip(views, links):
+        assert link.line.object.startswith("no measured ensemble size meets tolerance 1e-30")
+        assert link.line.visible and link.line.alert_type == "warning"
+    assert views[1].size == 40  # not applied: the size stays
+    capped = tolerance.ensemble_setting("2e-3", 10000)
+    assert capped["value"] == 10000 and not capped["ok"]
+    assert "picked 20000 trajectories" in capped["text"] and "capped at 10000" in capped["text"]
+    assert tolerance.ensemble_setting("off", 10000) == {"value": None, "text": "", "ok": True}
+    assert data.cached_ensemble(n, h, 40, 0) is not None
 
 
 # --------------------------------------------------------------------------
@@ -194,7 +281,8 @@ def served(tmp_path_factory):
                OMP_NUM_THREADS="1")
     log = open(tmp / "server.log", "w")
     start = time.perf_counter()
-    proc = subprocess.Popen([sys.executable, "-m", "engine", "serve", "--port", str(port)],
+    proc = subprocess.Popen([sys.executable, "-m", "engine", "serve", "--port", str(port),
+                             "--tolerance", "1e-4"],
                             cwd=tmp, env=env, stdout=log, stderr=subprocess.STDOUT)
     url = f"http://127.0.0.1:{port}/"
     try:
@@ -270,6 +358,17 @@ def test_dashboard_in_browser(served, tmp_path):
             summary = page.get_by_text("period γ̇T").first
             summary.wait_for(timeout=30000)
             page.locator("canvas:visible").first.wait_for(timeout=30000)
+            picked = page.get_by_text(re.compile(r"^tolerance 1e-4 → picked rtol=\S+ \(table"))
+            expect(picked).to_be_visible()  # from serve --tolerance 1e-4
+            box = page.get_by_label("tolerance (measured error)")  # shared by the views
+            expect(box).to_have_value("1e-4")
+            box.fill("abc")
+            box.press("Enter")
+            expect(page.get_by_text("tolerance must be a number > 0, got 'abc'; tolerance not "
+                                    "applied: rtol=1e-8")).to_be_visible(timeout=15000)
+            box.fill("1e-4")
+            box.press("Enter")
+            expect(picked).to_be_visible(timeout=15000)
             before_text, before_plot = summary.inner_text(), _canvas_hash(page)
             theta = page.locator(".noUi-handle").filter(visible=True).nth(1)  # x0, theta0, ...
             theta.focus()
