@@ -58,6 +58,11 @@ _REGISTRY = {
               "exact two-wall Green's function at FTS level (Fourier–Bessel) "
               "+ sphere–wall lubrication", "slit", True,
               ("quad_scale", "lubrication", "pair_correction")),
+        Model("slit-multipole",
+              "single spheres (n = 1): Galerkin multipoles to order L (option L, default "
+              "8) with the exact two-wall reflection in the Cartesian representation "
+              "+ sphere–wall lubrication (the paper's method)", "multipole", True,
+              ("L", "quad_scale", "lubrication")),
     )
 }
 
@@ -74,8 +79,13 @@ def get_model(name):
     return _REGISTRY[name]
 
 
+MULTIPOLE_DEFAULT_L = 8
+
+
 def _check_options(model, options):
     out = {"quad_scale": 1.0, "lubrication": model.lubrication, "pair_correction": True}
+    if "L" in model.options:
+        out["L"] = MULTIPOLE_DEFAULT_L
     for key, val in options.items():
         if key not in model.options:
             raise ValueError(f"option {key!r} is not known to model {model.name!r}; "
@@ -84,6 +94,10 @@ def _check_options(model, options):
             if not (isinstance(val, (int, float)) and math.isfinite(val) and val >= 1):
                 raise ValueError(f"quad_scale must be a number >= 1, got {val!r}")
             out[key] = float(val)
+        elif key == "L":
+            from engine.multipole import check_order
+
+            out[key] = check_order(val)
         elif key in ("lubrication", "pair_correction"):
             if not isinstance(val, (bool, np.bool_)):
                 raise ValueError(f"{key} must be True or False, got {val!r}")
@@ -98,6 +112,8 @@ def sphere_resistance(model, centres, h, opts, a=A_RADIUS):
     the gaps and ``squeeze`` a list of (kappa_j, g_j (11n,), (sphere, wall))
     sphere–wall squeeze terms (design note §7), empty without lubrication.
     """
+    if model.walls == "multipole":
+        return _multipole_resistance(centres, h, opts, a)
     walls = model.walls if math.isfinite(h) or model.walls == "none" else "none"
     mob = grand_mobility(centres, h, walls, opts["quad_scale"], a)
     res = np.linalg.inv(mob)
@@ -115,6 +131,24 @@ def sphere_resistance(model, centres, h, opts, a=A_RADIUS):
                     gg = np.zeros(11 * len(centres))
                     gg[sk] = g
                     squeeze.append((kappa, gg, (k, wall)))
+    return res, squeeze
+
+
+def _multipole_resistance(centres, h, opts, a):
+    """(R, squeeze) of one sphere under "slit-multipole" (engine.multipole)."""
+    from engine import multipole
+
+    if len(centres) != 1:
+        raise ValueError(f"model 'slit-multipole' is built for single spheres (n = 1) only, "
+                         f"got n = {len(centres)}")
+    xc = float(centres[0, 0])
+    if not math.isfinite(h):
+        return multipole.resistance(opts["L"], xc, h, "none", a), []
+    res = multipole.resistance(opts["L"], xc, h, "slit", a, opts["quad_scale"])
+    squeeze = []
+    if opts["lubrication"]:
+        d, squeeze = multipole.wall_lubrication(opts["L"], xc, h, a, opts["quad_scale"])
+        res = res + d
     return res, squeeze
 
 
