@@ -59,9 +59,9 @@ _REGISTRY = {
               "+ sphere–wall lubrication", "slit", True,
               ("quad_scale", "lubrication", "pair_correction")),
         Model("slit-multipole",
-              "single spheres (n = 1): Galerkin multipoles to order L (option L, default "
-              "8) with the exact two-wall reflection in the Cartesian representation "
-              "+ sphere–wall lubrication (the paper's method)", "multipole", True,
+              "the paper's method: Galerkin force multipoles to order L (option L, "
+              "default 4) with the two-wall reflection in the Cartesian representation "
+              "+ sphere–wall lubrication", "multipole", True,
               ("L", "quad_scale", "lubrication")),
     )
 }
@@ -79,13 +79,14 @@ def get_model(name):
     return _REGISTRY[name]
 
 
-MULTIPOLE_DEFAULT_L = 8
+MULTIPOLE_DEFAULT_L = 4
 
 
 def _check_options(model, options):
     out = {"quad_scale": 1.0, "lubrication": model.lubrication, "pair_correction": True}
     if "L" in model.options:
-        out["L"] = MULTIPOLE_DEFAULT_L
+        # rigid arrays need no sphere–sphere lubrication (paper Sec. II A)
+        out["L"], out["pair_correction"] = MULTIPOLE_DEFAULT_L, False
     for key, val in options.items():
         if key not in model.options:
             raise ValueError(f"option {key!r} is not known to model {model.name!r}; "
@@ -135,21 +136,12 @@ def sphere_resistance(model, centres, h, opts, a=A_RADIUS):
 
 
 def _multipole_resistance(centres, h, opts, a):
-    """(R, squeeze) of one sphere under "slit-multipole" (engine.multipole)."""
-    from engine import multipole
+    """(R, squeeze) of the spheres under "slit-multipole" (engine.multichain)."""
+    from engine.multichain import lubricated_resistance
 
-    if len(centres) != 1:
-        raise ValueError(f"model 'slit-multipole' is built for single spheres (n = 1) only, "
-                         f"got n = {len(centres)}")
-    xc = float(centres[0, 0])
-    if not math.isfinite(h):
-        return multipole.resistance(opts["L"], xc, h, "none", a), []
-    res = multipole.resistance(opts["L"], xc, h, "slit", a, opts["quad_scale"])
-    squeeze = []
-    if opts["lubrication"]:
-        d, squeeze = multipole.wall_lubrication(opts["L"], xc, h, a, opts["quad_scale"])
-        res = res + d
-    return res, squeeze
+    p = centres[-1] - centres[0] if len(centres) > 1 else np.array([1.0, 0.0, 0.0])
+    return lubricated_resistance(opts["L"], centres, p, h, opts["lubrication"], a,
+                                 opts["quad_scale"])
 
 
 def with_pair_corrections(res, squeeze, offsets, p, opts, a=A_RADIUS):
