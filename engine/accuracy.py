@@ -3,8 +3,9 @@
 ``chainslit bench`` measures, in one run on this machine, the cost and the
 error of every method/setting the engine offers for a scene:
 
-* models of the registry on sphere and chain scenes (engine.bench; error
-  against slit-fts with a 3x refined k-quadrature);
+* models of the registry on sphere and chain scenes, slit-multipole at every
+  order L below the reference (engine.bench; error against slit-multipole at
+  a high L with a 2x refined k-quadrature);
 * table resolutions and interpolation orders (presets tiny / coarse /
   default for N = 2, H = 4, each read with tensor cubic and tensor linear
   interpolation; error against the direct engine on random configurations,
@@ -21,8 +22,8 @@ log-log chart.  ``--tolerance TOL`` on ``response``, ``orbit`` and
 ``rheology`` is a lookup in such a file (default the committed
 ``engine/data/speed_accuracy.csv``): the cheapest measured row whose error
 meets TOL.  Nothing is extrapolated beyond the measured rows; the errors are
-those of the measurement (e.g. slit-fts against itself with a refined
-quadrature, not against the multipole model, which does not exist yet).
+those of the measurement (models against slit-multipole at a high order L,
+whose own uncertainty the bench reports).
 """
 import csv
 import math
@@ -59,7 +60,7 @@ def _row(method, setting, scene, cost_s, error, kind, n, h, gap=math.nan):
 
 
 def model_rows(bench_rows, quick):
-    """Rows of the model benchmark (engine.bench): (label, model, ms, error) -> rows."""
+    """Rows of the model benchmark (engine.bench): (label, model, setting, ms, error) -> rows."""
     from engine.bench import scenes
     from engine.geometry import sphere_gaps
 
@@ -67,8 +68,8 @@ def model_rows(bench_rows, quick):
     for label, n, h, x, p in scenes(quick):
         lo, up = sphere_gaps(n, h, x, p)
         where[label] = (n, h, float(min(lo.min(), up.min())))
-    return [_row(model, "defaults", label, ms * 1e-3, err, "model", *where[label])
-            for label, model, ms, err in bench_rows]
+    return [_row(model, setting, label, ms * 1e-3, err, "model", *where[label])
+            for label, model, setting, ms, err in bench_rows]
 
 
 def _best_time(fun, repeat=3):
@@ -390,7 +391,9 @@ def pick_model(tol, n, h, x, p, path=None):
 
     Returns
     -------
-    Choice with ``method`` (the model name), ``error``, ``cost_s``, ``scene``, ``reason``.
+    Choice with ``method`` (the model name), ``options`` (its model options, e.g.
+    {"L": 3} for a measured multipole order), ``error``, ``cost_s``, ``scene``,
+    ``reason``.
     """
     from engine.geometry import sphere_gaps
 
@@ -404,8 +407,9 @@ def pick_model(tol, n, h, x, p, path=None):
     scene = nearest_scene(rows, n, h, gap)
     pick = _cheapest([r for r in rows if r["kind"] == "model" and r["scene"] == scene], tol,
                      f"model for the scene class of '{scene}'")
-    pick["reason"] += ("; errors are against slit-fts with a 3x refined quadrature, so "
-                       "slit-fts's own FTS truncation is not included")
+    pick["options"] = ({"L": int(pick["setting"].split("=", 1)[1])}
+                       if pick["setting"].startswith("L=") else {})
+    pick["reason"] += "; errors are against slit-multipole at a high order L (engine.bench)"
     return pick
 
 

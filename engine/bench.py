@@ -2,11 +2,12 @@
 
 Every number is measured in the run that prints it: wall time per call after
 compilation (best of ``repeat`` loops), and the deviation from the reference
-(``slit-fts`` with a 3x refined k-quadrature) in the response normalised by
-the scale of each quantity (|U'| by gammadot d, Omega by gammadot, S by S_INF).
-The reference is the most accurate model built so far, so the truncation
-error of slit-fts itself (FTS level, ~L = 2 of the paper) is not visible here;
-for the sphere it is measured against the paper's Table I (chainslit figures table1).
+in the response normalised by the scale of each quantity (|U'| by gammadot d,
+Omega by gammadot, S by S_INF).  The reference is the most accurate model
+built: ``slit-multipole`` at a high order L (per scene, :data:`REFERENCE_L`)
+with a 2x refined k-quadrature; its own uncertainty (the change from L - 1
+to L) is reported with it.  slit-multipole is also measured at every lower
+L, which charts cost against L.
 """
 import csv
 import math
@@ -20,7 +21,21 @@ from engine import greens
 from engine.geometry import S_INF, orientation
 from engine.registry import chain_response, models
 
-REFERENCE = ("slit-fts", {"quad_scale": 3.0})
+REFERENCE_MODEL = "slit-multipole"
+REFERENCE_L = {1: 12, 2: 8, 5: 6, 8: 5}
+"""Multipole order of the reference per chain length (cost grows ~ N^2 L^4)."""
+
+
+def reference_options(n, order=None):
+    """Options of the reference model for an n-sphere scene (order overrides L)."""
+    return {"L": order or REFERENCE_L[n], "quad_scale": 2.0}
+
+
+def settings(n):
+    """(model, setting label, options) measured on an n-sphere scene."""
+    out = [(name, "defaults", {}) for name in models() if name != REFERENCE_MODEL]
+    out += [(REFERENCE_MODEL, f"L={L}", {"L": L}) for L in range(2, REFERENCE_L[n])]
+    return out
 
 
 def _timeit(fun, repeat=3, min_time=0.2):
@@ -38,8 +53,12 @@ def _timeit(fun, repeat=3, min_time=0.2):
     return best
 
 
-def _scene_error(n, h, x, p, model, ref):
-    r = chain_response(n, h, x, p, model=model)
+def _scene_error(n, h, x, p, model, ref, options=None):
+    return _difference(chain_response(n, h, x, p, model=model, **(options or {})), ref, x)
+
+
+def _difference(r, ref, x):
+    """max(|dU'|, |dOmega|, |dS|/S_INF) between two responses."""
     du = np.abs((r.U - x * np.eye(3)[1]) - (ref.U - x * np.eye(3)[1])).max()
     dw = np.abs(r.Omega - ref.Omega).max()
     ds = np.abs(r.S - ref.S).max() / S_INF
@@ -67,25 +86,32 @@ def run_bench(out_dir, quick=True, commit_data=False):
     ``engine/data/speed_accuracy.csv``, the data ``--tolerance`` reads.
     """
     os.makedirs(out_dir, exist_ok=True)
-    rows = []
+    rows, ref_notes = [], []
     for label, n, h, x, p in scenes(quick):
-        ref = chain_response(n, h, x, p, model=REFERENCE[0], **REFERENCE[1])
-        for name in models():
-            cost = _timeit(lambda: chain_response(n, h, x, p, model=name),
-                           repeat=2 if quick else 3)
-            rows.append((label, name, cost * 1e3, _scene_error(n, h, x, p, name, ref)))
+        print(f"bench: {label}", flush=True)
+        ref = chain_response(n, h, x, p, model=REFERENCE_MODEL, **reference_options(n))
+        below = chain_response(n, h, x, p, model=REFERENCE_MODEL,
+                               **reference_options(n, REFERENCE_L[n] - 1))
+        ref_notes.append(f"{label}: L={REFERENCE_L[n]}, change from L={REFERENCE_L[n] - 1} "
+                         f"{_difference(below, ref, x):.1e}")
+        for name, setting, opts in settings(n):
+            cost = _timeit(lambda: chain_response(n, h, x, p, model=name, **opts),
+                           repeat=2 if quick else 3, min_time=0.2 if n < 5 else 0.0)
+            rows.append((label, name, setting, cost * 1e3,
+                         _scene_error(n, h, x, p, name, ref, opts)))
     xi, xj, h = 0.6, 1.4, 3.0
     t_pair = _timeit(lambda: greens.wall_block(xi, xj, 1.0, 0.0, h))
     t_self = _timeit(lambda: greens.wall_block(xi, xi, 0.0, 0.0, h))
     with open(os.path.join(out_dir, "bench.csv"), "w", newline="") as fh:
         w = csv.writer(fh)
-        w.writerow(("scene", "model", "ms_per_call", "max_error_vs_reference"))
+        w.writerow(("scene", "model", "setting", "ms_per_call", "max_error_vs_reference"))
         w.writerows(rows)
     lines = [f"Machine: {platform.machine()}, {os.cpu_count()} cores, Python "
-             f"{platform.python_version()}; reference: {REFERENCE[0]} {REFERENCE[1]}.",
-             "", "| scene | model | ms / call | max error vs reference |",
-             "|---|---|---:|---:|"]
-    lines += [f"| {s} | {m} | {c:.2f} | {e:.1e} |" for s, m, c, e in rows]
+             f"{platform.python_version()}; reference: {REFERENCE_MODEL} at order L with "
+             "quad_scale=2 (" + "; ".join(ref_notes) + ").",
+             "", "| scene | model | setting | ms / call | max error vs reference |",
+             "|---|---|---|---:|---:|"]
+    lines += [f"| {s} | {m} | {st} | {c:.2f} | {e:.1e} |" for s, m, st, c, e in rows]
     lines += ["", f"Two-wall wall part, one sphere pair (rho = 1): {t_pair * 1e3:.2f} ms; "
                   f"self term: {t_self * 1e3:.2f} ms."]
     lines += ["", *orbit_rheology_lines(out_dir, quick)]

@@ -96,6 +96,23 @@ def parse_option_value(text):
     return text
 
 
+def add_order_argument(parser):
+    """``--L``: the multipole order of model slit-multipole (shorthand for --option L=...)."""
+    parser.add_argument("--L", type=int, default=None, metavar="L",
+                        help="multipole order of model slit-multipole (2..30; same as "
+                             "--option L=L)")
+
+
+def model_options(args):
+    """Model options from ``--option KEY=VALUE`` items plus ``--L`` (see :func:`parse_options`)."""
+    options = parse_options(args.option)
+    if getattr(args, "L", None) is not None:
+        if "L" in options:
+            raise ValueError("give the multipole order once: --L or --option L=...")
+        options["L"] = args.L
+    return options
+
+
 def parse_options(items):
     """Turn repeated ``KEY=VALUE`` strings into a dict of model options.
 
@@ -147,7 +164,8 @@ def add_response_arguments(parser):
                         help="hydrodynamic model (see 'chainslit models'); default slit-fts")
     parser.add_argument("--option", action="append", metavar="KEY=VALUE", default=[],
                         help="model option, repeatable; ints and floats are converted "
-                             "(e.g. --option L=4)")
+                             "(e.g. --option lubrication=false)")
+    add_order_argument(parser)
     parser.add_argument("--json", action="store_true", help="print one JSON object instead of text")
     parser.add_argument("--tolerance", type=float, default=None, metavar="TOL",
                         help="pick the cheapest model whose measured error (engine/data/"
@@ -158,7 +176,7 @@ def run_response(args):
     """Compute and print the response of one chain (see :func:`add_response_arguments`)."""
     import engine
 
-    options = parse_options(args.option)
+    options = model_options(args)
     theta = math.radians(args.theta)
     phi = math.radians(args.phi)
     p = orientation(theta, phi)
@@ -173,7 +191,9 @@ def run_response(args):
         validate_chain(args.n, args.h, args.x, p)
         pick = pick_model(args.tolerance, args.n, args.h, args.x, p)
         args.model = pick["method"]
-        selection = f"picked model {pick['method']}: {pick['reason']}"
+        options = dict(pick["options"])
+        shown = "".join(f" {k}={v}" for k, v in options.items())
+        selection = f"picked model {pick['method']}{shown}: {pick['reason']}"
     args.model = args.model or "slit-fts"
     start = time.perf_counter()
     resp = engine.chain_response(args.n, args.h, args.x, p, model=args.model, **options)

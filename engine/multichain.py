@@ -31,6 +31,9 @@ from scipy.special import jv
 from engine import multipole as mp
 from engine.fts import A_RADIUS
 
+K_CHUNK = 64
+"""k nodes per batch of wall kernels (memory ~ K_CHUNK nb^2 complex numbers)."""
+
 
 def axis_frame(p):
     """(3, 3) orthonormal right-handed frame with columns (p, e2, e3)."""
@@ -79,17 +82,22 @@ def wall_pair(deg, xt, xs, rho_vec, h, a=A_RADIUS, tol_scale=1.0):
     rho = float(math.hypot(rho_vec[0], rho_vec[1]))
     s_min = xt + xs if not math.isfinite(h) else min(xt + xs, 2.0 * h - xt - xs)
     k, wk = mp.k_rule(s_min, h, deg, rho, tol_scale)
-    kern = mp.wall_kernel(sd, k, xt, xs, h, a)
     n = sd["sector"][:, None] - sd["sector"][None, :]
     weight = wk * k / (2.0 * math.pi)
-    if rho == 0.0:
-        return np.einsum("k,kab->ab", weight, kern) * (n == 0)
-    phi = math.atan2(rho_vec[1], rho_vec[0])
     orders = np.arange(int(n.min()), int(n.max()) + 1)
-    bes = jv(orders[None, :], k[:, None] * rho)                        # (nk, n_orders)
+    phi = math.atan2(rho_vec[1], rho_vec[0])
     fac = (1j ** orders) * np.exp(-1j * orders * phi)
-    ang = (bes * fac[None, :] * weight[:, None])[:, n - orders[0]]     # (nk, nb, nb)
-    return np.einsum("kab,kab->ab", ang, kern)
+    out = np.zeros(n.shape, dtype=complex)
+    for lo in range(0, len(k), K_CHUNK):                 # bounded memory at large L
+        kc, wc = k[lo:lo + K_CHUNK], weight[lo:lo + K_CHUNK]
+        kern = mp.wall_kernel(sd, kc, xt, xs, h, a)
+        if rho == 0.0:
+            out += np.einsum("k,kab->ab", wc, kern) * (n == 0)
+            continue
+        bes = jv(orders[None, :], kc[:, None] * rho)                   # (nk, n_orders)
+        ang = (bes * fac[None, :] * wc[:, None])[:, n - orders[0]]     # (nk, nb, nb)
+        out += np.einsum("kab,kab->ab", ang, kern)
+    return out
 
 
 def galerkin_matrix(L, centres, p, h, walls="slit", a=A_RADIUS, tol_scale=1.0):

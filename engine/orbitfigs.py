@@ -42,6 +42,9 @@ def add_orbit_arguments(parser):
                         help="hydrodynamic model (default %(default)s)")
     parser.add_argument("--option", action="append", metavar="KEY=VALUE", default=[],
                         help="model option, repeatable")
+    from engine.cli import add_order_argument
+
+    add_order_argument(parser)
     parser.add_argument("--periods", type=float, default=1.0,
                         help="stop after this many periods (default 1; 0: run to --t-end)")
     parser.add_argument("--t-end", type=float, default=2000.0,
@@ -58,10 +61,10 @@ def add_orbit_arguments(parser):
 def run_orbit(args):
     """Run one replay (see :func:`add_orbit_arguments`), print the summary, write the files."""
     import engine
-    from engine.cli import parse_options
+    from engine.cli import model_options
     from engine.orbits import replay, start_state
 
-    options = parse_options(args.option)
+    options = model_options(args)
     if args.source == "table":
         from engine.tables import open_table
 

@@ -8,10 +8,10 @@ import json
 from pathlib import Path
 
 
-def _options(items):
-    from engine.cli import parse_options
+def _options(args):
+    from engine.cli import model_options
 
-    return parse_options(items)
+    return model_options(args)
 
 
 def _add_model_arguments(parser):
@@ -20,6 +20,9 @@ def _add_model_arguments(parser):
     parser.add_argument("--option", action="append", metavar="KEY=VALUE", default=[],
                         help="model option, repeatable (e.g. --option lubrication=false); "
                              "recorded in the store")
+    from engine.cli import add_order_argument
+
+    add_order_argument(parser)
 
 
 def _add_scheduler_arguments(parser):
@@ -87,7 +90,7 @@ def run_tabulate(args):
     if args.check_samples < 0:
         raise ValueError(f"--check-samples must be >= 0, got {args.check_samples}")
     command = _tabulate_command(args)
-    rep = build_table(args.n, args.h, model=args.model, options=_options(args.option),
+    rep = build_table(args.n, args.h, model=args.model, options=_options(args),
                       resolution=args.resolution, out=args.out, scheduler=args.scheduler,
                       workers=args.workers, check_samples=args.check_samples, seed=args.seed,
                       progress=not args.no_progress, command=command)
@@ -141,7 +144,7 @@ def _target_store(args):
     if args.n is None or args.h is None:
         raise ValueError("give a store path or both --n and --h")
     return tables.open_table(args.n, args.h, path=args.path, model=args.model,
-                             **_options(args.option)).path
+                             **_options(args)).path
 
 
 def run_table(args):
