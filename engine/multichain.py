@@ -72,32 +72,47 @@ def free_pair_local(deg, dist, tol_scale=1.0, a=A_RADIUS):
     return blk * (sd["sector"][:, None] == sd["sector"][None, :])
 
 
-def wall_pair(deg, xt, xs, rho_vec, h, a=A_RADIUS, tol_scale=1.0):
-    """Wall-reflection Galerkin block (nb, nb) of target sphere (height xt) and source (xs).
+def wall_blocks(deg, centres, h, pairs, a=A_RADIUS, tol_scale=1.0):
+    """Wall-reflection Galerkin blocks {(t, s): (nb, nb)} for sphere pairs of one chain.
 
-    rho_vec: lateral offset (y, z) of the target from the source (d); h finite:
-    two walls, h = inf: the lower wall only.
+    One k grid serves every pair (the smallest image distance and the largest
+    lateral offset set it), so each sphere's reflected field (wall_source)
+    and projection (wall_target) are computed once per k batch; a pair then
+    costs one batched product and the Bessel-weighted sum.  h finite: two
+    walls; h = inf: the lower wall only.
     """
     sd = mp.basis_data(deg)
-    rho = float(math.hypot(rho_vec[0], rho_vec[1]))
-    s_min = xt + xs if not math.isfinite(h) else min(xt + xs, 2.0 * h - xt - xs)
-    k, wk = mp.k_rule(s_min, h, deg, rho, tol_scale)
-    n = sd["sector"][:, None] - sd["sector"][None, :]
+    x = centres[:, 0]
+    s_min = 2.0 * (min(x.min(), h - x.max()) if math.isfinite(h) else x.min())
+    lateral = {(t, s): centres[t, 1:] - centres[s, 1:] for t, s in pairs}
+    rho_max = max(float(np.hypot(*v)) for v in lateral.values())
+    k, wk = mp.k_rule(s_min, h, deg, rho_max, tol_scale)
     weight = wk * k / (2.0 * math.pi)
+    n = sd["sector"][:, None] - sd["sector"][None, :]
     orders = np.arange(int(n.min()), int(n.max()) + 1)
-    phi = math.atan2(rho_vec[1], rho_vec[0])
-    fac = (1j ** orders) * np.exp(-1j * orders * phi)
-    out = np.zeros(n.shape, dtype=complex)
+    out = {pair: np.zeros(n.shape, dtype=complex) for pair in pairs}
+    used = sorted({i for pair in pairs for i in pair})
     for lo in range(0, len(k), K_CHUNK):                 # bounded memory at large L
         kc, wc = k[lo:lo + K_CHUNK], weight[lo:lo + K_CHUNK]
-        kern = mp.wall_kernel(sd, kc, xt, xs, h, a)
-        if rho == 0.0:
-            out += np.einsum("k,kab->ab", wc, kern) * (n == 0)
-            continue
-        bes = jv(orders[None, :], kc[:, None] * rho)                   # (nk, n_orders)
-        ang = (bes * fac[None, :] * wc[:, None])[:, n - orders[0]]     # (nk, nb, nb)
-        out += np.einsum("kab,kab->ab", ang, kern)
+        src = {i: mp.wall_source(sd, kc, x[i], h, a) for i in used}
+        tgt = {i: mp.wall_target(sd, kc, x[i], h, a) for i in used}
+        for (t, s), blk in out.items():
+            kern = tgt[t] @ src[s]
+            rv = lateral[(t, s)]
+            rho = float(np.hypot(*rv))
+            if rho == 0.0:
+                blk += np.einsum("k,kab->ab", wc, kern) * (n == 0)
+                continue
+            fac = (1j ** orders) * np.exp(-1j * orders * math.atan2(rv[1], rv[0]))
+            bes = jv(orders[None, :], kc[:, None] * rho) * fac[None, :] * wc[:, None]
+            blk += np.einsum("kab,kab->ab", bes[:, n - orders[0]], kern)
     return out
+
+
+def wall_pair(deg, xt, xs, rho_vec, h, a=A_RADIUS, tol_scale=1.0):
+    """One wall block (nb, nb): target at height xt, source at xs, lateral offset rho_vec (y, z)."""
+    centres = np.array([[xt, rho_vec[0], rho_vec[1]], [xs, 0.0, 0.0]], dtype=float)
+    return wall_blocks(deg, centres, h, [(0, 1)], a, tol_scale)[(0, 1)]
 
 
 def galerkin_matrix(L, centres, p, h, walls="slit", a=A_RADIUS, tol_scale=1.0):
@@ -110,25 +125,22 @@ def galerkin_matrix(L, centres, p, h, walls="slit", a=A_RADIUS, tol_scale=1.0):
     self_free = a ** 3 * (sd["free"] + np.outer(sd["null"], sd["null"].conj()))
     frame = axis_frame(p)
     umat = rotation(deg, frame) if n > 1 else None
+    pairs = [(t, s) for t in range(n) for s in range(t + 1)]
     hh = h if walls == "slit" else math.inf
-    for t in range(n):
-        st = slice(t * nb, (t + 1) * nb)
-        g[st, st] += self_free
-        for s in range(t + 1):
-            ss = slice(s * nb, (s + 1) * nb)
-            blk = np.zeros((nb, nb), dtype=complex)
-            if s != t:
-                d = centres[t] - centres[s]
-                dist = float(np.linalg.norm(d))
-                if d @ frame[:, 0] < 0:
-                    raise ValueError("centres must be ordered along p")
-                blk += umat.conj().T @ free_pair_local(deg, round(dist, 12), tol_scale, a) @ umat
-            if walls != "none":
-                blk += wall_pair(deg, centres[t, 0], centres[s, 0],
-                                 centres[t, 1:] - centres[s, 1:], hh, a, tol_scale)
-            g[st, ss] += blk
-            if s != t:
-                g[ss, st] += blk.conj().T
+    walled = wall_blocks(deg, centres, hh, pairs, a, tol_scale) if walls != "none" else {}
+    for t, s in pairs:
+        st, ss = slice(t * nb, (t + 1) * nb), slice(s * nb, (s + 1) * nb)
+        blk = walled.get((t, s), np.zeros((nb, nb), dtype=complex))
+        if s == t:
+            g[st, st] += blk + self_free
+            continue
+        d = centres[t] - centres[s]
+        if d @ frame[:, 0] < 0:
+            raise ValueError("centres must be ordered along p")
+        dist = round(float(np.linalg.norm(d)), 12)
+        blk = blk + umat.conj().T @ free_pair_local(deg, dist, tol_scale, a) @ umat
+        g[st, ss] += blk
+        g[ss, st] += blk.conj().T
     return 0.5 * (g + g.conj().T)
 
 

@@ -187,60 +187,67 @@ def _frame(sd):
     return ev[:, 0], cp * ev[:, 1] + sp * ev[:, 2], -sp * ev[:, 1] + cp * ev[:, 2]
 
 
-def wall_kernel(sd, k, xt, xs, h, a=A_RADIUS):
-    """Per-k wall-reflection kernel between a target sphere at height xt and a source at xs.
+def wall_source(sd, k, xs, h, a=A_RADIUS):
+    """Reflected field of each source basis function (sphere at height xs), per k.
 
-    Returns (nk, nb, nb): the integrand of <phi_a(target), W phi_b(source)> per
-    d^2q (lateral offset excluded), i.e. element = int d^2q/(2 pi)^2 e^{iq.rho_ts} K(q).
-    The free field of the source at the walls is G0^(q; x - x') of
-    hydrodynamics.md §2; the reflected field is the §2 per-k solve (h finite:
-    walls at 0 and h; h = inf: the lower wall only, in closed form).
+    Returns W (nk, nc, nb): coefficients of the wall field w^(q, x) on the
+    terms (e_x, q, t) x {e^{-kx}, x e^{-kx}, e^{k(x-h)}, x e^{k(x-h)}} (two
+    walls, nc = 10; the toroidal part has no x-weighted terms) or on
+    {e^{-kx}, x e^{-kx}} (lower wall only, h = inf, nc = 5).  The free field of
+    the source at the walls is G0^(q; x - x') of hydrodynamics.md §2; the
+    reflection is the §2 per-k solve, in closed form for one wall.
     """
     ex, qc, tc = _frame(sd)
-    two = math.isfinite(h)
     em, xm = _moments(sd, k, xs, h, -1, a)
     kk = k[:, None]
     q4 = 1.0 / (4.0 * kk)
     un0 = q4 * (em * ex + kk * xm * (ex + 1j * qc))
     ul0 = q4 * (em * qc + kk * xm * (-qc + 1j * ex))
     ut0 = q4 * 2.0 * em * tc
-    if two:
-        ep, xp = _moments(sd, k, xs, h, 1, a)
-        b1 = h * ep - xp
-        unh = q4 * (ep * ex + kk * b1 * (ex - 1j * qc))
-        ulh = q4 * (ep * qc + kk * b1 * (-qc - 1j * ex))
-        uth = q4 * 2.0 * ep * tc
-        e = np.exp(-k * h)[:, None]
-        kh = (k * h)[:, None]
-        one, zero = np.ones_like(e), np.zeros_like(e)
-        # unknowns (A, B/k, C, D/k) of w_n = (A + Bx) e^{k(x-h)} + (C + Dx) e^{-kx}
-        mat = np.stack([np.concatenate([e, zero, one, zero], 1),
-                        np.concatenate([e, e, -one, one], 1),
-                        np.concatenate([one, kh, e, kh * e], 1),
-                        np.concatenate([one, 1.0 + kh, -e, e * (1.0 - kh)], 1)], 1)
-        rhs = np.stack([-un0, 1j * ul0, -unh, 1j * ulh], 1)             # (nk, 4, nb)
-        sol = np.linalg.solve(mat.astype(complex), rhs)
-        a_, b_, c_, d_ = sol[:, 0], sol[:, 1], sol[:, 2], sol[:, 3]
-        den = 1.0 - e * e
-        w_n = (c_, kk * d_, a_, kk * b_)
-        w_l = (1j * (d_ - c_), -1j * kk * d_, 1j * (a_ + b_), 1j * kk * b_)
-        w_t = (-(ut0 - e * uth) / den, None, -(uth - e * ut0) / den, None)
-        tm, tx = _moments(sd, k, xt, h, -1, a)
-        tp, txp = _moments(sd, k, xt, h, 1, a)
-        targets = (tm, tx, tp, txp)
-    else:
+    if not math.isfinite(h):
         c_ = -un0
         d_ = c_ + 1j * ul0
-        w_n, w_l, w_t = (c_, kk * d_), (1j * (d_ - c_), -1j * kk * d_), (-ut0, None)
-        targets = _moments(sd, k, xt, h, -1, a)
-    out = np.zeros((len(k), len(ex), len(ex)), dtype=complex)
-    for g, tg in enumerate(targets):
-        t = tg.conj()
-        out += np.einsum("ka,kb->kab", t * ex.conj(), w_n[g])
-        out += np.einsum("ka,kb->kab", t * qc.conj(), w_l[g])
-        if w_t[g] is not None:
-            out += np.einsum("ka,kb->kab", t * tc.conj(), w_t[g])
-    return out
+        return np.stack([c_, kk * d_, 1j * (d_ - c_), -1j * kk * d_, -ut0], 1)
+    ep, xp = _moments(sd, k, xs, h, 1, a)
+    b1 = h * ep - xp
+    unh = q4 * (ep * ex + kk * b1 * (ex - 1j * qc))
+    ulh = q4 * (ep * qc + kk * b1 * (-qc - 1j * ex))
+    uth = q4 * 2.0 * ep * tc
+    e = np.exp(-k * h)[:, None]
+    kh = (k * h)[:, None]
+    one, zero = np.ones_like(e), np.zeros_like(e)
+    # unknowns (A, B/k, C, D/k) of w_n = (A + Bx) e^{k(x-h)} + (C + Dx) e^{-kx}
+    mat = np.stack([np.concatenate([e, zero, one, zero], 1),
+                    np.concatenate([e, e, -one, one], 1),
+                    np.concatenate([one, kh, e, kh * e], 1),
+                    np.concatenate([one, 1.0 + kh, -e, e * (1.0 - kh)], 1)], 1)
+    rhs = np.stack([-un0, 1j * ul0, -unh, 1j * ulh], 1)                 # (nk, 4, nb)
+    a_, b_, c_, d_ = np.moveaxis(np.linalg.solve(mat.astype(complex), rhs), 1, 0)
+    den = 1.0 - e * e
+    return np.stack([c_, kk * d_, a_, kk * b_,                              # normal
+                     1j * (d_ - c_), -1j * kk * d_, 1j * (a_ + b_), 1j * kk * b_,   # along q
+                     -(ut0 - e * uth) / den, -(uth - e * ut0) / den], 1)    # toroidal
+
+
+def wall_target(sd, k, xt, h, a=A_RADIUS):
+    """Projection of those terms on each target basis function (height xt): T (nk, nb, nc)."""
+    ex, qc, tc = (v.conj() for v in _frame(sd))
+    tm, tx = (v.conj() for v in _moments(sd, k, xt, h, -1, a))
+    if not math.isfinite(h):
+        return np.stack([tm * ex, tx * ex, tm * qc, tx * qc, tm * tc], 2)
+    tp, txp = (v.conj() for v in _moments(sd, k, xt, h, 1, a))
+    return np.stack([tm * ex, tx * ex, tp * ex, txp * ex, tm * qc, tx * qc, tp * qc,
+                     txp * qc, tm * tc, tp * tc], 2)
+
+
+def wall_kernel(sd, k, xt, xs, h, a=A_RADIUS):
+    """Per-k wall-reflection kernel between a target sphere at height xt and a source at xs.
+
+    Returns (nk, nb, nb): the integrand of <phi_a(target), W phi_b(source)> per
+    d^2q (lateral offset excluded), i.e. element = int d^2q/(2 pi)^2 e^{iq.rho_ts} K(q);
+    h finite: walls at 0 and h; h = inf: the lower wall only.
+    """
+    return wall_target(sd, k, xt, h, a) @ wall_source(sd, k, xs, h, a)
 
 
 def free_pair_kernel(sd, k, dist, a=A_RADIUS):
