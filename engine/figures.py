@@ -12,7 +12,7 @@ from engine.plotting import write_csv as _write_csv
 from tqdm import tqdm
 
 FIG_H = (1.2, 1.6, 2.4, 3.5, 10.0)
-SPHERE_MODELS = ("free", "superposition", "slit-fts")
+SPHERE_MODELS = ("free", "superposition", "slit-fts", "slit-multipole")
 
 
 
@@ -62,7 +62,7 @@ def figure_sphere(out_dir, models=SPHERE_MODELS, points=41):
     _write_csv(os.path.join(out_dir, "fig3_mean_stresslet.csv"),
                ("model", "H", "mean_Sxy_over_SINF"), means)
     plt = _plt()
-    styles = {"free": ":", "superposition": "--", "slit-fts": "-"}
+    styles = {"free": ":", "superposition": "--", "slit-fts": "-", "slit-multipole": "-."}
     colours = dict(zip(FIG_H, plt.cm.viridis(np.linspace(0, 0.9, len(FIG_H)))))
     fig, ax = plt.subplots(1, 2, figsize=(10, 4))
     for m in models:
@@ -136,8 +136,33 @@ def write_table1(rows, path, models=SPHERE_MODELS):
                [(h, l2, b, lb) + tuple(o[m] for m in models) for h, l2, b, lb, o in rows])
 
 
+def table1_multipole_rows():
+    """Rows (H, L, paper value, slit-multipole value at that L): Table I column by column."""
+    from engine.sphere import TABLE1, TABLE1_L, mean_stresslet
+
+    cells = [(h, L, ref) for h in sorted(TABLE1) for L, ref in zip(TABLE1_L, TABLE1[h])]
+    return [(h, L, ref, mean_stresslet(h, "slit-multipole", L=L))
+            for h, L, ref in tqdm(cells, desc="Table I, slit-multipole", unit="cell",
+                                  leave=False)]
+
+
+def format_table1_multipole(rows):
+    """Plain-text Table I with slit-multipole at the paper's orders (deviation in %)."""
+    orders = sorted({r[1] for r in rows})
+    head = f"{'H/d':>6} " + " ".join(f"{'L=' + str(L):>18}" for L in orders)
+    lines = ["slit-multipole at the paper's orders L (paper value in brackets):", head,
+             "-" * len(head)]
+    for h in sorted({r[0] for r in rows}):
+        got = {r[1]: r for r in rows if r[0] == h}
+        cells = [f"{got[L][3]:7.4f}({got[L][2]:5.3f})" + f"{(got[L][3] / got[L][2] - 1) * 100:+5.2f}%"
+                 if L in got else " " * 18 for L in orders]
+        lines.append(f"{h:6.2f} " + " ".join(c.rjust(18) for c in cells))
+    return "\n".join(lines)
+
+
 FIGURES = {"sphere": "paper Figs. 2-3: sphere velocities and stresslet vs gap, <S> vs H",
-           "table1": "paper Table I: <S_sphere^H>/S_INF, ours vs the paper's L=2 and highest L",
+           "table1": "paper Table I: <S_sphere^H>/S_INF, ours vs the paper, column by column "
+                     "for slit-multipole",
            "freechains": "free-space chains N=1..8: Bretherton B_N, r_e, Jeffery period",
            "orbits": "paper Figs. 4, 5, 7, 8, 9, 12: chain orbits from tables (built if cheap)",
            "rheology": "paper Figs. 6, 11, 14-19: start-up ensembles (1000 trajectories each)"}
@@ -154,11 +179,15 @@ def run_figure(name, out_dir):
         return "wrote " + ", ".join(os.path.join(out_dir, f) for f in files)
     if name == "table1":
         rows = table1_rows()
-        text = format_table1(rows)
+        mrows = table1_multipole_rows()
+        text = format_table1(rows) + "\n\n" + format_table1_multipole(mrows)
         if out_dir:
             os.makedirs(out_dir, exist_ok=True)
             write_table1(rows, os.path.join(out_dir, "table1.csv"))
-            text += f"\nwrote {os.path.join(out_dir, 'table1.csv')}"
+            _write_csv(os.path.join(out_dir, "table1_multipole.csv"),
+                       ("H", "L", "paper", "slit_multipole"), mrows)
+            text += (f"\nwrote {os.path.join(out_dir, 'table1.csv')}, "
+                     f"{os.path.join(out_dir, 'table1_multipole.csv')}")
         return text
     if name == "freechains":
         from engine.freechains import freechain_evidence, format_rows

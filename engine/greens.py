@@ -410,12 +410,17 @@ def k_nodes(s_min, rho, h, order=12, tol_scale=1.0):
     50/s_min covers the decay exp(-k s_min) times the k^10 growth of the Faxén
     terms.  Measured: <= 1e-11 relative against tol_scale = 2.5 (tests/test_greens.py).
     """
-    kmax = 50.0 / s_min
+    return graded_panels(50.0 / s_min, s_min, rho, h, order, tol_scale, 0.05, 6.0)
+
+
+def graded_panels(kmax, s_min, rho, h, order, tol_scale, floor, cap):
+    """Gauss–Legendre panels on [0, kmax] of width min(max(k, 0.5/H, floor/s_min),
+    cap/s_min, 2 pi/rho) / tol_scale: (nodes, weights)."""
     inv_h = 0.5 / h if np.isfinite(h) else 0.0
     edges = [0.0]
     k = 0.0
     while k < kmax:
-        w = min(max(k, inv_h, 0.05 / s_min), 6.0 / s_min)
+        w = min(max(k, inv_h, floor / s_min), cap / s_min)
         if rho > 0:
             w = min(w, 2.0 * math.pi / rho)
         k = min(k + w / tol_scale, kmax)

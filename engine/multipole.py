@@ -51,7 +51,7 @@ import numpy as np
 from scipy.special import sph_harm_y
 
 from engine.fts import A_RADIUS, SYM5
-from engine.greens import MIRROR11
+from engine.greens import MIRROR11, graded_panels
 
 E_MU = {0: np.array([1.0, 0.0, 0.0], dtype=complex),
         1: np.array([0.0, 1.0, 1.0j]) / math.sqrt(2.0),
@@ -152,18 +152,7 @@ def k_rule(s_min, h, deg, rho=0.0, tol_scale=1.0, order=16):
     4/s_min, 2 pi/rho)/tol_scale grades from the Hele-Shaw scale 1/H up and
     keeps one Bessel J_n(k rho) oscillation per 16-point panel.
     """
-    kmax = (2.0 * deg + 60.0) / s_min
-    inv_h = 0.5 / h if math.isfinite(h) else 0.0
-    edges, k = [0.0], 0.0
-    while k < kmax:
-        w = min(max(k, inv_h, 0.5 / s_min), 4.0 / s_min)
-        if rho > 0:
-            w = min(w, 2.0 * math.pi / rho)
-        k = min(k + w / tol_scale, kmax)
-        edges.append(k)
-    gx, gw = np.polynomial.legendre.leggauss(order)
-    lo, hi = np.asarray(edges[:-1])[:, None], np.asarray(edges[1:])[:, None]
-    return (0.5 * (hi - lo) * gx + 0.5 * (hi + lo)).ravel(), (0.5 * (hi - lo) * gw).ravel()
+    return graded_panels((2.0 * deg + 60.0) / s_min, s_min, rho, h, order, tol_scale, 0.5, 4.0)
 
 
 def _moments(sd, k, xc, h, s, a):
