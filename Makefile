@@ -18,9 +18,10 @@ $(STAMP): pyproject.toml constraints.txt
 test: setup
 	$(PYTHON) -m pytest -q
 
-# The dashboard on http://127.0.0.1:5006 (override: make serve PORT=5007 ADDRESS=0.0.0.0).
+# The dashboard on http://127.0.0.1:5006 (override: make serve PORT=5007 ADDRESS=0.0.0.0;
+# make serve TOLERANCE=1e-4 starts with that measured-error tolerance).
 serve: setup
-	$(CLI) serve --port $(or $(PORT),5006) --address $(or $(ADDRESS),127.0.0.1)
+	$(CLI) serve --port $(or $(PORT),5006) --address $(or $(ADDRESS),127.0.0.1)$(if $(TOLERANCE), --tolerance $(TOLERANCE))
 
 bench: setup
 	$(CLI) bench --quick --out bench-out

@@ -277,9 +277,17 @@ def plot(rows, path):
         cost = np.array([r["cost_s"] for r in group])
         err = np.maximum([r["error"] for r in group], floor)
         ax.scatter(err, cost, marker=markers.get(kind, "x"), label=label, s=36)
+        if kind == "model":                      # one line per scene through a model's orders
+            for scene in dict.fromkeys(r["scene"] for r in group):
+                idx = [i for i, r in enumerate(group) if r["scene"] == scene]
+                if len(idx) > 1:
+                    ax.plot(err[idx], cost[idx], "-", lw=0.6, color="0.6", zorder=0)
         for r, e, c in zip(group, err, cost):
-            if kind == "model":
-                text = f"{r['method']} ({r['scene']})"
+            if kind == "model" and r["setting"] != "defaults":
+                first = r is next(q for q in group if q["scene"] == r["scene"])
+                text = f"{r['setting']} ({r['scene']})" if first else r["setting"]
+            elif kind == "model":
+                text = r["scene"]
             elif kind == "table" or r["method"] in ("table replay", "ensemble"):
                 text = r["setting"]
             else:
@@ -298,7 +306,10 @@ def plot(rows, path):
 
 
 def _series(row):
-    """Chart series of a row: its kind, except tables, one series per method (order)."""
+    """Chart series of a row: its kind, except tables (one per interpolation order) and
+    models (one per model)."""
+    if row["kind"] == "model":
+        return f"model {row['method']}"
     return row["method"] if row["kind"] == "table" else row["kind"]
 
 
@@ -309,7 +320,8 @@ def _groups(rows):
 
 
 def write_outputs(rows, out_dir, commit_data=False):
-    """Write speed_accuracy.{csv,md,png} into ``out_dir``; optionally copy the CSV to DATA_FILE.
+    """Write speed_accuracy.{csv,md,png} into ``out_dir``; optionally copy the CSV to DATA_FILE
+    and the chart beside it (engine/data/speed_accuracy.png).
 
     Returns
     -------
@@ -323,9 +335,11 @@ def write_outputs(rows, out_dir, commit_data=False):
         fh.write(text + "\n")
     plot(rows, os.path.join(out_dir, "speed_accuracy.png"))
     if commit_data:
-        tmp = f"{DATA_FILE}.tmp"
-        shutil.copyfile(csv_path, tmp)
-        os.replace(tmp, DATA_FILE)
+        for src, dst in ((csv_path, DATA_FILE),
+                         (os.path.join(out_dir, "speed_accuracy.png"), DATA_FILE.with_suffix(".png"))):
+            tmp = f"{dst}.tmp"
+            shutil.copyfile(src, tmp)
+            os.replace(tmp, dst)
     return text
 
 
