@@ -25,7 +25,8 @@ ROWS = [
     ("free", "defaults", "sphere H=10 x=5", 0.0001, 2e-3, "model", 1, 10.0, 4.5),
     ("slit-fts", "defaults", "sphere H=10 x=5", 0.0006, 1e-16, "model", 1, 10.0, 4.5),
     ("free", "defaults", "sphere H=2.4 x=0.6", 0.0001, 0.5, "model", 1, 2.4, 0.1),
-    ("slit-fts", "defaults", "sphere H=2.4 x=0.6", 0.0006, 1e-15, "model", 1, 2.4, 0.1),
+    ("slit-fts", "defaults", "sphere H=2.4 x=0.6", 0.0006, 4.7e-3, "model", 1, 2.4, 0.1),
+    ("slit-multipole", "L=3", "sphere H=2.4 x=0.6", 0.0062, 1e-4, "model", 1, 2.4, 0.1),
     ("table replay", "rtol=1e-04", "orbit", 0.0007, 4e-4, "orbit", 4, 6.0, 0.02),
     ("table replay", "rtol=1e-08", "orbit", 0.0009, 3e-7, "orbit", 4, 6.0, 0.02),
     ("table interpolation", "vs direct rtol=1e-08", "orbit", 0.0009, 7e-6, "orbit", 4, 6.0, 0.02),
@@ -94,6 +95,18 @@ def test_pick_ensemble_and_missing_or_corrupt_data(data, tmp_path):
         accuracy.read_csv(bad)
 
 
+def test_pick_model_returns_the_multipole_order(data, capsys):
+    """A measured slit-multipole order is picked with its option L, and the CLI uses it."""
+    p = engine.orientation(0.0, 0.0)
+    pick = accuracy.pick_model(1e-3, 1, 2.4, 0.6, p)
+    assert (pick["method"], pick["options"]) == ("slit-multipole", {"L": 3})
+    assert accuracy.pick_model(1e-2, 1, 2.4, 0.6, p)["options"] == {}
+    assert cli.main(["response", "--n", "1", "--h", "2.4", "--x", "0.6", "--theta", "0",
+                     "--phi", "0", "--tolerance", "1e-3"]) == 0
+    out = capsys.readouterr().out
+    assert "picked model slit-multipole L=3" in out and "options L=3" in out
+
+
 def test_committed_data_holds_every_kind():
     rows = accuracy.read_csv()
     kinds = {r["kind"] for r in rows}
@@ -148,7 +161,9 @@ def test_measurements_and_chart(tmp_path):
     assert orbit[0]["error"] > orbit[1]["error"] > 0
     ens = accuracy.ensemble_rows(sizes=(20, 80), t_max=20.0)
     assert ens[0]["error"] > ens[1]["error"] > 0
-    bench = [("N=2 H=4 centre", "free", 0.4, 0.2), ("N=2 H=4 centre", "slit-fts", 2.3, 0.0)]
+    bench = [("N=2 H=4 centre", "free", "defaults", 0.4, 0.2),
+             ("N=2 H=4 centre", "slit-fts", "defaults", 2.3, 0.0),
+             ("N=2 H=4 centre", "slit-multipole", "L=3", 16.0, 0.008)]
     rows += orbit + ens + accuracy.model_rows(bench, quick=True)
     text = accuracy.write_outputs(rows, tmp_path / "out")
     for name in ("speed_accuracy.png", "speed_accuracy.csv", "speed_accuracy.md"):
