@@ -11,11 +11,15 @@ expansion of the induced force density is):
 
     int_S G(r, r') f(r') dS' = U' + Omega' x u - E.u     (u = r - r_c on S),
 
-f expanded in e_mu Y_lm(u/a), l = 0..L (Cartesian components of spherical
-harmonics of degree <= L; e_0 = e_x, e_+-1 = (e_y +- i e_z)/sqrt2, polar axis
-e_x = the wall normal), tested with the same functions.  Rotations about e_x
-commute with the walls, so the problem splits into sectors of total azimuthal
-number M = m + mu; the FTS resistance needs |M| <= 2.
+f expanded in e_mu Y_lm(u/a), l = 0..L-1 for the model order L (Cartesian
+components of spherical harmonics of degree <= L - 1, i.e. force moments up to
+order L in the paper's count, L = 1 the Stokeslet; e_0 = e_x, e_+-1 = (e_y +-
+i e_z)/sqrt2, polar axis e_x = the wall normal), tested with the same
+functions.  At L = 2 the space is the constant and linear densities (F, T, S)
+and the method is exactly the Faxén FTS level of engine.mobility.  Rotations
+about e_x commute with the walls, so one sphere's problem splits into sectors
+of total azimuthal number M = m + mu; the FTS resistance needs |M| <= 2.
+Chains couple the spheres in engine.multichain.
 
 * Free-space self part (closed form): the plane-wave expansion of the surface
   harmonics and int_0^inf j_l j_l' dt = delta_ll' pi / (2(2l+1)) (l - l' even,
@@ -30,8 +34,8 @@ number M = m + mu; the FTS resistance needs |M| <= 2.
   u_x (K.u)^l' having degrees l' +- 1.  The walls' reflection is the per-k
   toroidal / poloidal solve of §2 (denominators sinh kH, sinh^2 kH - k^2 H^2);
   its field is projected back with the conjugate moments.  The k integrand
-  grows only like k^{2L+1} e^{-2k min(x, H-x)}, so the k range stays finite at
-  any gap; the near field is left to lubrication (below).
+  grows only like k^{2L} e^{-2k min(x, H-x)} (x the centre height), so the k
+  range stays finite at any gap; the near field is left to lubrication (below).
 * Rotation invariance makes the q-angle integrand constant within a sector, so
   one angle suffices (checked in tests/test_multipole.py).
 

@@ -45,8 +45,12 @@ def test_rotation_is_unitary_and_one_sphere_paths_agree():
         assert np.abs(r_chain - r_sector).max() < 1e-12 * np.abs(r_sector).max()
 
 
+_NEAR_CONTACT_X = 0.5 + math.sin(1.0) + 1e-8       # n = 3, p_x = sin 1: lowest gap 1e-8 d
+
+
 @pytest.mark.parametrize("n,h,x,theta,phi", [(1, 1.3, 0.6, 1.0, 0.7), (2, 4.0, 1.3, 1.0, 0.7),
-                                             (5, 6.0, 2.0, 0.4, 1.9), (3, 3.5, 1.6, 1.4, 0.3)])
+                                             (5, 6.0, 2.0, 0.4, 1.9), (3, 3.5, 1.6, 1.4, 0.3),
+                                             (3, 5.0, _NEAR_CONTACT_X, 1.0, 0.0)])
 @pytest.mark.parametrize("lub", [False, True])
 def test_order_two_is_the_fts_engine(n, h, x, theta, phi, lub):
     """L = 2 spans constant and linear densities: exactly FTS (measured agreement ~1e-15).
