@@ -75,7 +75,7 @@ def _tabulate_command(args):
     parts = ["chainslit", "tabulate", "--n", str(args.n), "--h", f"{args.h:.10g}",
              "--model", args.model]
     parts += [f"--option {o}" for o in args.option]
-    for flag, val in (("--resolution", args.resolution), ("--scheduler", args.scheduler),
+    for flag, val in (("--L", args.L), ("--resolution", args.resolution), ("--scheduler", args.scheduler),
                       ("--workers", args.workers), ("--out", args.out)):
         if val is not None:
             parts += [flag, str(val)]

@@ -134,3 +134,24 @@ def test_chain_converges_in_L():
          for L in (2, 3, 4, 5)]
     steps = np.abs(np.diff(s))
     assert steps[1] < 0.5 * steps[0] and steps[2] < 0.5 * steps[1]
+
+
+def test_tabulate_with_slit_multipole(tmp_path):
+    """`chainslit tabulate --model slit-multipole --L 3` builds a store that records L and
+    answers within its own measured interpolation error of the direct engine."""
+    from engine import cli
+    from engine.tables import open_table
+
+    out = tmp_path / "mp"
+    assert cli.main(["tabulate", "--n", "1", "--h", "2.4", "--model", "slit-multipole",
+                     "--L", "3", "--resolution", "tiny", "--out", str(out),
+                     "--scheduler", "serial", "--check-samples", "40"]) == 0
+    table = open_table(1, 2.4, path=str(out), model="slit-multipole", L=3)
+    meta = table.meta
+    assert meta["options"] == {"L": 3} and "--L 3" in meta["command"]
+    p = orientation(0.3, 1.1)
+    direct = engine.chain_response(1, 2.4, 0.9, p, model="slit-multipole", L=3)
+    u, om, s = table.response(np.array([0.9]), p[None])
+    err = meta["interpolation_error"]["bands"]["gap >= 1e-3"]["max"]
+    assert np.abs(om[0] - direct.Omega).max() <= 2 * err
+    assert np.abs(s[0] - direct.S).max() / engine.S_INF <= 2 * err
