@@ -18,3 +18,14 @@ def write_csv(path, header, rows):
         w = csv.writer(fh)
         w.writerow(header)
         w.writerows(rows)
+
+
+def finish(fig, ax, path, xlabel, ylabel, title, dpi=120, legend_size=7):
+    """Label ``ax``, add its legend, save ``fig`` as PNG at ``path`` and close it."""
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.set_title(title)
+    ax.legend(fontsize=legend_size)
+    fig.tight_layout()
+    fig.savefig(path, dpi=dpi)
+    pyplot().close(fig)

@@ -52,7 +52,7 @@ from engine.fts import SYM5, from_sym5, to_sym5
 from engine.geometry import S_INF, orientation
 from engine.pairlub import (doublet_map, doublet_resistance_exact, frame_rotation,
                             rotation_to)
-from engine.plotting import pyplot, write_csv
+from engine.plotting import finish, pyplot, write_csv
 from engine.registry import E_SHEAR, OMEGA_SHEAR, chain_system, rigid_projection, strain_drive
 
 MODEL = "slit-multipole"
@@ -191,13 +191,9 @@ def run_doublet(out_dir, quick):
         ax.semilogy(ls, [r[4][key] for r in results], "--", label=f"shear response p={key}")
     ax.axhline(TOL, color="grey", lw=0.8, ls=":")
     ax.xaxis.set_major_locator(MaxNLocator(integer=True))
-    ax.set_xlabel("multipole order L")
-    ax.set_ylabel("relative error vs exact doublet")
-    ax.set_title("free touching doublet, slit-multipole vs exact (Jeffrey & Onishi)")
-    ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(os.path.join(out_dir, "doublet_convergence.png"), dpi=120)
-    plt.close(fig)
+    finish(fig, ax, os.path.join(out_dir, "doublet_convergence.png"), "multipole order L",
+           "relative error vs exact doublet",
+           "free touching doublet, slit-multipole vs exact (Jeffrey & Onishi)")
     return ex_named, results, list(shear_p)
 
 
@@ -303,13 +299,8 @@ def run_cost(out_dir, quick):
         ax.semilogy([q[0] for q in pts], [q[1] for q in pts], "x:", color=line.get_color(),
                     label=f"N={n} first call")
     ax.xaxis.set_major_locator(MaxNLocator(integer=True))
-    ax.set_xlabel("multipole order L")
-    ax.set_ylabel("seconds per chain_response")
-    ax.set_title("slit-multipole cost per evaluation")
-    ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(os.path.join(out_dir, "cost_vs_L.png"), dpi=120)
-    plt.close(fig)
+    finish(fig, ax, os.path.join(out_dir, "cost_vs_L.png"), "multipole order L",
+           "seconds per chain_response", "slit-multipole cost per evaluation")
     return series
 
 
