@@ -237,3 +237,16 @@ def test_bad_order_names_l(L):
 
 def test_numpy_integer_order_accepted():
     assert mp.check_order(np.int64(4)) == 4
+
+
+def test_single_wall_strain_functions_match_the_bispherical_solution():
+    """Independent check of the strain rows (X^G, Y^G, Y^H, X^M, Y^M, Z^M) of
+    engine.lubrication, which come from a bispherical collocation (no published values):
+    the multipole method at L = 18 agrees with every entry of the 11 x 11 sphere–wall
+    resistance to ~1e-14 at eps = 1 and 0.5 (measured 1.0e-14 and 5.1e-14; L = 12 gives
+    5.5e-13 and 2.9e-9), so 1e-11 leaves room only for round-off."""
+    for eps in (1.0, 0.5):
+        exact = near_field_resistance(eps)
+        r = mp.resistance(18, 0.5 * (1.0 + eps), math.inf, "lower")
+        scale = np.sqrt(np.outer(np.diag(exact), np.diag(exact)))
+        assert (np.abs(r - exact) / scale).max() < 1e-11
