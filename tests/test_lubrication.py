@@ -7,6 +7,7 @@ import mpmath
 import numpy as np
 import pytest
 
+from engine import bispherical as bisph
 from engine import lubrication as lub
 from engine.fts import SYM5
 
@@ -151,10 +152,10 @@ def test_tangential_near_contact_forms():
 @pytest.mark.parametrize("eps", [0.05, 0.7])
 def test_collocation_reproduces_exact_series(eps):
     ex, ey, ez = np.eye(3)
-    f0, _, s0 = lub._sphere_loads(0, eps, u=ez)
+    f0, _, s0 = bisph.sphere_loads(0, eps, u=ez)
     assert -f0[2] / (6 * PI) == pytest.approx(lub.xa_brenner(eps), rel=1e-9)
-    ft, tt, st = lub._sphere_loads(1, eps, u=ex)
-    fr, tr, sr = lub._sphere_loads(1, eps, omega=ey)
+    ft, tt, st = bisph.sphere_loads(1, eps, u=ex)
+    fr, tr, sr = bisph.sphere_loads(1, eps, omega=ey)
     f_t, t_t = lub.oneill_translation(eps)
     f_r, t_r = lub.dean_oneill_rotation(eps)
     assert -ft[0] / (6 * PI) == pytest.approx(f_t, rel=1e-9)
@@ -162,18 +163,18 @@ def test_collocation_reproduces_exact_series(eps):
     assert fr[0] / (6 * PI) == pytest.approx(f_r, rel=1e-9)
     assert -tr[1] / (8 * PI) == pytest.approx(t_r, rel=1e-9)
     # reciprocity: force / torque in a strain = -(stresslet due to translation / rotation)
-    fe, te, _ = lub._sphere_loads(1, eps, e=lub._STRAINS[1])
+    fe, te, _ = bisph.sphere_loads(1, eps, e=bisph.STRAINS[1])
     assert fe[0] == pytest.approx(-st[0, 2], rel=1e-8)
     assert te[1] == pytest.approx(-sr[0, 2], rel=1e-8)
-    f0e, _, _ = lub._sphere_loads(0, eps, e=lub._STRAINS[0])
+    f0e, _, _ = bisph.sphere_loads(0, eps, e=bisph.STRAINS[0])
     assert f0e[2] == pytest.approx(-1.5 * s0[2, 2], rel=1e-8)
 
 
 def test_collocation_free_space_stresslet():
     # far from the wall the particle stresslet is (20/3) pi a^3 E (Batchelor 1970)
     for m in (0, 1, 2):
-        _, _, s = lub._sphere_loads(m, 1e3, e=lub._STRAINS[m])
-        np.testing.assert_allclose(s, 20 / 3 * PI * lub._STRAINS[m], atol=1e-6)
+        _, _, s = bisph.sphere_loads(m, 1e3, e=bisph.STRAINS[m])
+        np.testing.assert_allclose(s, 20 / 3 * PI * bisph.STRAINS[m], atol=1e-6)
 
 
 # ------------------------------------------------------------------------------ strain couplings
@@ -226,7 +227,7 @@ def test_exact_strain_functions_follow_jeffrey_log_terms():
 
 def test_near_contact_forms_join_exact_strain_functions():
     for eps in (0.02, 0.03):
-        exact = lub._strain_scalars(eps)
+        exact = bisph.strain_scalars(eps)
         for j, name in enumerate(("XG", "YG", "YH", "XM", "YM", "ZM")):
             assert lub.near_contact(name, eps) == pytest.approx(exact[j], rel=1e-6, abs=1e-7)
 
