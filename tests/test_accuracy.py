@@ -12,6 +12,7 @@ import shutil
 
 import numpy as np
 import pytest
+from conftest import install_speed_data
 
 import engine
 from engine import accuracy, cli
@@ -39,10 +40,7 @@ ROWS = [
 @pytest.fixture
 def data(tmp_path, monkeypatch):
     """A synthetic speed-accuracy CSV installed as the data file --tolerance reads."""
-    path = tmp_path / "speed_accuracy.csv"
-    accuracy.write_csv([accuracy._row(*r) for r in ROWS], path)
-    monkeypatch.setattr(accuracy, "DATA_FILE", path)
-    return path
+    return install_speed_data(ROWS, tmp_path, monkeypatch)
 
 
 def _one_line_error(capsys, pattern):

@@ -18,6 +18,7 @@ import urllib.request
 import numpy as np
 import pandas as pd
 import pytest
+from conftest import install_speed_data
 
 pytest.importorskip("panel")
 hv = pytest.importorskip("holoviews")
@@ -196,10 +197,7 @@ SPEED_ROWS = [  # synthetic measurements: what the picks are does not depend on 
 @pytest.fixture
 def speed_data(tmp_path, monkeypatch):
     """The synthetic rows installed as the data the tolerance lookups read."""
-    path = tmp_path / "speed_accuracy.csv"
-    accuracy.write_csv([accuracy._row(*r) for r in SPEED_ROWS], path)
-    monkeypatch.setattr(accuracy, "DATA_FILE", path)
-    return path
+    return install_speed_data(SPEED_ROWS, tmp_path, monkeypatch)
 
 
 def test_tolerance_picks_the_orbit_rtol(system, speed_data):
