@@ -1,6 +1,6 @@
 """Views of the dashboard: one ``param`` class per view, each with ``panel()`` -> a layout.
 
-Every view draws frames of :mod:`app.data` with :mod:`app.plots` and offers
+Every view draws frames of :mod:`chainslit.app.data` with :mod:`chainslit.app.plots` and offers
 each plotted frame as CSV (``pn.widgets.FileDownload``).  Start-up ensembles
 are computed off the event loop, one after another, with a progress bar
 (:class:`EnsembleRunner`); finished ones are cached per (N, H, size, seed)
@@ -17,7 +17,7 @@ import pandas as pd
 import panel as pn
 import param
 
-from app import data, plots
+from chainslit.app import data, plots
 
 DEFAULT_SYSTEM = (2, 4.0)
 """System first shown by the views (if shipped)."""
@@ -26,7 +26,7 @@ DEFAULT_SYSTEM = (2, 4.0)
 def batched(method):
     """Run a view method as one document update: ``pn.io.hold(freeze=True)``.
 
-    All tabs are rendered (see app.main), so the session document is large
+    All tabs are rendered (see chainslit.app.main), so the session document is large
     and every changed model would otherwise recompute its whole model graph.
     """
     @functools.wraps(method)
@@ -55,7 +55,7 @@ class SystemView(param.Parameterized):
 
     Parameters
     ----------
-    systems : list of (n, h), the shipped tables (``app.data.systems()``).
+    systems : list of (n, h), the shipped tables (``chainslit.app.data.systems()``).
     """
 
     n = param.Selector(objects=[2], label="N (spheres in the chain)")
@@ -214,7 +214,7 @@ class OrbitExplorer(SystemView):
     phi0 = param.Number(90.0, bounds=(0.0, 360.0), step=1.0, label="φ0 [deg] (in x–y from x)")
     periods = param.Selector(objects=[0.5, 1.0, 2.0, 3.0], default=1.0, label="periods")
     t_now = param.Number(0.0, bounds=(0.0, 1.0), label="γ̇t of the chain drawing")
-    rtol = param.Number(1e-8, bounds=(1e-14, 1e-2), precedence=-1, doc="set by app.tolerance")
+    rtol = param.Number(1e-8, bounds=(1e-14, 1e-2), precedence=-1, doc="set by chainslit.app.tolerance")
 
     def __init__(self, systems, **params):
         super().__init__(systems, **params)
@@ -556,7 +556,7 @@ class TableExplorer(SystemView):
             pn.widgets.Select.from_param(self.param.function, width=200),
             pn.widgets.Checkbox.from_param(self.param.log_gap),
             download_button(self.function_frame, "functions.csv", "Download (x, c) CSV"),
-            pn.pane.Markdown("Stored functions (engine.orient): the body-frame responses to "
+            pn.pane.Markdown("Stored functions (chainslit.chain.orient): the body-frame responses to "
                              "the strains E_A (u1, u2, w3, s11, s12, s22) and E_B (u3, w1, w2, "
                              "s13, s23) at tilt cosine c = p_x; x ≤ H/2 and c ≥ 0 give the "
                              "rest by symmetry.", width=320), width=340)

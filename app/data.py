@@ -1,7 +1,7 @@
 """Data layer of the dashboard: tables, orbits, ensembles and the frames behind every plot.
 
 Everything the views show passes through a :class:`pandas.DataFrame` built
-here; :mod:`app.plots` draws that frame and the view offers the same frame as
+here; :mod:`chainslit.app.plots` draws that frame and the view offers the same frame as
 CSV, so a download holds exactly the plotted numbers.
 
 Units and normalisations are those of ``shared/design/conventions.md``:
@@ -25,10 +25,10 @@ import numpy as np
 import pandas as pd
 import panel as pn
 
-import engine
-from engine.geometry import S_INF, orientation
-from engine.orient import FUNCTION_NAMES
-from engine.tables import available_tables
+import chainslit
+from chainslit.chain.geometry import S_INF, orientation
+from chainslit.chain.orient import FUNCTION_NAMES
+from chainslit.tables.table import available_tables
 
 T_MAX = 1000.0
 """Last time of every start-up ensemble (1/gammadot), as ``chainslit rheology``."""
@@ -76,8 +76,8 @@ def system_label(n, h):
 
 @pn.cache(max_items=64)
 def table(n, h):
-    """The shipped table of (n, h) (``engine.open_table``), opened once per process."""
-    return engine.open_table(int(n), float(h))
+    """The shipped table of (n, h) (``chainslit.open_table``), opened once per process."""
+    return chainslit.open_table(int(n), float(h))
 
 
 def stored_functions(tab):
@@ -120,7 +120,7 @@ def height_range(n, h, p):
 
 @pn.cache(max_items=128)
 def orbit(n, h, x0, theta_deg, phi_deg, periods=1.0, rtol=1e-8):
-    """Replay one orbit from the shipped table (``engine.replay``).
+    """Replay one orbit from the shipped table (``chainslit.replay``).
 
     Parameters
     ----------
@@ -138,7 +138,7 @@ def orbit(n, h, x0, theta_deg, phi_deg, periods=1.0, rtol=1e-8):
     p0 = orientation(math.radians(theta_deg), math.radians(phi_deg))
     lo, hi = height_range(n, h, p0)
     x_used = min(max(float(x0), lo), hi)
-    orb = engine.replay(table(n, h), x_used, p0, 5000.0, periods=periods, rtol=rtol,
+    orb = chainslit.replay(table(n, h), x_used, p0, 5000.0, periods=periods, rtol=rtol,
                         atol=min(1e-10, 1e-2 * float(rtol)))
     return orb, x_used
 
@@ -174,7 +174,7 @@ def orbit_state(orb, t):
 # start-up ensembles
 # --------------------------------------------------------------------------
 class ChunkRunner:
-    """Runs the work chunks of ``engine.rheology.startup`` one after another.
+    """Runs the work chunks of ``chainslit.dynamics.ensembles.startup`` one after another.
 
     It provides the two methods of a ``dask.distributed.Client`` that
     ``startup(..., client=...)`` uses, ``submit`` and ``gather``, so the
@@ -210,7 +210,7 @@ def cached_ensemble(n, h, size, seed=0):
 
 
 def ensemble(n, h, size, seed=0, progress=None):
-    """Start-up ensemble (``engine.rheology.startup``) of one system, cached.
+    """Start-up ensemble (``chainslit.dynamics.ensembles.startup``) of one system, cached.
 
     Parameters
     ----------
@@ -223,7 +223,7 @@ def ensemble(n, h, size, seed=0, progress=None):
     (Startup, float)
         The result and the seconds its computation took (0 when cached).
     """
-    from engine.rheology import startup
+    from chainslit.dynamics.ensembles import startup
 
     key = _key(n, h, size, seed)
     with _LOCK:
@@ -250,7 +250,7 @@ def stress_frame(res):
 @pn.cache(max_items=16)
 def jeffery_period(n):
     """Free-space Jeffery period T_inf of an N-chain (1/gammadot, model ``free``)."""
-    from engine.freechains import bretherton_constant, jeffery_from_b
+    from chainslit.chain.freechains import bretherton_constant, jeffery_from_b
 
     return jeffery_from_b(bretherton_constant(int(n), "free"))[1]
 
@@ -288,7 +288,7 @@ def period_frame(results, bins=40, relative=False):
 
 def summary_row(n, h, res):
     """One row of the confinement summary (paper Eqs. 20–22), cached per ensemble."""
-    from engine.rheology import confinement_summary
+    from chainslit.dynamics.ensembles import confinement_summary
 
     key = (int(n), float(h), int(res.info["trajectories"]), int(res.info["seed"]))
     with _LOCK:

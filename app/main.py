@@ -1,9 +1,9 @@
-"""Composition root of the dashboard, and the ``chainslit serve`` subcommand.
+"""Composition root of the dashboard (``chainslit serve`` runs :func:`serve`).
 
 ``panel serve app/main.py`` serves :func:`create_app` (``.servable()`` below);
 ``chainslit serve --port P --address A [--tolerance TOL]`` does the same
 through ``pn.serve``; TOL is the initial value of the tolerance control
-shared by the views (:mod:`app.tolerance`).
+shared by the views (:mod:`chainslit.app.tolerance`).
 Panel, HoloViews and the engine are imported inside the functions, so that
 ``chainslit --help`` stays fast and works without the ``dashboard`` extra.
 Every JavaScript and CSS resource is served by the Panel server itself: the
@@ -30,7 +30,7 @@ def create_app(tolerance=None):
     Parameters
     ----------
     tolerance : float or str, optional
-        Initial value of the tolerance control (default off; see app.tolerance).
+        Initial value of the tolerance control (default off; see chainslit.app.tolerance).
 
     Returns
     -------
@@ -38,7 +38,8 @@ def create_app(tolerance=None):
     """
     import panel as pn
 
-    from app import components, data, tolerance as tol
+    from chainslit.app import components, data
+    from chainslit.app import tolerance as tol
 
     pn.extension()
     systems = data.systems()
@@ -83,11 +84,11 @@ def serve(port=DEFAULT_PORT, address=DEFAULT_ADDRESS, origins=(), show=False, to
     """
     import panel as pn
 
-    from app import data
+    from chainslit.app import data
 
     systems = data.systems()
     if systems:  # open the first table and load the compiled orbit stepper once
-        from engine.orbits import replay
+        from chainslit.dynamics.orbits import replay
 
         replay(data.table(*systems[0]), 0.5 * systems[0][1], (0.0, 1.0, 0.0), 1.0)
     hosts = {f"{address}:{port}", f"localhost:{port}", f"127.0.0.1:{port}", *origins}
@@ -97,42 +98,6 @@ def serve(port=DEFAULT_PORT, address=DEFAULT_ADDRESS, origins=(), show=False, to
 
     pn.serve(session, port=port, address=address, websocket_origin=sorted(hosts),
              show=show, title="chainslit dashboard")
-
-
-def add_serve_arguments(parser):
-    """Serve the interactive dashboard over the shipped tables (needs no internet)."""
-    parser.add_argument("--port", type=int, default=DEFAULT_PORT,
-                        help="TCP port (default %(default)s; 0 picks a free one)")
-    parser.add_argument("--address", default=DEFAULT_ADDRESS,
-                        help="address to listen on (default %(default)s)")
-    parser.add_argument("--allow-websocket-origin", action="append", default=[],
-                        metavar="HOST[:PORT]",
-                        help="extra allowed browser origin, repeatable (e.g. for a tunnel)")
-    parser.add_argument("--show", action="store_true", help="open a browser tab")
-    parser.add_argument("--tolerance", default=None, metavar="TOL",
-                        help="initial value of the dashboard's tolerance control ('off' or a "
-                             "number > 0): the orbit explorer picks the cheapest measured "
-                             "integrator rtol, the ensemble views the smallest ensemble, whose "
-                             "error (engine/data/speed_accuracy.csv) is <= TOL (default off)")
-
-
-def run_serve(args):
-    """Run the dashboard server (see :func:`add_serve_arguments`); returns 0 when stopped."""
-    if not 0 <= args.port <= 65535:
-        raise ValueError(f"--port must be in 0..65535, got {args.port}")
-    from engine.accuracy import check_tolerance
-
-    text = args.tolerance
-    tolerance = (None if text is None or text.strip().lower() == "off"
-                 else check_tolerance(text))
-    try:
-        import holoviews  # noqa: F401
-        import panel  # noqa: F401
-    except ImportError as exc:
-        raise ValueError(f"the dashboard needs the 'dashboard' extra ({exc}); install it with "
-                         "pip install -e '.[dashboard]'") from None
-    serve(args.port, args.address, args.allow_websocket_origin, args.show, tolerance)
-    return 0
 
 
 if __name__.startswith("bokeh"):

@@ -1,4 +1,4 @@
-"""Pure plotting functions of the dashboard: DataFrames of :mod:`app.data` in, HoloViews out.
+"""Pure plotting functions of the dashboard: DataFrames of :mod:`chainslit.app.data` in, HoloViews out.
 
 No function here reads files, keeps state or touches widgets, so each can be
 tested alone.  Axis labels carry units and the paper's normalisations: time
@@ -56,7 +56,7 @@ def orbit_plots(frame, marker=None, title=""):
 
     Parameters
     ----------
-    frame : DataFrame of :func:`app.data.orbit_frame`.
+    frame : DataFrame of :func:`chainslit.app.data.orbit_frame`.
     marker : HoloViews element or DynamicMap, optional, overlaid on every panel
         (e.g. an ``hv.VLine`` at the chain drawing's time).
     title : str, title of the first panel.
@@ -93,7 +93,7 @@ def chain_view(frame, h, view="y", title=""):
 
     Parameters
     ----------
-    frame : DataFrame of :func:`app.data.chain_frame` (sphere centres, d).
+    frame : DataFrame of :func:`chainslit.app.data.chain_frame` (sphere centres, d).
     h : float, wall separation H/d; the walls are the lines x = 0 and x = H.
     view : "y" (side view, flow horizontal) or "z" (end view, vorticity horizontal).
     title : str, prefix of the title.
@@ -139,7 +139,7 @@ def period_plot(frame, relative=False):
 
     Parameters
     ----------
-    frame : DataFrame of :func:`app.data.period_frame`.
+    frame : DataFrame of :func:`chainslit.app.data.period_frame`.
     relative : whether its T column is log10(gammadot (T - T_inf)).
 
     Returns
@@ -186,7 +186,7 @@ def stress_panel(frame, row, column, median_period, title=""):
 
     Parameters
     ----------
-    frame : DataFrame of :func:`app.data.stress_frame`.
+    frame : DataFrame of :func:`chainslit.app.data.stress_frame`.
     row : index into :data:`STRESS_ROWS` (S_xy, S1, S2).
     column : 0 all times, 1 the onset (3 median periods), 2 the last 3 median periods.
     median_period : float, median orbit period (1/gammadot) setting the zooms.
@@ -220,7 +220,7 @@ def stress_plot(frame, median_period, title=""):
 
     Parameters
     ----------
-    frame : DataFrame of :func:`app.data.stress_frame`.
+    frame : DataFrame of :func:`chainslit.app.data.stress_frame`.
     median_period : float, median orbit period (1/gammadot) setting the zooms.
     title : str.
 
@@ -242,7 +242,7 @@ def confinement_plot(frame):
 
     Parameters
     ----------
-    frame : DataFrame of :func:`app.data.confinement_frame`.
+    frame : DataFrame of :func:`chainslit.app.data.confinement_frame`.
 
     Returns
     -------
@@ -286,7 +286,7 @@ def angle_map(frame, label, title=""):
 
     Parameters
     ----------
-    frame : DataFrame of :func:`app.data.angle_frame` (theta slowest).
+    frame : DataFrame of :func:`chainslit.app.data.angle_frame` (theta slowest).
     label : str, the quantity with its unit.
     title : str.
 
@@ -311,7 +311,7 @@ def function_map(frame, label, log_gap=False, title=""):
 
     Parameters
     ----------
-    frame : DataFrame of :func:`app.data.function_frame` (gap-major nodes).
+    frame : DataFrame of :func:`chainslit.app.data.function_frame` (gap-major nodes).
     label : str, the function with its unit.
     log_gap : plot against log10 of the lowest sphere's gap eps instead of x.
     title : str.
@@ -367,7 +367,7 @@ def speed_accuracy_plot(frame, floor=1e-16):
 
     Parameters
     ----------
-    frame : DataFrame of :func:`app.data.bench_frame`.
+    frame : DataFrame of :func:`chainslit.app.data.bench_frame`.
     floor : errors below this (an exact match) are drawn at ``floor``.
 
     Returns

@@ -3,18 +3,18 @@
 One :class:`ToleranceControl` per session holds the text of one widget shared
 by every view: ``off`` or a tolerance > 0 on the measured error.  Each view it
 applies to gets a link that turns the tolerance into the view's setting with
-the lookups of ``chainslit orbit|rheology --tolerance`` (engine.accuracy) and
+the lookups of ``chainslit orbit|rheology --tolerance`` (chainslit.measure.lookup) and
 shows one line saying what it picked and why:
 
-* the orbit explorer integrates with the rtol of :func:`engine.accuracy.pick_orbit`.
+* the orbit explorer integrates with the rtol of :func:`chainslit.measure.lookup.pick_orbit`.
   The dashboard replays tables only; when the pick is the direct engine, the
   view uses the finest measured table rtol and says that it does not meet the
   tolerance;
 * the ensemble views (period distribution, stress decay, confinement summary)
-  use the ensemble size of :func:`engine.accuracy.pick_ensemble`, capped at the
+  use the ensemble size of :func:`chainslit.measure.lookup.pick_ensemble`, capped at the
   largest size the view offers.
 
-The lookups read the measured rows (``engine/data/speed_accuracy.csv``); the
+The lookups read the measured rows (``engine/measure/data/speed_accuracy.csv``); the
 errors are those of the measured scene, which the line names.  A tolerance
 that does not parse, or that no measured setting meets, shows the lookup's
 message in the line and leaves the view at its default.  Nothing here raises.
@@ -24,13 +24,14 @@ import math
 import panel as pn
 import param
 
-from engine import accuracy
+from chainslit.measure import lookup
+from chainslit.measure.speeddata import read_csv
 
 PRESETS = ("off", "1e-2", "1e-3", "1e-4", "1e-5", "1e-6", "1e-7", "1e-8")
 """Values offered by the widget (any other number > 0 may be typed)."""
 
 DEFAULT_RTOL = 1e-8
-"""rtol of the orbit explorer with the tolerance off (``engine.replay``'s default)."""
+"""rtol of the orbit explorer with the tolerance off (``chainslit.replay``'s default)."""
 
 
 def fmt(value, digits=2):
@@ -63,7 +64,7 @@ def read(text):
     """
     if text is None or str(text).strip().lower() in ("", "off", "none"):
         return None
-    return accuracy.check_tolerance(str(text).strip())
+    return lookup.check_tolerance(str(text).strip())
 
 
 class Setting(dict):
@@ -74,10 +75,10 @@ class Setting(dict):
 def finest_table_orbit(path=None):
     """The measured table replay of smallest rtol, with the error :func:`pick_orbit` gives it.
 
-    As in ``engine.accuracy.pick_orbit``: the integration error against
+    As in ``chainslit.measure.lookup.pick_orbit``: the integration error against
     rtol = 1e-12 plus the measured table interpolation error.
     """
-    rows = [r for r in accuracy.read_csv(path) if r["kind"] == "orbit"]
+    rows = [r for r in read_csv(path) if r["kind"] == "orbit"]
     interp = next((r["error"] for r in rows if r["method"] == "table interpolation"), 0.0)
     table = [dict(r, rtol=float(r["setting"].split("=", 1)[1]))
              for r in rows if r["method"] == "table replay"]
@@ -99,7 +100,7 @@ def orbit_setting(text, path=None):
         tol = read(text)
         if tol is None:
             return Setting(value=None, text="", ok=True)
-        pick = accuracy.pick_orbit(tol, path)
+        pick = lookup.pick_orbit(tol, path)
         where = "table" if pick["source"] == "table" else "direct engine"
         head = (f"tolerance {fmt(tol)} → picked rtol={fmt(pick['rtol'])} ({where}, measured "
                 f"error {fmt(pick['error'])}, cost {_cost(pick['cost_s'])})")
@@ -128,7 +129,7 @@ def ensemble_setting(text, limit, path=None):
         tol = read(text)
         if tol is None:
             return Setting(value=None, text="", ok=True)
-        pick = accuracy.pick_ensemble(tol, path)
+        pick = lookup.pick_ensemble(tol, path)
         size = pick["trajectories"]
         head = (f"tolerance {fmt(tol)} → picked {size} trajectories (measured error "
                 f"{fmt(pick['error'])}, cost {_cost(pick['cost_s'])})")
@@ -163,7 +164,7 @@ class ToleranceControl(param.Parameterized):
     def panel(self):
         """The widget with a line saying what it does."""
         return pn.Row(self.widget(), pn.pane.Markdown(
-            "Tolerance on the error measured by `chainslit bench` (engine/data/"
+            "Tolerance on the error measured by `chainslit bench` (engine/measure/data/"
             "speed_accuracy.csv): the orbit explorer picks the integrator rtol, the ensemble "
             "views the number of trajectories, each the cheapest measured one that meets it.",
             width=700))

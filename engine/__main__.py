@@ -1,4 +1,4 @@
 """Run the ``chainslit`` command line as ``python -m engine``."""
-from engine.cli import main
+from chainslit.cli.main import main
 
 raise SystemExit(main())

@@ -18,10 +18,12 @@ import tempfile
 import time
 from pathlib import Path
 
-from engine import tablebuild, tablestore
+from chainslit.tables import build as tablebuild
+from chainslit.tables import executors
+from chainslit.tables import store as tablestore
 
 TABLE1_H = (1.01, 1.05, 1.2, 1.6, 2.4, 3.5, 7.0, 10.0)
-"""Wall separations of the paper's Table I (engine.sphere.TABLE1)."""
+"""Wall separations of the paper's Table I (chainslit.chain.sphere.TABLE1)."""
 
 DEMO = (1, 2.4)
 """The demonstration table kept in the repository (seconds to build)."""
@@ -91,7 +93,7 @@ def benchmark(n, h, workers, check_samples):
 def main(argv=None):
     """Command-line entry point; returns the exit code."""
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--out", default=str(tablestore.DEFAULT_DIR), help="tables directory")
+    parser.add_argument("--out", default=str(tablestore.shipped_dir()), help="tables directory")
     parser.add_argument("--only", nargs="*", default=None, metavar="N:H", help="subset to build")
     parser.add_argument("--demo", action="store_true", help="only the demonstration table")
     parser.add_argument("--list", action="store_true", help="print the shipped set and exit")
@@ -111,7 +113,7 @@ def main(argv=None):
     todo = [DEMO] if args.demo else (_parse_pairs(args.only) if args.only else shipped())
     out = Path(args.out)
     total = time.perf_counter()
-    with tablebuild.local_client(args.workers) as client:
+    with executors.local_client(args.workers) as client:
         for n, h in todo:
             start = time.perf_counter()
             rep = tablebuild.build_table(n, h, out=out, scheduler=client,

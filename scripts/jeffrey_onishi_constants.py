@@ -1,5 +1,5 @@
 #!/usr/bin/env python
-"""Reproduce the near-field constants c_f of ``engine.pairlub.NEAR_FIELD``.
+"""Reproduce the near-field constants c_f of ``chainslit.hydro.pairlub.NEAR_FIELD``.
 
 For two equal spheres (size ratio lambda = 1) at scaled gap xi = r/a - 2 each
 two-sphere resistance function has the near-field form
@@ -20,7 +20,7 @@ program implements, from scratch and with numpy only,
 3. the matching sums for the constants, their tail beyond the truncation
    order, and an error estimate;
 
-and prints the 22 constants next to ``engine.pairlub.NEAR_FIELD``
+and prints the 22 constants next to ``chainslit.hydro.pairlub.NEAR_FIELD``
 (X^C has a closed form, zeta functions, and is printed for completeness).
 
 Sources
@@ -39,7 +39,7 @@ checked against J&O's
 published far-field polynomials and Townsend's published lambda = 1
 partial sums (tests/test_jo_constants.py).  With
 s' = 2 r / (a_1 + a_2) and xi = s' - 2 (= r/a - 2 for lambda = 1) this is the
-normalisation of ``engine.pairlub`` (checked by ``closed_form_singular``
+normalisation of ``chainslit.hydro.pairlub`` (checked by ``closed_form_singular``
 against NEAR_FIELD's p_f, l_f).
 
 Recurrences (T (5)-(8), (18), J&O (4.6)-(4.11), (7.3)-(7.5), J (58),
@@ -503,7 +503,7 @@ def closed_form_singular(lam=Fraction(1)):
     """(p_f, l_f) of the near-field form of each NEAR_FIELD function (exact at lam).
 
     The pole and log coefficients in the normalisation of T (16)-(46), i.e.
-    that of ``engine.pairlub`` at lambda = 1 (X^C, Z^M: none).
+    that of ``chainslit.hydro.pairlub`` at lambda = 1 (X^C, Z^M: none).
     """
     g = g_functions(lam)
     out = {}
@@ -643,13 +643,15 @@ def townsend_partial_sums(sequences):
 # Command line
 # ---------------------------------------------------------------------------
 def _near_field_table():
-    from engine.pairlub import NEAR_FIELD  # the package is installed (make setup)
+    from chainslit.hydro.pairlub import (
+        NEAR_FIELD,  # the package is installed (make setup)
+    )
 
     return NEAR_FIELD
 
 
 def main(argv=None):
-    """Print the constants next to engine.pairlub.NEAR_FIELD; return 0."""
+    """Print the constants next to chainslit.hydro.pairlub.NEAR_FIELD; return 0."""
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--order", type=int, default=DEFAULT_ORDER,
                     help=f"truncation order K of the sums (default {DEFAULT_ORDER}; >= 30)")

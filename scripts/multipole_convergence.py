@@ -9,12 +9,12 @@ Three measurements, each written as CSV + PNG (the data beside every figure)
 and collected in ``summary.md``:
 
 1. Free-space touching doublet (N = 2, h = inf), L = 2..10, against the exact
-   doublet of engine.pairlub.doublet_resistance_exact (Jeffrey & Onishi 1984,
+   doublet of chainslit.hydro.pairlub.doublet_resistance_exact (Jeffrey & Onishi 1984,
    Jeffrey 1992; axial drag per sphere 0.64514, Stimson & Jeffery 1926):
-   the 11 x 11 doublet resistance Pi^T R_L Pi (Pi = engine.pairlub.doublet_map,
+   the 11 x 11 doublet resistance Pi^T R_L Pi (Pi = chainslit.hydro.pairlub.doublet_map,
    body frame, axis e_x, origin at the contact point), its named entries, the
    largest entry error normalised as |dR_ij| / sqrt(R_ii R_jj), and the free
-   doublet's response in shear (engine.chain_response with h = inf) against
+   doublet's response in shear (chainslit.chain_response with h = inf) against
    the exact resistance rotated to the lab frame.
    -> doublet_convergence.{csv,png}
 2. Chains N = 2..5 in the slit at the paper's configurations (H = 6 midplane,
@@ -47,13 +47,18 @@ import time
 import numpy as np
 from matplotlib.ticker import MaxNLocator
 
-import engine
-from engine.fts import SYM5, from_sym5, to_sym5
-from engine.geometry import S_INF, orientation
-from engine.pairlub import (doublet_map, doublet_resistance_exact, frame_rotation,
-                            rotation_to)
-from engine.plotting import finish, pyplot, write_csv
-from engine.registry import E_SHEAR, OMEGA_SHEAR, chain_system, rigid_projection, strain_drive
+import chainslit
+from chainslit.chain.geometry import S_INF, orientation
+from chainslit.chain.registry import chain_system
+from chainslit.figures.plotting import finish, pyplot, write_csv
+from chainslit.hydro.fts import SYM5, from_sym5, to_sym5
+from chainslit.hydro.pairlub import (
+    doublet_map,
+    doublet_resistance_exact,
+    frame_rotation,
+    rotation_to,
+)
+from chainslit.hydro.rigid import E_SHEAR, OMEGA_SHEAR, rigid_projection, strain_drive
 
 MODEL = "slit-multipole"
 A = 0.5
@@ -106,7 +111,7 @@ def doublet_shear(r11):
 
     (U', Omega') = Y solves R[:6, :6] Y = R[:6, 6:] E5 (force- and torque-free,
     V = (Y, -E5)); S = -from_sym5(R[6:, :6] Y - R[6:, 6:] E5) as in
-    engine.registry.solve_rigid.  Returns (Omega (3,), S (3, 3)).
+    chainslit.hydro.rigid.solve_rigid.  Returns (Omega (3,), S (3, 3)).
     """
     e5 = to_sym5(E_SHEAR)
     y = np.linalg.solve(r11[:6, :6], r11[:6, 6:] @ e5)
@@ -157,11 +162,11 @@ def run_doublet(out_dir, quick):
         e_entry = entry_error(r_body, ex_body)
         shear_err, shear_check = {}, 0.0
         for key, p in shear_p.items():
-            resp = engine.chain_response(2, math.inf, 0.0, p, model=MODEL, L=L)
+            resp = chainslit.chain_response(2, math.inf, 0.0, p, model=MODEL, L=L)
             om_ref, s_ref = shear_ref[key]
             shear_err[key] = max(np.max(np.abs(resp.Omega - om_ref)),
                                  np.max(np.abs(resp.S - s_ref)) / S_INF)
-            # consistency of this script's lab-frame solve with engine.chain_response
+            # consistency of this script's lab-frame solve with chainslit.chain_response
             sys_l = chain_system(2, math.inf, 0.0, p, model=MODEL, L=L)
             om_l, s_l = doublet_shear(lab_doublet_resistance(sys_l[0], p))
             shear_check = max(shear_check, np.max(np.abs(om_l - resp.Omega)),
@@ -216,7 +221,7 @@ def run_chains(out_dir, quick, extra=0):
         data = {}
         for L in range(2, lmax + 1):
             t0 = time.perf_counter()
-            resp = engine.chain_response(n, h, x, p, model=MODEL, L=L)
+            resp = chainslit.chain_response(n, h, x, p, model=MODEL, L=L)
             dt = time.perf_counter() - t0
             data[L] = (resp, dt)
             print(f"  {label} L={L}: S_xy/S_INF {resp.S[0, 1] / S_INF:.6f} "
@@ -270,18 +275,18 @@ def run_chains(out_dir, quick, extra=0):
 def run_cost(out_dir, quick):
     rows, series = [], {}
     # one-time process costs (lazy imports, lubrication data) stay out of the first L = 2 call
-    engine.chain_response(1, 3.0, 1.5, p_of(PBENCH), model=MODEL, L=2)
+    chainslit.chain_response(1, 3.0, 1.5, p_of(PBENCH), model=MODEL, L=2)
     for n, h, x, ang, lmax in cost_configs(quick):
         p = p_of(ang)
         for L in range(2, lmax + 1):
             t0 = time.perf_counter()
-            engine.chain_response(n, h, x, p, model=MODEL, L=L)
+            chainslit.chain_response(n, h, x, p, model=MODEL, L=L)
             cold = time.perf_counter() - t0
             times, j = [], 0
             while len(times) < REPEATS or (len(times) < MAX_REPEATS and sum(times) < 2.0):
                 j += 1
                 t0 = time.perf_counter()
-                engine.chain_response(n, h, x + 1e-3 * j, p, model=MODEL, L=L)
+                chainslit.chain_response(n, h, x + 1e-3 * j, p, model=MODEL, L=L)
                 times.append(time.perf_counter() - t0)
             med, best = float(np.median(times)), min(times)
             rows.append([n, h, x, ang[0], ang[1], L, cold, best, med, max(times), len(times)])
@@ -316,7 +321,7 @@ def write_summary(out_dir, doublet, chains, cost, flags, elapsed):
              f"Generated by scripts/multipole_convergence.py{flags} "
              f"in {elapsed:.0f} s. Threshold for \"L for 0.1 %\": relative error < {TOL:g}.", "",
              "## 1. Free touching doublet (N = 2, h = inf) vs exact", "",
-             "Exact (engine.pairlub.doublet_resistance_exact; axial = Stimson & Jeffery "
+             "Exact (chainslit.hydro.pairlub.doublet_resistance_exact; axial = Stimson & Jeffery "
              "0.64514): " + ", ".join(f"{k} {ex_named[k]:.5f}" for k in DOUBLET_KEYS) + ".", "",
              "Relative errors (max entry = max |dR_ij| / sqrt(R_ii R_jj) over the 11 x 11 "
              "body-frame resistance; shear = max over Omega and S/S_INF of the free doublet "
@@ -335,7 +340,7 @@ def write_summary(out_dir, doublet, chains, cost, flags, elapsed):
     lines += ["", "Smallest L with relative error < 1e-3: "
               + ", ".join(f"{k} L={v}" for k, v in first.items()) + ".",
               "The exact values themselves carry <= 1e-5 (A, C) to <= 1e-4 (G, M) relative "
-              "uncertainty (engine.pairlub), which sets the floor at high L.", "",
+              "uncertainty (chainslit.hydro.pairlub), which sets the floor at high L.", "",
               "## 2. Chains in the slit: error against the highest L", "",
               "err = max over U, Omega (gammadot units) and S/S_INF of |X_L - X_Lmax|; "
               "rel S_xy = |dS_xy| / |S_xy(Lmax)|.  Reference uncertainty = the same "
@@ -374,7 +379,7 @@ def write_summary(out_dir, doublet, chains, cost, flags, elapsed):
               "'> n' = not reached below Lmax.  Convergence is algebraic (touching spheres, "
               "no sphere–sphere lubrication), so errors against Lmax are lower bounds."
               + (f" Reference-limited: {', '.join(notes)}." if notes else ""), "",
-              "## 3. Cost per evaluation (engine.chain_response, seconds)", "",
+              "## 3. Cost per evaluation (chainslit.chain_response, seconds)", "",
               "Run first, in a fresh process.  first = the first call at that L (fills the "
               "L-dependent caches: basis data, quadrature rules, free-space pair blocks; for "
               "N = 5 the spacing-1 pair block is already cached by N = 2); warm = min "
@@ -389,7 +394,7 @@ def write_summary(out_dir, doublet, chains, cost, flags, elapsed):
         by = {q[0]: q for q in pts}
         lines.append(f"| {n} | " + " | ".join(
             f"{by[L][3]:.3f} ({by[L][2]:.3f})" if L in by else "" for L in ls_all) + " |")
-    lines.append(f"| first call | " + " | ".join("" for _ in ls_all) + " |")
+    lines.append("| first call | " + " | ".join("" for _ in ls_all) + " |")
     for n, pts in cost.items():
         by = {q[0]: q for q in pts}
         lines.append(f"| {n} | " + " | ".join(

@@ -1,8 +1,8 @@
-"""Speed against accuracy (engine.accuracy) and stability where methods fail (README table).
+"""Speed against accuracy (chainslit.measure.accuracy) and stability where methods fail (README table).
 
 The selection tests use a small synthetic CSV so they do not depend on the
 numbers of the committed data file; one test checks that the committed file
-(engine/data/speed_accuracy.csv) holds every kind of measurement.  The
+(engine/measure/data/speed_accuracy.csv) holds every kind of measurement.  The
 stability tests are the rows of the README's "Stability where methods fail".
 """
 import json
@@ -12,12 +12,13 @@ import shutil
 
 import numpy as np
 import pytest
-from conftest import install_speed_data
 
-import engine
-from engine import accuracy, cli
-from engine.orbits import replay, start_state
-from engine.tables import Table, open_table
+import chainslit
+from chainslit.cli import main as cli
+from chainslit.dynamics.orbits import replay, start_state
+from chainslit.figures import chart
+from chainslit.measure import accuracy, lookup, speeddata
+from chainslit.tables.table import Table, open_table
 
 ROWS = [
     ("free", "defaults", "N=2 H=4 centre", 0.0004, 0.2, "model", 2, 4.0, 1.0),
@@ -38,9 +39,9 @@ ROWS = [
 
 
 @pytest.fixture
-def data(tmp_path, monkeypatch):
+def data(speed_data):
     """A synthetic speed-accuracy CSV installed as the data file --tolerance reads."""
-    return install_speed_data(ROWS, tmp_path, monkeypatch)
+    return speed_data(ROWS)
 
 
 def _one_line_error(capsys, pattern):
@@ -56,49 +57,49 @@ def _one_line_error(capsys, pattern):
 # --------------------------------------------------------------------------
 def test_pick_model_is_the_cheapest_meeting_tol_on_the_nearest_scene(data):
     p = start_state(80.0, 60.0)
-    assert accuracy.pick_model(0.5, 2, 4.0, 2.0, p)["method"] == "free"
-    pick = accuracy.pick_model(0.05, 3, 5.0, 2.5, p)
+    assert lookup.pick_model(0.5, 2, 4.0, 2.0, p)["method"] == "free"
+    pick = lookup.pick_model(0.05, 3, 5.0, 2.5, p)
     assert pick["method"] == "superposition" and "N=2 H=4 centre" in pick["reason"]
-    assert accuracy.pick_model(1e-3, 2, 4.0, 2.0, p)["method"] == "slit-fts"
-    assert accuracy.pick_model(1e-2, 1, 10.0, 5.0, p)["method"] == "free"
-    assert accuracy.pick_model(1e-2, 1, 2.4, 0.6, p)["method"] == "slit-fts"  # near a wall
+    assert lookup.pick_model(1e-3, 2, 4.0, 2.0, p)["method"] == "slit-fts"
+    assert lookup.pick_model(1e-2, 1, 10.0, 5.0, p)["method"] == "free"
+    assert lookup.pick_model(1e-2, 1, 2.4, 0.6, p)["method"] == "slit-fts"  # near a wall
     with pytest.raises(ValueError, match=r"no measured model .* meets --tolerance 1e-20"):
-        accuracy.pick_model(1e-20, 2, 4.0, 2.0, p)
+        lookup.pick_model(1e-20, 2, 4.0, 2.0, p)
     for bad in (0.0, -1.0, math.nan, math.inf, "x"):
         with pytest.raises(ValueError, match="--tolerance must be"):
-            accuracy.pick_model(bad, 2, 4.0, 2.0, p)
+            lookup.pick_model(bad, 2, 4.0, 2.0, p)
 
 
 def test_pick_orbit_adds_the_interpolation_error_and_can_pick_direct(data):
-    pick = accuracy.pick_orbit(1e-3)
+    pick = lookup.pick_orbit(1e-3)
     assert (pick["source"], pick["rtol"]) == ("table", 1e-4)
     assert pick["error"] == pytest.approx(4e-4 + 7e-6)
-    pick = accuracy.pick_orbit(1e-5)
+    pick = lookup.pick_orbit(1e-5)
     assert (pick["source"], pick["rtol"]) == ("table", 1e-8)
-    assert accuracy.pick_orbit(1e-6)["source"] == "direct"
+    assert lookup.pick_orbit(1e-6)["source"] == "direct"
     with pytest.raises(ValueError, match="smallest measured error is 3e-07"):
-        accuracy.pick_orbit(1e-8)
+        lookup.pick_orbit(1e-8)
 
 
 def test_pick_ensemble_and_missing_or_corrupt_data(data, tmp_path):
-    assert accuracy.pick_ensemble(0.1)["trajectories"] == 100
-    assert accuracy.pick_ensemble(0.05)["trajectories"] == 1000
+    assert lookup.pick_ensemble(0.1)["trajectories"] == 100
+    assert lookup.pick_ensemble(0.05)["trajectories"] == 1000
     with pytest.raises(ValueError, match="no measured ensemble size meets"):
-        accuracy.pick_ensemble(0.001)
+        lookup.pick_ensemble(0.001)
     with pytest.raises(FileNotFoundError, match="--commit-data"):
-        accuracy.pick_ensemble(0.1, path=tmp_path / "none.csv")
+        lookup.pick_ensemble(0.1, path=tmp_path / "none.csv")
     bad = tmp_path / "bad.csv"
     bad.write_text("method,setting\nfree,defaults\n")
     with pytest.raises(ValueError, match="line 2 is not a speed-accuracy row"):
-        accuracy.read_csv(bad)
+        speeddata.read_csv(bad)
 
 
 def test_pick_model_returns_the_multipole_order(data, capsys):
     """A measured slit-multipole order is picked with its option L, and the CLI uses it."""
-    p = engine.orientation(0.0, 0.0)
-    pick = accuracy.pick_model(1e-3, 1, 2.4, 0.6, p)
+    p = chainslit.orientation(0.0, 0.0)
+    pick = lookup.pick_model(1e-3, 1, 2.4, 0.6, p)
     assert (pick["method"], pick["options"]) == ("slit-multipole", {"L": 3})
-    assert accuracy.pick_model(1e-2, 1, 2.4, 0.6, p)["options"] == {}
+    assert lookup.pick_model(1e-2, 1, 2.4, 0.6, p)["options"] == {}
     assert cli.main(["response", "--n", "1", "--h", "2.4", "--x", "0.6", "--theta", "0",
                      "--phi", "0", "--tolerance", "1e-3"]) == 0
     out = capsys.readouterr().out
@@ -106,11 +107,11 @@ def test_pick_model_returns_the_multipole_order(data, capsys):
 
 
 def test_committed_data_holds_every_kind():
-    rows = accuracy.read_csv()
+    rows = speeddata.read_csv()
     kinds = {r["kind"] for r in rows}
     assert kinds == {"model", "table", "orbit", "ensemble"}
     assert all(math.isfinite(r["cost_s"]) and r["cost_s"] > 0 for r in rows)
-    assert {r["method"] for r in rows if r["kind"] == "model"} == set(engine.models())
+    assert {r["method"] for r in rows if r["kind"] == "model"} == set(chainslit.models())
     table = [(r["method"], r["setting"]) for r in rows if r["kind"] == "table"]
     settings = {s for _, s in table}
     assert sorted(table) == sorted((m, s) for m in ("table cubic", "table linear")
@@ -163,10 +164,10 @@ def test_measurements_and_chart(tmp_path):
              ("N=2 H=4 centre", "slit-fts", "defaults", 2.3, 0.0),
              ("N=2 H=4 centre", "slit-multipole", "L=3", 16.0, 0.008)]
     rows += orbit + ens + accuracy.model_rows(bench, quick=True)
-    text = accuracy.write_outputs(rows, tmp_path / "out")
+    text = chart.write_outputs(rows, tmp_path / "out")
     for name in ("speed_accuracy.png", "speed_accuracy.csv", "speed_accuracy.md"):
         assert (tmp_path / "out" / name).stat().st_size > 0
-    back = accuracy.read_csv(tmp_path / "out" / "speed_accuracy.csv")
+    back = speeddata.read_csv(tmp_path / "out" / "speed_accuracy.csv")
     assert [r["setting"] for r in back] == [r["setting"] for r in rows]
     assert "| table N=2 H=4 | table cubic | tiny 12x12 |" in text
     assert "| table N=2 H=4 | table linear | tiny 12x12 |" in text
@@ -182,7 +183,7 @@ GAPS = [1e-2, 1e-4, 1e-6, 1e-8, 1e-10]
 def test_gaps_down_to_the_floor_are_finite_and_monotone():
     """Sphere and flat dimer at gap 1e-2 .. 1e-10: finite; U_y and Omega_z fall, S_xy grows."""
     for n, p in ((1, np.array([1.0, 0.0, 0.0])), (2, np.array([0.0, 1.0, 0.0]))):
-        rs = [engine.chain_response(n, 4.0, 0.5 + g, p) for g in GAPS]
+        rs = [chainslit.chain_response(n, 4.0, 0.5 + g, p) for g in GAPS]
         uy = np.array([r.U[1] for r in rs])
         wz = np.array([r.Omega[2] for r in rs])
         sxy = np.array([r.S[0, 1] for r in rs])
@@ -198,7 +199,7 @@ def test_gaps_down_to_the_floor_are_finite_and_monotone():
 def test_narrow_slit_sphere_direct_and_table_agree(h):
     """H -> 1: the midplane sphere moves with the midplane fluid (symmetry), spins below 1/2."""
     p = np.array([1.0, 0.0, 0.0])
-    r = engine.chain_response(1, h, h / 2, p)
+    r = chainslit.chain_response(1, h, h / 2, p)
     U, Om, _ = open_table(1, h).response([h / 2], [p])
     assert r.U[1] == pytest.approx(h / 2, rel=1e-12) and 0 < r.Omega[2] < 0.5
     assert Om[0, 2] == pytest.approx(r.Omega[2], rel=1e-6) and U[0, 1] == pytest.approx(h / 2)
@@ -208,8 +209,8 @@ def test_chain_spanning_the_channel():
     """H < N: a chain that cannot fit is a clear error; the shipped jammed table refuses
     orientations beyond its tilt range (outside-domain status in replay)."""
     with pytest.raises(ValueError, match="chain does not fit between the walls"):
-        engine.chain_response(4, 3.0, 1.5, np.array([1.0, 0.0, 0.0]))
-    assert np.all(np.isfinite(engine.chain_response(4, 3.0, 1.5, np.array([0.0, 1.0, 0.0])).U))
+        chainslit.chain_response(4, 3.0, 1.5, np.array([1.0, 0.0, 0.0]))
+    assert np.all(np.isfinite(chainslit.chain_response(4, 3.0, 1.5, np.array([0.0, 1.0, 0.0])).U))
     tab = open_table(4, 3.0)
     c = 0.5 * (tab.grid.c_end + 2.0 / 3.0)
     o = replay(tab, 1.5, np.array([c, math.sqrt(1 - c * c), 0.0]), 10.0)
@@ -218,7 +219,7 @@ def test_chain_spanning_the_channel():
 
 def test_p_along_vorticity_response():
     p = np.array([0.0, 0.0, 1.0])
-    r = engine.chain_response(2, 4.0, 1.2, p)
+    r = chainslit.chain_response(2, 4.0, 1.2, p)
     U, Om, _ = open_table(2, 4.0).response([1.2], [p])
     assert np.abs(r.Omega[:2]).max() < 1e-12 and np.abs(Om[0, :2]).max() < 1e-9
     np.testing.assert_allclose(U[0], r.U, atol=1e-5)
@@ -273,9 +274,9 @@ def test_corrupt_missing_and_unknown_stores(tmp_path, capsys):
 
 
 def test_unreachable_scheduler_one_line_no_files(tmp_path, monkeypatch, capsys):
-    from engine import tablebuild
+    from chainslit.tables import executors
 
-    monkeypatch.setattr(tablebuild, "SCHEDULER_TIMEOUT_S", 1)
+    monkeypatch.setattr(executors, "SCHEDULER_TIMEOUT_S", 1)
     out = tmp_path / "tabs"
     assert cli.main(["tabulate", "--n", "2", "--h", "3", "--resolution", "tiny",
                      "--scheduler", "tcp://127.0.0.1:9", "--out", str(out)]) == 2

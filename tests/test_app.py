@@ -18,14 +18,13 @@ import urllib.request
 import numpy as np
 import pandas as pd
 import pytest
-from conftest import install_speed_data
 
 pytest.importorskip("panel")
 hv = pytest.importorskip("holoviews")
 
-from app import components, data, plots, tolerance  # noqa: E402
-from engine import accuracy  # noqa: E402
-from engine.cli import main as cli_main  # noqa: E402
+from chainslit.app import components, data, plots, tolerance  # noqa: E402
+from chainslit.cli.main import main as cli_main  # noqa: E402
+from chainslit.measure import lookup  # noqa: E402
 
 CHROMIUM_ARGS = ["--no-sandbox", "--disable-gpu", "--disable-background-networking",
                  "--disable-component-update", "--disable-sync", "--no-first-run"]
@@ -139,7 +138,7 @@ def test_ensemble_plots_and_progress(system):
 
 
 def test_chunk_runner_matches_serial(system):
-    from engine.rheology import startup
+    from chainslit.dynamics.ensembles import startup
 
     n, h = system
     tab = data.table(n, h)
@@ -179,7 +178,7 @@ def test_serve_cli_help_and_bad_port(capsys):
 
 
 # --------------------------------------------------------------------------
-# the tolerance control (app.tolerance) on the views, without a browser
+# the tolerance control (chainslit.app.tolerance) on the views, without a browser
 # --------------------------------------------------------------------------
 SPEED_ROWS = [  # synthetic measurements: what the picks are does not depend on bench runs
     ("table replay", "rtol=1e-04", "orbit N=4 H=6", 6e-4, 4e-4, "orbit", 4, 6.0, 0.02),
@@ -195,18 +194,18 @@ SPEED_ROWS = [  # synthetic measurements: what the picks are does not depend on 
 
 
 @pytest.fixture
-def speed_data(tmp_path, monkeypatch):
+def app_speed_data(speed_data):
     """The synthetic rows installed as the data the tolerance lookups read."""
-    return install_speed_data(SPEED_ROWS, tmp_path, monkeypatch)
+    return speed_data(SPEED_ROWS)
 
 
-def test_tolerance_picks_the_orbit_rtol(system, speed_data):
+def test_tolerance_picks_the_orbit_rtol(system, app_speed_data):
     control = tolerance.ToleranceControl()
     view = components.OrbitExplorer([system])
     link = tolerance.link(control, view)
     assert view.rtol == tolerance.DEFAULT_RTOL and not link.line.visible
     control.text = "1e-4"
-    pick = accuracy.pick_orbit(1e-4)
+    pick = lookup.pick_orbit(1e-4)
     assert pick["source"] == "table" and view.rtol == pick["rtol"] == 1e-6
     assert view._shown[-1] == pick["rtol"] and "rtol 1e-06" in view.summary.object
     assert link.line.visible and link.line.alert_type == "info"
@@ -214,7 +213,7 @@ def test_tolerance_picks_the_orbit_rtol(system, speed_data):
                                        "error 5e-6, cost 0.7 ms): ")
     assert pick["reason"] in link.line.object
     control.text = "1e-6"  # only the direct engine meets it: the finest table rtol, said so
-    assert accuracy.pick_orbit(1e-6)["source"] == "direct" and view.rtol == 1e-9
+    assert lookup.pick_orbit(1e-6)["source"] == "direct" and view.rtol == 1e-9
     assert "direct engine" in link.line.object and "rtol=1e-9" in link.line.object
     assert link.line.alert_type == "warning"
     for text, message in (("1e-30", "no measured orbit source/tolerance meets tolerance 1e-30"),
@@ -227,13 +226,13 @@ def test_tolerance_picks_the_orbit_rtol(system, speed_data):
     assert view.rtol == tolerance.DEFAULT_RTOL and not link.line.visible
 
 
-def test_tolerance_picks_the_ensemble_size(system, speed_data):
+def test_tolerance_picks_the_ensemble_size(system, app_speed_data):
     n, h = system
     control = tolerance.ToleranceControl("0.06")
     views = [components.StressDecay([system]), components.PeriodDistribution([system]),
              components.ConfinementSummary([system])]
     links = [tolerance.link(control, v) for v in views]  # one control shared by three views
-    pick = accuracy.pick_ensemble(0.06)
+    pick = lookup.pick_ensemble(0.06)
     for view, link in zip(views, links):
         assert view.size == pick["trajectories"] == 40 and 40 in view.param.size.objects
         assert link.line.object.startswith("tolerance 0.06 → picked 40 trajectories "
@@ -279,7 +278,7 @@ def served(tmp_path_factory):
                OMP_NUM_THREADS="1")
     log = open(tmp / "server.log", "w")
     start = time.perf_counter()
-    proc = subprocess.Popen([sys.executable, "-m", "engine", "serve", "--port", str(port),
+    proc = subprocess.Popen([sys.executable, "-m", "chainslit", "serve", "--port", str(port),
                              "--tolerance", "1e-4"],
                             cwd=tmp, env=env, stdout=log, stderr=subprocess.STDOUT)
     url = f"http://127.0.0.1:{port}/"

@@ -4,8 +4,8 @@ import math
 import numpy as np
 import pytest
 
-import engine
-from engine.orient import body_functions, body_residuals, reconstruct
+import chainslit
+from chainslit.chain.orient import body_functions, body_residuals, reconstruct
 
 RY = np.diag([-1.0, -1.0, 1.0])
 MY = np.diag([1.0, -1.0, 1.0])
@@ -32,7 +32,7 @@ def rel(a, b):
 
 
 def resp(n, h, x, p, model):
-    r = engine.chain_response(n, h, x, p, model=model)
+    r = chainslit.chain_response(n, h, x, p, model=model)
     return r.U - np.array([0.0, x, 0.0]), r.Omega, r.S
 
 
@@ -59,7 +59,7 @@ def test_symmetries_s1_to_s4(model, n, h):
 @pytest.mark.parametrize("n, h", [(1, 2.0), (2, 4.0), (5, 7.0)])
 def test_stresslet_symmetric_traceless(model, n, h):
     for x, p in random_configs(n, h, 2, seed=10 + n):
-        s = engine.chain_response(n, h, x, p, model=model).S
+        s = chainslit.chain_response(n, h, x, p, model=model).S
         assert np.abs(s - s.T).max() < 1e-12 * np.abs(s).max()
         assert abs(np.trace(s)) < 1e-12 * np.abs(s).max()
 
@@ -70,21 +70,21 @@ def test_reconstruction_from_eleven_functions(model, n, h):
     for x, p in random_configs(n, h, 3, seed=20 + n):
         f = body_functions(n, h, x, p[0], model=model)
         u, om, s = reconstruct(f, x, p)
-        r = engine.chain_response(n, h, x, p, model=model)
+        r = chainslit.chain_response(n, h, x, p, model=model)
         assert rel(u, r.U) < 1e-10 and rel(om, r.Omega) < 1e-10 and rel(s, r.S) < 1e-10
         assert body_residuals(n, h, x, p[0], model=model) < 1e-10
 
 
 def test_sphere_in_channel_exact_limits():
     """U(H/2) = H/2 e_y exactly; no migration; only S_xy survives (paper Sec. III)."""
-    p = engine.orientation(0.3, 1.1)
+    p = chainslit.orientation(0.3, 1.1)
     for h in (1.2, 2.4, 10.0):
-        r = engine.chain_response(1, h, h / 2, p)
+        r = chainslit.chain_response(1, h, h / 2, p)
         assert np.abs(r.U - [0.0, h / 2, 0.0]).max() < 1e-12
         for x in (0.5 + 1e-6, 0.55, 0.5 + 0.3 * (h - 1)):
-            r = engine.chain_response(1, h, x, p)
+            r = chainslit.chain_response(1, h, x, p)
             assert abs(r.U[0]) < 1e-12 and abs(r.U[2]) < 1e-12
-            s = r.S / engine.S_INF
+            s = r.S / chainslit.S_INF
             off = s.copy()
             off[0, 1] = off[1, 0] = 0.0
             assert np.abs(off).max() < 1e-10
@@ -99,7 +99,8 @@ def test_gap_rate_vanishes_linearly_and_stays_accurate_to_1e10():
     """
     import mpmath as mp
 
-    from engine.registry import E_SHEAR, chain_system, rigid_projection, strain_drive
+    from chainslit.chain.registry import chain_system
+    from chainslit.hydro.rigid import E_SHEAR, rigid_projection, strain_drive
 
     n, h = 2, 6.0
     th = math.radians(60)
@@ -107,7 +108,7 @@ def test_gap_rate_vanishes_linearly_and_stays_accurate_to_1e10():
     rates = []
     for eps in (1e-4, 1e-7, 1e-10):
         x = 0.5 + eps + 0.5 * (n - 1) * p[0]
-        r = engine.chain_response(n, h, x, p)
+        r = chainslit.chain_response(n, h, x, p)
         z = r.info["gap_rates"]["sphere 1 lower"]
         rates.append(z / eps)
         if eps == 1e-10:

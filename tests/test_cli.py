@@ -1,4 +1,4 @@
-"""Tests for the chainslit command line (engine.cli) with a fake engine model."""
+"""Tests for the chainslit command line (chainslit.cli.main) with a fake engine model."""
 import json
 import math
 import re
@@ -9,9 +9,9 @@ import types
 import numpy as np
 import pytest
 
-import engine
-from engine import cli
-from engine.geometry import S_INF, validate_chain, validate_model_name
+import chainslit
+from chainslit.chain.geometry import S_INF, validate_chain, validate_model_name
+from chainslit.cli import main as cli
 
 FAKE_MODELS = {"free": "no walls (fake)", "slit-fts": "two walls, FTS level (fake)"}
 
@@ -21,7 +21,7 @@ S_OVER_SINF = np.array([[0.1, 0.75, 0.02], [0.75, 0.3, -0.05], [0.02, -0.05, -0.
 
 @pytest.fixture
 def fake_engine(monkeypatch):
-    """Replace engine.chain_response and engine.models by fakes; record the calls."""
+    """Replace chainslit.chain_response and chainslit.models by fakes; record the calls."""
     calls = []
 
     def chain_response(n, h, x, p, model="slit-fts", **options):
@@ -34,8 +34,8 @@ def fake_engine(monkeypatch):
             S=S_OVER_SINF * S_INF,
         )
 
-    monkeypatch.setattr(engine, "chain_response", chain_response, raising=False)
-    monkeypatch.setattr(engine, "models", lambda: dict(FAKE_MODELS), raising=False)
+    monkeypatch.setattr(chainslit, "chain_response", chain_response, raising=False)
+    monkeypatch.setattr(chainslit, "models", lambda: dict(FAKE_MODELS), raising=False)
     return calls
 
 
@@ -193,7 +193,7 @@ def test_errors_from_the_model_are_one_line(monkeypatch, capsys):
     def raise_file_not_found(*args, **kwargs):
         raise FileNotFoundError("no table for n=2, h=4\navailable: (3, 6)")
 
-    monkeypatch.setattr(engine, "chain_response", raise_file_not_found, raising=False)
+    monkeypatch.setattr(chainslit, "chain_response", raise_file_not_found, raising=False)
     assert cli.main(RESPONSE) == 2
     _assert_one_line_error(capsys, r"no table for n=2, h=4 available: \(3, 6\)")
 
@@ -202,7 +202,7 @@ def test_other_exceptions_are_not_swallowed(monkeypatch):
     def broken(*args, **kwargs):
         raise RuntimeError("bug")
 
-    monkeypatch.setattr(engine, "chain_response", broken, raising=False)
+    monkeypatch.setattr(chainslit, "chain_response", broken, raising=False)
     with pytest.raises(RuntimeError, match="bug"):
         cli.main(RESPONSE)
 
@@ -219,7 +219,7 @@ def test_parse_option_value(text, value):
 
 def test_python_dash_m_engine_usage_error():
     proc = subprocess.run(
-        [sys.executable, "-m", "engine", "response", "--n", "two", "--h", "4", "--x", "2",
+        [sys.executable, "-m", "chainslit", "response", "--n", "two", "--h", "4", "--x", "2",
          "--theta", "90", "--phi", "0"],
         capture_output=True, text=True, timeout=120,
     )

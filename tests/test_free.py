@@ -4,10 +4,15 @@ import math
 import numpy as np
 import pytest
 
-import engine
-from engine.freechains import bretherton_constant
-from engine.registry import (E_SHEAR, OMEGA_SHEAR, _check_options, get_model, rigid_projection,
-                             sphere_resistance, with_pair_corrections)
+import chainslit
+from chainslit.chain.freechains import bretherton_constant
+from chainslit.chain.registry import (
+    _check_options,
+    get_model,
+    sphere_resistance,
+    with_pair_corrections,
+)
+from chainslit.hydro.rigid import E_SHEAR, OMEGA_SHEAR, rigid_projection
 
 A = 0.5
 
@@ -17,7 +22,7 @@ def chain_resistance(n, p, h=math.inf, model="free", x=0.0, **options):
     mdl = get_model(model)
     opts = _check_options(mdl, options)
     p = np.asarray(p, float) / np.linalg.norm(p)
-    offs = engine.geometry.sphere_offsets(n)[:, None] * p[None, :]
+    offs = chainslit.chain.geometry.sphere_offsets(n)[:, None] * p[None, :]
     res, sq = sphere_resistance(mdl, offs + np.array([x, 0, 0]), h, opts)
     res, sq, offs = with_pair_corrections(res, sq, offs, p, opts)
     pi = rigid_projection(offs)
@@ -32,7 +37,7 @@ def test_bretherton_form_and_no_drift(n):
     for _ in range(4):
         p = rng.normal(size=3)
         p /= np.linalg.norm(p)
-        r = engine.chain_response(n, math.inf, 0.3, p, model="free")
+        r = chainslit.chain_response(n, math.inf, 0.3, p, model="free")
         assert np.abs(r.U - [0, 0.3, 0]).max() < 1e-12
         om = r.Omega - OMEGA_SHEAR
         assert np.abs(om - b * np.cross(p, E_SHEAR @ p)).max() < 1e-12
@@ -62,11 +67,11 @@ def test_chain_resistance_positive_definite():
 @pytest.mark.parametrize("n", [1, 2, 3])
 def test_wide_slit_tends_to_free_as_h_cubed(n):
     """At the midplane the walls act through the reflected stresslet: deviation ~ (d/H)^3."""
-    p = engine.orientation(1.0, 0.6)
-    free = engine.chain_response(n, math.inf, 0.0, p, model="free")
+    p = chainslit.orientation(1.0, 0.6)
+    free = chainslit.chain_response(n, math.inf, 0.0, p, model="free")
     devs = []
     for h in (20.0, 40.0, 80.0):
-        r = engine.chain_response(n, h, h / 2, p)
+        r = chainslit.chain_response(n, h, h / 2, p)
         devs.append(max(np.abs(r.S - free.S).max(), np.abs(r.Omega - free.Omega).max()))
     slopes = np.diff(np.log(devs)) / np.log(2.0)
     assert np.all(np.abs(slopes + 3.0) < 0.05)

@@ -1,11 +1,11 @@
-"""Tests for engine.geometry: frame, sphere positions, gaps and validation."""
+"""Tests for chainslit.chain.geometry: frame, sphere positions, gaps and validation."""
 import math
 
 import numpy as np
 import pytest
 
-from engine import geometry
-from engine.geometry import (
+from chainslit.chain import geometry
+from chainslit.chain.geometry import (
     S_INF,
     angles,
     chain_gap,

@@ -4,8 +4,8 @@ import math
 import numpy as np
 import pytest
 
-from engine import greens
-from engine.fts import A_RADIUS, rpy_pair_block, self_block
+from chainslit.hydro import greens
+from chainslit.hydro.fts import A_RADIUS, rpy_pair_block, self_block
 
 A = A_RADIUS
 
@@ -118,7 +118,7 @@ def _fd_grad(fun, r, step=1e-5):
 
 def test_free_rpy_blocks_against_finite_differences():
     """Point-multipole (a = 0) couplings equal derivatives of the Oseen tensor."""
-    from engine.fts import LEVI, SYM5
+    from chainslit.hydro.fts import LEVI, SYM5
 
     r = np.array([0.7, 1.3, -0.4])
     blk = rpy_pair_block(r, a=0.0)

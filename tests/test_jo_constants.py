@@ -1,4 +1,4 @@
-"""engine.pairlub.NEAR_FIELD reproduced from the published twin-multipole recurrences.
+"""chainslit.hydro.pairlub.NEAR_FIELD reproduced from the published twin-multipole recurrences.
 
 scripts/jeffrey_onishi_constants.py implements the Jeffrey & Onishi (1984) /
 Jeffrey (1992) recurrences (corrected form of Townsend, arXiv:1802.08226) and
@@ -15,7 +15,7 @@ Checks, fast ones first:
 * the two-index lambda = 1 reduction used for high orders equals the diagonal
   sums of the exact recurrence;
 * truncated as in Townsend's implementation (order 100), the sums give the
-  published six-digit lambda = 1 values quoted in engine/pairlub.py;
+  published six-digit lambda = 1 values quoted in engine/hydro/pairlub.py;
 * float64 and longdouble recurrences agree.
 
 Slow (order K = 1200, about 8 s on an idle core):
@@ -41,7 +41,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from engine import pairlub
+from chainslit.hydro import pairlub
 
 _SCRIPT = Path(__file__).resolve().parents[1] / "scripts" / "jeffrey_onishi_constants.py"
 
@@ -72,7 +72,7 @@ REFERENCE = {
 }
 REFERENCE_UNCERTAINTY = 3e-8
 
-# Accuracy engine/pairlub.py documents for its constants.
+# Accuracy engine/hydro/pairlub.py documents for its constants.
 DOCUMENTED = {name: (1e-4 if name[:2] in ("XG", "YG", "XM", "YM") else 1e-5)
               for name in pairlub.NEAR_FIELD}
 ROUNDING = 5e-7            # NEAR_FIELD lists six decimals
@@ -129,7 +129,7 @@ def test_lambda1_reduction_matches_exact_recurrence():
 
 
 def test_townsend_truncation_gives_published_values():
-    """The six-digit lambda = 1 values quoted in engine/pairlub.py (Townsend 2018)."""
+    """The six-digit lambda = 1 values quoted in engine/hydro/pairlub.py (Townsend 2018)."""
     published = {"XA11": "0.995419", "XA12": "-0.350153", "YA11": "0.998317",
                  "YA12": "-0.273652", "YB11": "0.23892", "YB12": "-0.00162268",
                  "YC11": "0.702834", "YC12": "-0.027464"}

@@ -1,4 +1,4 @@
-"""Sphere–wall resistance functions (engine.lubrication) against published values and exact limits.
+"""Sphere–wall resistance functions (chainslit.hydro.lubrication) against published values and exact limits.
 
 Units: viscosity 1, eps = gap / a.  Tolerances are set by the precision of the quoted numbers or by
 the size of the first neglected term of the asymptotic form being compared.
@@ -7,9 +7,9 @@ import mpmath
 import numpy as np
 import pytest
 
-from engine import bispherical as bisph
-from engine import lubrication as lub
-from engine.fts import SYM5
+from chainslit.hydro import bispherical as bisph
+from chainslit.hydro import lubrication as lub
+from chainslit.hydro.fts import SYM5
 
 PI = np.pi
 ZETA3 = float(mpmath.zeta(3))

@@ -1,9 +1,9 @@
-"""Chains under slit-multipole (engine.multichain): each transformation, then the whole.
+"""Chains under slit-multipole (chainslit.hydro.multichain): each transformation, then the whole.
 
 Independent truth: the FTS engine slit-fts (a separate code: Fourier–Bessel
 Green's-function derivatives with Faxén operators) at L = 2, where both are
 the same truncation; the exact touching doublet (Stimson & Jeffery 1926, Nir &
-Acrivos 1973 via engine.pairlub); brute-force angular quadrature; rotation
+Acrivos 1973 via chainslit.hydro.pairlub); brute-force angular quadrature; rotation
 invariance of free space.
 """
 import math
@@ -11,12 +11,12 @@ import math
 import numpy as np
 import pytest
 
-import engine
-from engine import multichain as mc
-from engine import multipole as mp
-from engine.geometry import orientation
-from engine.greens import MIRROR11
-from engine.pairlub import doublet_map, doublet_resistance_exact
+import chainslit
+from chainslit.chain.geometry import orientation
+from chainslit.hydro import multichain as mc
+from chainslit.hydro import multipole as mp
+from chainslit.hydro.greens import MIRROR11
+from chainslit.hydro.pairlub import doublet_map, doublet_resistance_exact
 
 A = 0.5
 
@@ -62,8 +62,8 @@ def test_order_two_is_the_fts_engine(n, h, x, theta, phi, lub):
     too.  slit-fts's touching-pair correction is the one difference, switched off.
     """
     p = orientation(theta, phi)
-    r = engine.chain_response(n, h, x, p, model="slit-multipole", L=2, lubrication=lub)
-    f = engine.chain_response(n, h, x, p, model="slit-fts", lubrication=lub,
+    r = chainslit.chain_response(n, h, x, p, model="slit-multipole", L=2, lubrication=lub)
+    f = chainslit.chain_response(n, h, x, p, model="slit-fts", lubrication=lub,
                               pair_correction=False)
     assert np.abs(r.U - f.U).max() < 1e-11
     assert np.abs(r.Omega - f.Omega).max() < 1e-11
@@ -103,7 +103,7 @@ def test_free_space_is_rotation_invariant():
     r = mc.chain_resistance(4, np.outer([-A, A], p), p, math.inf, "none")
     frame = mc.axis_frame(p)
     rot11 = np.zeros((22, 22))
-    from engine.fts import SYM5
+    from chainslit.hydro.fts import SYM5
     q5 = np.einsum("aij,ik,jl,bkl->ab", SYM5, frame, frame, SYM5)    # SYM5 in the new frame
     for k in range(2):
         o = 11 * k
@@ -130,7 +130,7 @@ def test_chain_mirror_symmetry_and_positive_definite():
 def test_chain_converges_in_L():
     """N = 2 in a slit: successive changes of S_xy shrink (measured 0.025, 0.006, 0.0014)."""
     p = orientation(math.radians(80), math.radians(60))
-    s = [engine.chain_response(2, 4.0, 2.0, p, model="slit-multipole", L=L).S[0, 1]
+    s = [chainslit.chain_response(2, 4.0, 2.0, p, model="slit-multipole", L=L).S[0, 1]
          for L in (2, 3, 4, 5)]
     steps = np.abs(np.diff(s))
     assert steps[1] < 0.5 * steps[0] and steps[2] < 0.5 * steps[1]
@@ -139,8 +139,8 @@ def test_chain_converges_in_L():
 def test_tabulate_with_slit_multipole(tmp_path):
     """`chainslit tabulate --model slit-multipole --L 3` builds a store that records L and
     answers within its own measured interpolation error of the direct engine."""
-    from engine import cli
-    from engine.tables import open_table
+    from chainslit.cli import main as cli
+    from chainslit.tables.table import open_table
 
     out = tmp_path / "mp"
     assert cli.main(["tabulate", "--n", "1", "--h", "2.4", "--model", "slit-multipole",
@@ -150,8 +150,8 @@ def test_tabulate_with_slit_multipole(tmp_path):
     meta = table.meta
     assert meta["options"] == {"L": 3} and "--L 3" in meta["command"]
     p = orientation(0.3, 1.1)
-    direct = engine.chain_response(1, 2.4, 0.9, p, model="slit-multipole", L=3)
+    direct = chainslit.chain_response(1, 2.4, 0.9, p, model="slit-multipole", L=3)
     u, om, s = table.response(np.array([0.9]), p[None])
     err = meta["interpolation_error"]["bands"]["gap >= 1e-3"]["max"]
     assert np.abs(om[0] - direct.Omega).max() <= 2 * err
-    assert np.abs(s[0] - direct.S).max() / engine.S_INF <= 2 * err
+    assert np.abs(s[0] - direct.S).max() / chainslit.S_INF <= 2 * err

@@ -1,11 +1,11 @@
-"""The Galerkin multipole model "slit-multipole" (engine.multipole) of one sphere.
+"""The Galerkin multipole model "slit-multipole" (chainslit.hydro.multipole) of one sphere.
 
 Truth used: Stokes' law (free space, exact at every L), brute-force surface
 quadrature of the moment definitions, rotation and mirror symmetry, the exact
 classical sphere–wall resistances (Brenner 1961, Jeffery 1915, O'Neill 1964,
-Dean & O'Neill 1963 in engine.lubrication), Faxén's midplane coefficient, and
+Dean & O'Neill 1963 in chainslit.hydro.lubrication), Faxén's midplane coefficient, and
 the paper's Table I.  Units: d = 1 (a = 0.5), eta = 1; P = R V in the
-engine.fts convention.  Each tolerance states the measured accuracy behind it.
+chainslit.hydro.fts convention.  Each tolerance states the measured accuracy behind it.
 """
 import functools
 import math
@@ -14,14 +14,14 @@ import numpy as np
 import pytest
 from scipy.special import sph_harm_y
 
-import engine
-from engine import multipole as mp
-from engine.greens import MIRROR11
-from engine.lubrication import near_field_resistance
-from engine.sphere import TABLE1, TABLE1_L, mean_stresslet
+import chainslit
+from chainslit.chain.sphere import TABLE1, TABLE1_L, mean_stresslet
+from chainslit.hydro import multipole as mp
+from chainslit.hydro.greens import MIRROR11
+from chainslit.hydro.lubrication import near_field_resistance
 
 A = 0.5
-P = engine.orientation(math.pi / 2, math.pi / 2)
+P = chainslit.orientation(math.pi / 2, math.pi / 2)
 STOKES = np.diag([6 * np.pi * A] * 3 + [8 * np.pi * A**3] * 3 + [20 / 3 * np.pi * A**3] * 5)
 
 
@@ -209,7 +209,7 @@ SXY = 6 + 1  # S[0, 1] in the state vector (U' (3), Omega (3), S.ravel() (9))
 
 def _state(L, eps, lubrication=True):
     x = A * (1.0 + eps)
-    r = engine.chain_response(1, 20.0, x, P, model="slit-multipole", L=L, lubrication=lubrication)
+    r = chainslit.chain_response(1, 20.0, x, P, model="slit-multipole", L=L, lubrication=lubrication)
     return np.concatenate([r.U - np.array([0.0, x, 0.0]), r.Omega, r.S.ravel()])
 
 
@@ -232,7 +232,7 @@ def test_bad_order_names_l(L):
     with pytest.raises(ValueError, match=r"^L \(multipole order\) must be an integer in 2\.\.30"):
         mp.check_order(L)
     with pytest.raises(ValueError, match=r"^L \(multipole order\)"):
-        engine.chain_response(1, 2.0, 1.0, P, model="slit-multipole", L=L)
+        chainslit.chain_response(1, 2.0, 1.0, P, model="slit-multipole", L=L)
 
 
 def test_numpy_integer_order_accepted():
@@ -241,7 +241,7 @@ def test_numpy_integer_order_accepted():
 
 def test_single_wall_strain_functions_match_the_bispherical_solution():
     """Independent check of the strain rows (X^G, Y^G, Y^H, X^M, Y^M, Z^M) of
-    engine.lubrication, which come from a bispherical collocation (no published values):
+    chainslit.hydro.lubrication, which come from a bispherical collocation (no published values):
     the multipole method at L = 18 agrees with every entry of the 11 x 11 sphere–wall
     resistance to ~1e-14 at eps = 1 and 0.5 (measured 1.0e-14 and 5.1e-14; L = 12 gives
     5.5e-13 and 2.9e-9), so 1e-11 leaves room only for round-off."""

@@ -1,4 +1,4 @@
-"""Orbit replay (engine.integrate, engine.orbits): free-space truth, table vs direct, edge cases.
+"""Orbit replay (chainslit.dynamics.stepper, .orbits): free-space truth, table vs direct, edge cases.
 
 Truths used: Jeffery's closed form with the chain's own Bretherton constant
 (free space), the direct engine (same orbit replayed without a table),
@@ -10,11 +10,19 @@ import math
 import numpy as np
 import pytest
 
-import engine
-from engine import integrate
-from engine.orbits import (FreeChain, jeffery_constant, jeffery_orientation, python_point, replay,
-                           run_stepper, make_ctrl, start_state)
-from engine.tablekernel import OUT_SIZE
+import chainslit
+from chainslit.dynamics import stepper as integrate
+from chainslit.dynamics.orbits import (
+    FreeChain,
+    jeffery_constant,
+    jeffery_orientation,
+    make_ctrl,
+    python_point,
+    replay,
+    run_stepper,
+    start_state,
+)
+from chainslit.tables.kernel import OUT_SIZE
 
 STATUSES = set(integrate.STOP_NAMES.values()) - {"buffer_full"}
 
@@ -27,8 +35,8 @@ def _finite(orbit):
 @pytest.fixture(scope="session")
 def tables(tmp_path_factory):
     """Small tables: N=2, H=4 (32x24, a few seconds) and N=3, H=2.5 (H < N, tiny grid)."""
-    from engine.tablebuild import build_table
-    from engine.tables import open_table
+    from chainslit.tables.build import build_table
+    from chainslit.tables.table import open_table
 
     out = tmp_path_factory.mktemp("orbit-tables")
     for n, h, res in ((2, 4.0, "32x24"), (3, 2.5, "tiny")):
@@ -48,7 +56,7 @@ def free3():
 
 def test_free_chain_is_the_engine_free_model(free3):
     """The analytic source reproduces chain_response(model='free') (Bretherton + stresslet fit)."""
-    direct = engine.Direct(3, math.inf, model="free")
+    direct = chainslit.Direct(3, math.inf, model="free")
     rng = np.random.default_rng(3)
     assert free3.fit_residual < 1e-12
     for _ in range(4):
@@ -115,7 +123,7 @@ def test_buffer_growth_is_seamless(free3):
 
 def test_direct_free_engine_period():
     """The direct engine (interpreted stepper, model 'free') gives the Jeffery period."""
-    src = engine.Direct(2, math.inf, model="free")
+    src = chainslit.Direct(2, math.inf, model="free")
     b = FreeChain(2).b
     re = math.sqrt((1 + b) / (1 - b))
     o = replay(src, 1.0, start_state(45.0), 100.0, periods=1, rtol=1e-7)
@@ -142,7 +150,7 @@ def test_table_replay_matches_direct(tables, x, theta):
     """Paper Fig. 4 configurations (N=2, H=4, centred and near a wall) and a random one."""
     tab = tables[(2, 4.0)]
     o = replay(tab, x, start_state(theta), 500.0, periods=1)
-    od = replay(engine.Direct(2, 4.0), x, start_state(theta), 500.0, periods=1, rtol=1e-7)
+    od = replay(chainslit.Direct(2, 4.0), x, start_state(theta), 500.0, periods=1, rtol=1e-7)
     assert o.status == od.status == "periods"
     assert abs(o.period / od.period - 1) < 1e-4
     assert abs(o.eps_min / od.eps_min - 1) < 1e-2
@@ -152,7 +160,7 @@ def test_table_replay_matches_direct(tables, x, theta):
 
 def test_table_replay_matches_scipy(tables):
     """Our DP5(4) over the table equals scipy's RK45 on the same right-hand side (benchmark)."""
-    from engine.orbitfigs import benchmark
+    from chainslit.measure.bench import orbit_benchmark as benchmark
 
     res = benchmark(n=2, h=4.0, x=1.0, theta=75.0, table=tables[(2, 4.0)], direct=False, repeat=1)
     assert res["table_period"] == pytest.approx(res["scipy_period"], rel=1e-6)
@@ -298,7 +306,7 @@ def test_replay_validates_inputs(free3, tables):
 
 
 def test_cli_orbit(tables, tmp_path, capsys):
-    from engine import cli
+    from chainslit.cli import main as cli
 
     rc = cli.main(["orbit", "--n", "2", "--h", "4", "--x", "1.2", "--theta", "80",
                    "--table-dir", str(tables["dir"]), "--out", str(tmp_path)])
@@ -315,8 +323,8 @@ def test_cli_orbit(tables, tmp_path, capsys):
 @pytest.fixture(scope="module")
 def table_n4_h6(tmp_path_factory):
     """The coarse N=4, H=6 table (about 15 s to build)."""
-    from engine.tablebuild import build_table
-    from engine.tables import open_table
+    from chainslit.tables.build import build_table
+    from chainslit.tables.table import open_table
 
     out = tmp_path_factory.mktemp("fig7-table")
     build_table(4, 6.0, resolution="coarse", out=out, scheduler="serial", check_samples=0,
@@ -330,7 +338,7 @@ def test_paper_fig7_table_vs_direct(table_n4_h6, theta):
     """N=4, H=6, x_par=1.2 (paper Fig. 7; 41.3 deg: an arbitrary one): table vs direct replay."""
     tab = table_n4_h6
     o = replay(tab, 1.2, start_state(theta), 500.0, periods=1)
-    od = replay(engine.Direct(4, 6.0), 1.2, start_state(theta), 500.0, periods=1, rtol=1e-6)
+    od = replay(chainslit.Direct(4, 6.0), 1.2, start_state(theta), 500.0, periods=1, rtol=1e-6)
     assert abs(o.period / od.period - 1) < 1e-4
     assert abs(o.eps_min / od.eps_min - 1) < 1e-2
 
@@ -338,5 +346,5 @@ def test_paper_fig7_table_vs_direct(table_n4_h6, theta):
 @pytest.mark.slow
 def test_direct_chain_longer_than_slit_reaches_floor():
     """Direct engine, N=3, H=2.5 centred in the flow-gradient plane: ends at the gap floor."""
-    o = replay(engine.Direct(3, 2.5), 1.25, start_state(90.0), 100.0, periods=1, rtol=1e-6)
+    o = replay(chainslit.Direct(3, 2.5), 1.25, start_state(90.0), 100.0, periods=1, rtol=1e-6)
     assert o.status == "gap_floor" and _finite(o)

@@ -1,4 +1,4 @@
-"""Touching-doublet near field (engine.pairlub) against exact published results.
+"""Touching-doublet near field (chainslit.hydro.pairlub) against exact published results.
 
 Published values used (a = sphere radius, eta = 1):
 
@@ -17,10 +17,10 @@ import numpy as np
 import pytest
 from scipy.special import zeta
 
-from engine import pairlub
-from engine.fts import SYM5, rpy_pair_block, self_block, to_sym5
-from engine.mobility import grand_mobility
-from engine.registry import E_SHEAR, solve_rigid
+from chainslit.hydro import pairlub
+from chainslit.hydro.fts import SYM5, rpy_pair_block, self_block, to_sym5
+from chainslit.hydro.mobility import grand_mobility
+from chainslit.hydro.rigid import E_SHEAR, solve_rigid
 
 A = 0.5
 PI = math.pi
@@ -138,13 +138,13 @@ def test_fts_axial_drag_by_hand(r_fts):
     by_hand = 1 / (6 * PI * A * (mu_s + mu_c - kappa**2 / (m_s - nu)))
     assert by_hand == pytest.approx(400 / 623, rel=1e-12)
     assert r_fts[0, 0] / (2 * 6 * PI * A) == pytest.approx(by_hand, rel=1e-10)
-    # FT level from the translational blocks of engine.fts alone
+    # FT level from the translational blocks of chainslit.hydro.fts alone
     m3 = self_block(A)[:3, :3] + rpy_pair_block(np.array([2 * A, 0.0, 0.0]), A)[:3, :3]
     assert 1 / (6 * PI * A * m3[0, 0]) == pytest.approx(8 / 13, rel=1e-12)
 
 
 def test_fts_doublet_matches_registry_solve(r_fts):
-    """doublet_resistance_fts reproduces engine.registry.solve_rigid on the sphere data."""
+    """doublet_resistance_fts reproduces chainslit.hydro.rigid.solve_rigid on the sphere data."""
     offs = np.array([[-A, 0.0, 0.0], [A, 0.0, 0.0]])
     res = np.linalg.inv(grand_mobility(offs, math.inf, "none", 1.0, A))
     y_reg, s_reg = solve_rigid(0.5 * (res + res.T), offs, E_SHEAR[None])

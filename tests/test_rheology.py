@@ -4,15 +4,15 @@ import math
 import numpy as np
 import pytest
 
-import engine
-from engine.orbits import FreeChain
-from engine.rheology import sample_equilibrium, startup
-from engine.geometry import S_INF
+import chainslit
+from chainslit.chain.geometry import S_INF
+from chainslit.dynamics.ensembles import sample_equilibrium, startup
+from chainslit.dynamics.orbits import FreeChain
 
 
 @pytest.fixture(scope="module")
 def dumbbell_h4():
-    return engine.open_table(2, 4.0)
+    return chainslit.open_table(2, 4.0)
 
 
 def test_free_space_stress_is_periodic():
@@ -56,7 +56,7 @@ def test_long_time_value_and_decay_with_confinement():
     equals the ensemble of orbit time averages."""
     coh = {}
     for h in (2.5, 7.0):
-        r = startup(engine.open_table(2, h), 300, 1000.0, seed=7)
+        r = startup(chainslit.open_table(2, h), 300, 1000.0, seed=7)
         late = r.t > 800.0
         assert r.Sxy[late].mean() == pytest.approx(r.sxy_long[0], abs=4 * r.sxy_long[1])
         assert r.phase_coherence(0.0) == pytest.approx(1.0)

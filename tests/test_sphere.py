@@ -4,12 +4,12 @@ import math
 import numpy as np
 import pytest
 
-import engine
-from engine.registry import _check_options, get_model, sphere_resistance
-from engine.sphere import TABLE1, mean_stresslet, sphere_state
+import chainslit
+from chainslit.chain.registry import _check_options, get_model, sphere_resistance
+from chainslit.chain.sphere import TABLE1, mean_stresslet, sphere_state
 
 A = 0.5
-P = engine.orientation(math.pi / 2, math.pi / 2)
+P = chainslit.orientation(math.pi / 2, math.pi / 2)
 # Brenner (1961) exact normal drag / (6 pi eta a) at h/a (design note §4)
 BRENNER = {1.1: 11.459, 1.5: 3.2054, 2.0: 2.1255, 3.0: 1.5692}
 
@@ -73,14 +73,14 @@ def test_table1_narrowest_slits_within_paper_l_spread(h):
 def test_bad_input_names_the_argument(kwargs, match):
     args = {"n": 1, "h": 2.0, "x": 1.0, "p": P, "model": "slit-fts"} | kwargs
     with pytest.raises(ValueError, match=match):
-        engine.chain_response(**args)
+        chainslit.chain_response(**args)
 
 
 def test_unknown_option_is_rejected():
     with pytest.raises(ValueError, match="option 'L' is not known"):
-        engine.chain_response(1, 2.0, 1.0, P, model="slit-fts", L=3)
+        chainslit.chain_response(1, 2.0, 1.0, P, model="slit-fts", L=3)
     with pytest.raises(ValueError, match="quad_scale must be"):
-        engine.chain_response(1, 2.0, 1.0, P, quad_scale=0.5)
+        chainslit.chain_response(1, 2.0, 1.0, P, quad_scale=0.5)
 
 
 def test_smooth_and_finite_down_to_tiny_gaps():

@@ -7,23 +7,37 @@ import numpy as np
 import pytest
 from numba import njit
 
-import engine
-from engine import cli, tablebuild, tablestore
-from engine.direct import Direct
-from engine.grid import (SIGN_S1, SIGN_S4, TableGrid, nearest_normal_velocity,
-                         to_fundamental)
-from engine.orient import FUNCTION_NAMES, body_functions
-from engine.tablecheck import components, nearest_normal_velocity as lab_normal_velocity
-from engine.tablekernel import OUT_SIZE, _weights, table_point
-from engine.tables import (Table, TableNotFoundError, linear_coefficients, open_table,
-                           spline_coefficients)
+import chainslit
+from chainslit.chain.direct import Direct
+from chainslit.chain.orient import FUNCTION_NAMES, body_functions
+from chainslit.cli import main as cli
+from chainslit.tables import build as tablebuild
+from chainslit.tables import executors
+from chainslit.tables import store as tablestore
+from chainslit.tables.check import components
+from chainslit.tables.check import nearest_normal_velocity as lab_normal_velocity
+from chainslit.tables.grid import (
+    SIGN_S1,
+    SIGN_S4,
+    TableGrid,
+    nearest_normal_velocity,
+    to_fundamental,
+)
+from chainslit.tables.kernel import OUT_SIZE, _weights, table_point
+from chainslit.tables.table import (
+    Table,
+    TableNotFoundError,
+    linear_coefficients,
+    open_table,
+    spline_coefficients,
+)
 
 NOLUB = {"lubrication": False}
 TINY = "gap=12,tilt=8,tile=4"
 
 
 def build(tmp, n=2, h=3.0, resolution=TINY, scheduler="serial", check=60, **kw):
-    """A small table (lubrication off: fast, and available before engine.lubrication)."""
+    """A small table (lubrication off: fast, and available before chainslit.hydro.lubrication)."""
     return tablebuild.build_table(n, h, options=dict(NOLUB), resolution=resolution, out=tmp,
                                   scheduler=scheduler, check_samples=check, progress=False,
                                   **kw)
@@ -44,7 +58,7 @@ def tiny(tmp_path_factory):
 @pytest.fixture(scope="module")
 def lubricated(tmp_path_factory):
     """n = 2, h = 3 table with the model's defaults (sphere–wall squeeze on), 24 x 32 nodes."""
-    pytest.importorskip("engine.lubrication")
+    pytest.importorskip("chainslit.hydro.lubrication")
     out = tmp_path_factory.mktemp("lubricated")
     return tablebuild.build_table(2, 3.0, resolution="gap=24,tilt=32", out=out,
                                   scheduler="serial", check_samples=0, progress=False)["path"]
@@ -95,7 +109,7 @@ def test_nearest_normal_velocity_is_the_lowest_sphere_velocity():
         s = math.sqrt(1 - c * c)
         p = np.array([c, s * math.cos(psi), s * math.sin(psi)])
         x = 0.5 + 0.5 * (n - 1) * c + 0.2
-        r = engine.chain_response(n, h, x, p, **NOLUB)
+        r = chainslit.chain_response(n, h, x, p, **NOLUB)
         v_lab = lab_normal_velocity(n, h, np.array([x]), p[None], r.U[None], r.Omega[None])[0]
         vn = nearest_normal_velocity(n, body_functions(n, h, x, c, **NOLUB), c)
         assert v_lab == pytest.approx(math.cos(psi) * vn, rel=1e-10, abs=1e-14)
@@ -121,7 +135,7 @@ def test_jammed_grid_for_a_chain_longer_than_the_slit():
     for i in range(6):
         for j in range(6):
             p = np.array([c[j], math.sqrt(1 - c[j] ** 2), 0.0])
-            assert engine.geometry.chain_gap(4, 3.0, x[i, j], p) > 0
+            assert chainslit.chain.geometry.chain_gap(4, 3.0, x[i, j], p) > 0
 
 
 def test_spline_reproduces_cubics_exactly():
@@ -181,7 +195,7 @@ def test_linear_table_equals_cubic_at_the_grid_nodes(tiny):
 
 def _mean_error(tables, n, h, direct, count, seed):
     """Mean over uniform random configurations of the largest normalised error
-    (engine.tablecheck.components, scaled by the largest |direct| of each component)."""
+    (chainslit.tables.check.components, scaled by the largest |direct| of each component)."""
     x, p = random_configs(np.random.default_rng(seed), n, h, count)
     ref = components(x, *direct.response(x, p))
     scale = np.abs(ref).max(axis=0)
@@ -383,7 +397,7 @@ def test_bad_input_messages(tiny, tmp_path, monkeypatch):
     (bad / "zarr.json").write_text(json.dumps(meta))
     with pytest.raises(ValueError, match="schema_version 99; this engine reads"):
         Table(bad)
-    monkeypatch.setattr(tablebuild, "SCHEDULER_TIMEOUT_S", 1)
+    monkeypatch.setattr(executors, "SCHEDULER_TIMEOUT_S", 1)
     with pytest.raises(ValueError, match="cannot reach a Dask scheduler") as info:
         build(tmp_path / "x", scheduler="tcp://127.0.0.1:9", check=0)
     assert "\n" not in str(info.value)
@@ -415,26 +429,26 @@ def test_cli_table_info_check_export_list(tiny, tmp_path, capsys):
 
 
 def test_shipped_demonstration_table_opens_from_the_default_path():
-    if not list(tablestore.default_dir().glob("slit-fts_N1_H2.4_s1.zarr")):
+    if not list(tablestore.shipped_dir().glob("slit-fts_N1_H2.4_s1.zarr")):
         pytest.skip("demonstration table not built (python scripts/build_tables.py --demo)")
-    pytest.importorskip("engine.lubrication")
-    table = engine.open_table(1, 2.4)
+    pytest.importorskip("chainslit.hydro.lubrication")
+    table = chainslit.open_table(1, 2.4)
     listed, ok = tablestore.verify_checksum(table.path)
     assert listed and ok
     assert table.meta["interpolation_error"]["pass"]
     x = np.array([0.5 + 1e-6, 1.2, 1.9 - 1e-3])
-    p = np.tile(engine.orientation(1.0, 0.3), (3, 1))
+    p = np.tile(chainslit.orientation(1.0, 0.3), (3, 1))
     u, om, s = table.response(x, p)
     du, dom, ds = Direct(1, 2.4).response(x, p)
-    assert np.abs(s - ds).max() < 1e-4 * engine.S_INF and np.abs(u - du).max() < 1e-5
+    assert np.abs(s - ds).max() < 1e-4 * chainslit.S_INF and np.abs(u - du).max() < 1e-5
 
 
 def test_shipped_table_linear_order_is_less_accurate_than_cubic():
     try:
-        cubic = engine.open_table(2, 4.0)
+        cubic = chainslit.open_table(2, 4.0)
     except TableNotFoundError:
         pytest.skip("shipped N = 2, H = 4 table not built")
-    linear = engine.open_table(2, 4.0, order=1)
+    linear = chainslit.open_table(2, 4.0, order=1)
     assert linear.path == cubic.path and linear.order == 1
     e_lin, e_cub = _mean_error([linear, cubic], 2, 4.0, Direct(2, 4.0), 24, 0)
     assert e_cub < e_lin < 1e-2

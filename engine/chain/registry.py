@@ -1,0 +1,211 @@
+"""Model registry and the force- and torque-free chain response (paper Eqs. 3–5).
+
+A chain of n touching spheres (diameter 1) with centre height x and unit
+orientation p moves rigidly in the shear v = x e_y between walls at x = 0 and
+x = h.  Every model supplies the 11n x 11n grand resistance R of the spheres
+(:mod:`chainslit.hydro.fts` convention, optionally with rank-one sphere–wall
+squeeze terms); the rigid solve of :mod:`chainslit.hydro.rigid` turns it into
+U, Omega and the stresslet (docs/chain.md).
+"""
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from chainslit.chain import geometry
+from chainslit.hydro.fts import A_RADIUS
+from chainslit.hydro.mobility import grand_mobility
+from chainslit.hydro.rigid import E_SHEAR, OMEGA_SHEAR, solve_rigid
+
+
+@dataclass(frozen=True)
+class Response:
+    """Chain response in lab units: U (gammadot d), Omega (gammadot), S (eta gammadot d^3)."""
+
+    U: np.ndarray
+    Omega: np.ndarray
+    S: np.ndarray
+    info: dict = field(default_factory=dict, compare=False)
+
+
+@dataclass(frozen=True)
+class Model:
+    """One rung of the model ladder."""
+
+    name: str
+    description: str
+    walls: str
+    lubrication: bool
+    options: tuple = ("quad_scale", "pair_correction")
+
+
+_REGISTRY = {
+    m.name: m
+    for m in (
+        Model("free", "free-space RPY (FTS, Faxén) chain; walls ignored", "none", False),
+        Model("superposition",
+              "free space + single-wall FTS images of each wall added independently, "
+              "+ sphere–wall lubrication", "superposition", True,
+              ("quad_scale", "lubrication", "pair_correction")),
+        Model("slit-fts",
+              "exact two-wall Green's function at FTS level (Fourier–Bessel) "
+              "+ sphere–wall lubrication", "slit", True,
+              ("quad_scale", "lubrication", "pair_correction")),
+        Model("slit-multipole",
+              "the paper's method: Galerkin force multipoles to order L (option L, "
+              "default 4) with the two-wall reflection in the Cartesian representation "
+              "+ sphere–wall lubrication", "multipole", True,
+              ("L", "quad_scale", "lubrication")),
+    )
+}
+
+
+def models():
+    """Registered models: dict name -> one-line description."""
+    return {name: m.description for name, m in _REGISTRY.items()}
+
+
+def get_model(name):
+    """Model by name; ValueError listing the registry for an unknown one."""
+    if not isinstance(name, str) or name not in _REGISTRY:
+        geometry.validate_model_name(name, tuple(_REGISTRY))
+    return _REGISTRY[name]
+
+
+MULTIPOLE_DEFAULT_L = 4
+
+
+def _check_options(model, options):
+    out = {"quad_scale": 1.0, "lubrication": model.lubrication, "pair_correction": True}
+    if "L" in model.options:
+        # rigid arrays need no sphere–sphere lubrication (paper Sec. II A)
+        out["L"], out["pair_correction"] = MULTIPOLE_DEFAULT_L, False
+    for key, val in options.items():
+        if key not in model.options:
+            raise ValueError(f"option {key!r} is not known to model {model.name!r}; "
+                             f"allowed: {', '.join(model.options)}")
+        if key == "quad_scale":
+            if not (isinstance(val, (int, float)) and math.isfinite(val) and val >= 1):
+                raise ValueError(f"quad_scale must be a number >= 1, got {val!r}")
+            out[key] = float(val)
+        elif key == "L":
+            from chainslit.hydro.multipole import check_order
+
+            out[key] = check_order(val)
+        elif key in ("lubrication", "pair_correction"):
+            if not isinstance(val, (bool, np.bool_)):
+                raise ValueError(f"{key} must be True or False, got {val!r}")
+            out[key] = bool(val)
+    return out
+
+
+def sphere_resistance(model, centres, h, opts, a=A_RADIUS):
+    """Grand resistance of the spheres under ``model``: (R0, squeeze).
+
+    R = R0 + sum_j kappa_j g_j g_j^T, with R0 (11n, 11n) at most logarithmic in
+    the gaps and ``squeeze`` a list of (kappa_j, g_j (11n,), (sphere, wall))
+    sphere–wall squeeze terms (design note §7), empty without lubrication.
+    """
+    if model.walls == "multipole":
+        return _multipole_resistance(centres, h, opts, a)
+    walls = model.walls if math.isfinite(h) or model.walls == "none" else "none"
+    mob = grand_mobility(centres, h, walls, opts["quad_scale"], a)
+    res = np.linalg.inv(mob)
+    res = 0.5 * (res + res.T)
+    squeeze = []
+    if opts["lubrication"] and walls != "none":
+        from chainslit.hydro.walllub import wall_correction
+
+        for k, xk in enumerate(centres[:, 0]):
+            sk = slice(11 * k, 11 * k + 11)
+            for eps, wall in ((xk / a - 1.0, "lower"), ((h - xk) / a - 1.0, "upper")):
+                d, kappa, g = wall_correction(eps, wall, a)
+                res[sk, sk] += d
+                if kappa > 0:
+                    gg = np.zeros(11 * len(centres))
+                    gg[sk] = g
+                    squeeze.append((kappa, gg, (k, wall)))
+    return res, squeeze
+
+
+def _multipole_resistance(centres, h, opts, a):
+    """(R, squeeze) of the spheres under "slit-multipole" (chainslit.hydro.multichain)."""
+    from chainslit.hydro.multichain import lubricated_resistance
+
+    p = centres[-1] - centres[0] if len(centres) > 1 else np.array([1.0, 0.0, 0.0])
+    return lubricated_resistance(opts["L"], centres, p, h, opts["lubrication"], a,
+                                 opts["quad_scale"])
+
+
+def with_pair_corrections(res, squeeze, offsets, p, opts, a=A_RADIUS):
+    """Append the touching-pair near-field corrections as pseudo-particles.
+
+    Each touching pair (k, k+1) adds Delta R = R_doublet^exact - R_doublet^FTS
+    (chainslit.hydro.pairlub; Jeffrey & Onishi 1984, Jeffrey 1992) acting on the pair's
+    rigid motion about its contact point d_c: in the rigid solve this is an
+    extra 11-dof block at offset d_c coupled to nothing else (pair superposition).
+    Returns (res, squeeze, offsets) extended accordingly.
+    """
+    n = len(offsets)
+    if not opts["pair_correction"] or n < 2:
+        return res, squeeze, offsets
+    from chainslit.hydro.pairlub import doublet_correction
+
+    dr = doublet_correction(p, a)
+    m = n - 1
+    big = np.zeros((11 * (n + m), 11 * (n + m)))
+    big[:11 * n, :11 * n] = res
+    for j in range(m):
+        sl = slice(11 * (n + j), 11 * (n + j + 1))
+        big[sl, sl] = dr
+    sq = [(kap, np.concatenate([g, np.zeros(11 * m)]), lab) for kap, g, lab in squeeze]
+    mids = 0.5 * (offsets[:-1] + offsets[1:])
+    return big, sq, np.concatenate([offsets, mids])
+
+
+def chain_system(n, h, x, p, model="slit-fts", **options):
+    """Validated inputs and the rigid-chain linear system: (res, squeeze, offsets, p, opts).
+
+    ``res``/``squeeze`` as in :func:`sphere_resistance` (with the touching-pair
+    corrections appended), ``offsets`` (k, 3) the particle offsets from the chain
+    centre for :func:`solve_rigid`.
+    """
+    mdl = get_model(model)
+    n, h, x, p = geometry.validate_chain(n, h, x, p)
+    opts = _check_options(mdl, options)
+    offs = geometry.sphere_offsets(n)[:, None] * p[None, :]
+    res, squeeze = sphere_resistance(mdl, offs + np.array([x, 0.0, 0.0]), h, opts)
+    res, squeeze, offs = with_pair_corrections(res, squeeze, offs, p, opts)
+    return res, squeeze, offs, p, opts
+
+
+def chain_response(n, h, x, p, model="slit-fts", **options):
+    """Velocity, angular velocity and stresslet of a force- and torque-free chain.
+
+    Parameters
+    ----------
+    n : int, spheres in the chain (>= 1).
+    h : float, wall separation H/d (math.inf: no walls).
+    x : float, height of the chain centre above the lower wall (d).
+    p : (3,) unit orientation (x wall normal, y flow, z vorticity).
+    model : str, a name from :func:`models`.
+    **options : model options (``quad_scale`` >= 1 refines the k-quadrature;
+        ``lubrication`` switches the sphere–wall near field, ``pair_correction``
+        the touching-pair near field).
+
+    Returns
+    -------
+    Response with U (3,) in gammadot d (lab frame, U = U' + x e_y), Omega (3,)
+    in gammadot, S (3, 3) in eta gammadot d^3 (S_xy of a free sphere = S_INF).
+    ``info["gap_rates"]`` maps "sphere k lower|upper" to the rate d(gap)/dt
+    (gammadot d) of every sphere within 20 radii of a wall, computed without
+    cancellation (relative accuracy kept down to gaps of 1e-10).
+    """
+    res, squeeze, offs, p, opts = chain_system(n, h, x, p, model, **options)
+    contact = {}
+    y, s = solve_rigid(res, offs, E_SHEAR[None], squeeze, contact)
+    u = y[:3, 0] + np.array([0.0, float(x), 0.0])
+    om = y[3:, 0] + OMEGA_SHEAR
+    rates = {f"sphere {k + 1} {wall}": float(z[0]) for (k, wall), z in contact.items()}
+    return Response(U=u, Omega=om, S=s[0],
+                    info={"model": model, "options": opts, "gap_rates": rates})

@@ -1,0 +1,123 @@
+"""Shared pieces of the ``chainslit`` subcommands: the parser class, option parsing, formatting.
+
+Units in what the subcommands print: lengths in sphere diameters d, velocities in
+gammadot d, angular velocities in gammadot, stresslets in eta gammadot d^3 (printed
+over S_INF) -- docs/conventions.md.
+"""
+import argparse
+from importlib import metadata
+
+import numpy as np
+
+_RESERVED_OPTIONS = {"n", "h", "x", "p", "model"}
+
+
+class UsageError(Exception):
+    """A command-line usage error found by argparse (reported as one line)."""
+
+
+class Parser(argparse.ArgumentParser):
+    """ArgumentParser whose errors raise :class:`UsageError` instead of exiting."""
+
+    def error(self, message):
+        """Raise :class:`UsageError` with a hint pointing at ``--help``."""
+        raise UsageError(f"{message} (see '{self.prog} --help')")
+
+
+def version():
+    """Installed version of the ``chainslit`` distribution."""
+    try:
+        return metadata.version("chainslit")
+    except metadata.PackageNotFoundError:
+        return "unknown (not installed; run 'make setup')"
+
+
+# --------------------------------------------------------------------------
+# formatting helpers
+# --------------------------------------------------------------------------
+def vec(v, digits=6):
+    """Format a vector as ``(a, b, c)`` with ``digits`` significant digits."""
+    return "(" + ", ".join(f"{float(c):.{digits}g}" for c in v) + ")"
+
+
+def matrix(m, digits=4, indent="    "):
+    """Format a 3x3 matrix on three lines with ``digits`` significant digits."""
+    rows = []
+    for row in np.asarray(m, dtype=float):
+        rows.append(indent + "[" + " ".join(f"{c:>11.{digits}g}" for c in row) + " ]")
+    return "\n".join(rows)
+
+
+def parse_option_value(text):
+    """Convert the VALUE of ``--option KEY=VALUE``.
+
+    Parameters
+    ----------
+    text : str
+        The raw value.
+
+    Returns
+    -------
+    int, float, bool or str
+        An int if ``int(text)`` works, else a float if ``float(text)`` works
+        (``inf`` and ``1e-8`` included), else True/False for ``true``/``false``
+        (any case), else the string unchanged.
+    """
+    for convert in (int, float):
+        try:
+            return convert(text)
+        except ValueError:
+            pass
+    if text.lower() in ("true", "false"):
+        return text.lower() == "true"
+    return text
+
+
+def add_order_argument(parser):
+    """``--L``: the multipole order of model slit-multipole (shorthand for --option L=...)."""
+    parser.add_argument("--L", type=int, default=None, metavar="L",
+                        help="multipole order of model slit-multipole (2..30; same as "
+                             "--option L=L)")
+
+
+def model_options(args):
+    """Model options from ``--option KEY=VALUE`` items plus ``--L`` (see :func:`parse_options`)."""
+    options = parse_options(args.option)
+    if getattr(args, "L", None) is not None:
+        if "L" in options:
+            raise ValueError("give the multipole order once: --L or --option L=...")
+        options["L"] = args.L
+    return options
+
+
+def parse_options(items):
+    """Turn repeated ``KEY=VALUE`` strings into a dict of model options.
+
+    Parameters
+    ----------
+    items : list of str or None
+        Values given to ``--option``.
+
+    Returns
+    -------
+    dict
+        ``{KEY: parse_option_value(VALUE)}``.
+
+    Raises
+    ------
+    ValueError
+        For an item without ``=``, a key that is not an identifier, a repeated
+        key, or a key that clashes with a chain argument (n, h, x, p, model).
+    """
+    options = {}
+    for item in items or []:
+        key, sep, value = item.partition("=")
+        key = key.strip()
+        if not sep or not key.isidentifier():
+            raise ValueError(f"--option must be KEY=VALUE with KEY a name, got {item!r}")
+        if key in _RESERVED_OPTIONS:
+            raise ValueError(f"--option {key}=... is not a model option; use --{key}")
+        if key in options:
+            raise ValueError(f"--option {key} given more than once")
+        options[key] = parse_option_value(value.strip())
+    return options

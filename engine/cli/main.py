@@ -1,0 +1,313 @@
+"""The ``chainslit`` command line (also ``python -m chainslit``).
+
+Each subcommand is one entry of :data:`SUBCOMMANDS`: its name maps to a pair
+``(add_arguments, run)``.
+
+* ``add_arguments(parser)`` adds the subcommand's options to its
+  :class:`argparse.ArgumentParser`; the first line of its docstring is the
+  subcommand's one-line help.
+* ``run(args) -> int`` does the work and returns the exit code. It imports the
+  heavy parts of the engine lazily, so ``chainslit --help`` stays fast.
+
+A ``ValueError`` or ``FileNotFoundError`` raised by ``run`` (bad input), and
+any usage error found by argparse, is reported as one line
+``chainslit: error: <message>`` on stderr with exit code 2 and no traceback.
+
+Units are those of docs/conventions.md: lengths in sphere
+diameters d, velocities in gammadot*d, angular velocities in gammadot,
+stresslets in eta*gammadot*d**3 (printed over ``S_INF``).
+"""
+import json
+import math
+import sys
+import time
+
+import numpy as np
+
+from chainslit.chain.geometry import S_INF, orientation, sphere_gaps
+from chainslit.cli.common import (
+    Parser,
+    UsageError,
+    add_order_argument,
+    matrix,
+    model_options,
+    parse_option_value,
+    parse_options,
+    vec,
+    version,
+)
+from chainslit.cli.orbit import add_orbit_arguments, run_orbit
+from chainslit.cli.rheology import add_rheology_arguments, run_rheology
+from chainslit.cli.serve import add_serve_arguments, run_serve
+from chainslit.cli.tables import (
+    add_table_arguments,
+    add_tabulate_arguments,
+    run_table,
+    run_tabulate,
+)
+from chainslit.tables.store import jsonable as _jsonable
+
+__all__ = ["main", "build_parser", "SUBCOMMANDS", "UsageError", "parse_option_value",
+           "parse_options", "model_options", "add_order_argument"]
+
+# --------------------------------------------------------------------------
+# response
+# --------------------------------------------------------------------------
+def add_response_arguments(parser):
+    """Velocity, angular velocity and stresslet of one chain configuration."""
+    parser.add_argument("--n", type=int, required=True, help="number of spheres in the chain")
+    parser.add_argument("--h", type=float, required=True,
+                        help="wall separation H/d (> 1; 'inf' removes the upper wall)")
+    parser.add_argument("--x", type=float, required=True,
+                        help="height of the chain centre above the lower wall, x/d")
+    parser.add_argument("--theta", type=float, required=True,
+                        help="angle of p from the vorticity axis z, degrees")
+    parser.add_argument("--phi", type=float, required=True,
+                        help="azimuth of p in the x-y plane from the wall normal x, degrees")
+    parser.add_argument("--model", default=None,
+                        help="hydrodynamic model (see 'chainslit models'); default slit-fts")
+    parser.add_argument("--option", action="append", metavar="KEY=VALUE", default=[],
+                        help="model option, repeatable; ints and floats are converted "
+                             "(e.g. --option lubrication=false)")
+    add_order_argument(parser)
+    parser.add_argument("--json", action="store_true", help="print one JSON object instead of text")
+    parser.add_argument("--tolerance", type=float, default=None, metavar="TOL",
+                        help="pick the cheapest model whose measured error (engine/measure/data/"
+                             "speed_accuracy.csv, nearest measured scene) is <= TOL")
+
+
+def run_response(args):
+    """Compute and print the response of one chain (see :func:`add_response_arguments`)."""
+    import chainslit
+
+    options = model_options(args)
+    theta = math.radians(args.theta)
+    phi = math.radians(args.phi)
+    p = orientation(theta, phi)
+    selection = None
+    if args.tolerance is not None:
+        from chainslit.chain.geometry import validate_chain
+        from chainslit.measure.lookup import pick_model
+
+        if args.model is not None or options:
+            raise ValueError("--tolerance picks the model (at default options); "
+                             "do not give --model or --option with it")
+        validate_chain(args.n, args.h, args.x, p)
+        pick = pick_model(args.tolerance, args.n, args.h, args.x, p)
+        args.model = pick["method"]
+        options = dict(pick["options"])
+        shown = "".join(f" {k}={v}" for k, v in options.items())
+        selection = f"picked model {pick['method']}{shown}: {pick['reason']}"
+    args.model = args.model or "slit-fts"
+    start = time.perf_counter()
+    resp = chainslit.chain_response(args.n, args.h, args.x, p, model=args.model, **options)
+    seconds = time.perf_counter() - start
+
+    U = np.asarray(resp.U, dtype=float)
+    Omega = np.asarray(resp.Omega, dtype=float)
+    S = np.asarray(resp.S, dtype=float)
+    U_rel = U - np.array([0.0, args.x, 0.0])
+    S_norm = S / S_INF
+    sxy = S_norm[0, 1]
+    s1 = S_norm[1, 1] - S_norm[0, 0]
+    s2 = S_norm[0, 0] - S_norm[2, 2]
+    lower, upper = sphere_gaps(args.n, args.h, args.x, p)
+    gap = float(min(lower.min(), upper.min()))
+
+    if args.json:
+        record = {
+            "n": args.n, "h": args.h, "x": args.x,
+            "theta_deg": args.theta, "phi_deg": args.phi, "p": p,
+            "model": args.model, "options": options,
+            "U": U, "U_rel": U_rel, "Omega": Omega, "S": S, "S_over_S_INF": S_norm,
+            "Sxy_over_S_INF": sxy, "S1_over_S_INF": s1, "S2_over_S_INF": s2,
+            "gaps_lower": lower, "gaps_upper": upper, "chain_gap": gap,
+            "seconds": seconds, "selection": selection,
+            "units": {"length": "d", "U": "gammadot*d", "Omega": "gammadot",
+                      "S": "eta*gammadot*d**3", "S_INF": S_INF},
+        }
+        print(json.dumps(_jsonable(record), indent=2))
+        return 0
+
+    opts = ", ".join(f"{k}={v!r}" for k, v in options.items()) or "(defaults)"
+    rows = [
+        ("chain", f"n = {args.n}, h = {args.h:g}, x = {args.x:g}, "
+                  f"theta = {args.theta:g} deg, phi = {args.phi:g} deg"),
+        ("p", vec(p)),
+        ("model", f"{args.model}; options {opts}"),
+        ("U", f"{vec(U)}   [gammadot d]"),
+        ("U' = U - x ey", f"{vec(U_rel)}   [gammadot d]"),
+        ("Omega", f"{vec(Omega)}   [gammadot]"),
+        ("S/S_INF", "(S_INF = 5 pi/12 eta gammadot d^3)"),
+    ]
+    lines = [f"{label:<15}{text}" for label, text in rows]
+    if selection:
+        lines.insert(0, f"{'tolerance':<15}{selection}")
+    lines.append(matrix(S_norm))
+    rows = [
+        ("S_xy/S_INF", f"{sxy:.4g}"),
+        ("S1/S_INF", f"{s1:.4g}   (S1 = S_yy - S_xx)"),
+        ("S2/S_INF", f"{s2:.4g}   (S2 = S_xx - S_zz)"),
+        ("gaps [d]", "sphere   lower wall   upper wall"),
+    ]
+    lines += [f"{label:<15}{text}" for label, text in rows]
+    lines += [f"{'':<15}{k:>6}   {lo:>10.6g}   {up:>10.6g}"
+              for k, (lo, up) in enumerate(zip(lower, upper), start=1)]
+    lines.append(f"{'chain gap':<15}{gap:.6g}   [d]")
+    lines.append(f"{'time':<15}{seconds:.4g} s")
+    print("\n".join(lines))
+    return 0
+
+
+# --------------------------------------------------------------------------
+# models
+# --------------------------------------------------------------------------
+def add_models_arguments(parser):
+    """List the hydrodynamic models that are available."""
+    parser.add_argument("--json", action="store_true", help="print a JSON object name -> description")
+
+
+def run_models(args):
+    """Print ``chainslit.models()`` (see :func:`add_models_arguments`)."""
+    import chainslit
+
+    registry = dict(chainslit.models())
+    if args.json:
+        print(json.dumps(registry, indent=2))
+        return 0
+    width = max((len(name) for name in registry), default=0)
+    for name, description in registry.items():
+        print(f"{name:<{width}}  {description}")
+    return 0
+
+
+# --------------------------------------------------------------------------
+# figures
+# --------------------------------------------------------------------------
+def add_figures_arguments(parser):
+    """Reproduce the paper's scenes as PNG figures with CSV data beside them."""
+    from chainslit.figures.paper import FIGURES
+
+    parser.add_argument("name", choices=sorted(FIGURES),
+                        help="; ".join(f"{k}: {v}" for k, v in FIGURES.items()))
+    parser.add_argument("--out", default=None,
+                        help="output directory (default: figures-out/ for figures; "
+                             "table1 writes table1.csv only when given)")
+
+
+def run_figures(args):
+    """Run one figure set (see :func:`add_figures_arguments`)."""
+    from chainslit.figures.paper import run_figure
+
+    out = args.out
+    if out is None and args.name not in ("table1", "freechains"):
+        out = "figures-out"
+    print(run_figure(args.name, out))
+    return 0
+
+
+# --------------------------------------------------------------------------
+# bench
+# --------------------------------------------------------------------------
+def add_bench_arguments(parser):
+    """Measure cost and accuracy of every model on representative scenes."""
+    parser.add_argument("--quick", action="store_true",
+                        help="fewer scenes and repeats (about a minute)")
+    parser.add_argument("--out", default="bench-out",
+                        help="output directory for bench.csv and bench.md (default bench-out)")
+    parser.add_argument("--commit-data", action="store_true",
+                        help="also copy speed_accuracy.csv to engine/measure/data/ (read by --tolerance)")
+
+
+def run_bench(args):
+    """Run the benchmark (see :func:`add_bench_arguments`) and print its markdown table."""
+    from chainslit.figures.chart import write_outputs
+    from chainslit.measure.bench import run_bench as _run
+
+    print(_run(args.out, quick=args.quick,
+               write_accuracy=lambda rows, out: write_outputs(rows, out, args.commit_data)))
+    return 0
+
+
+# --------------------------------------------------------------------------
+# registry and entry point
+# --------------------------------------------------------------------------
+SUBCOMMANDS = {
+    "response": (add_response_arguments, run_response),
+    "models": (add_models_arguments, run_models),
+    "figures": (add_figures_arguments, run_figures),
+    "bench": (add_bench_arguments, run_bench),
+    "tabulate": (add_tabulate_arguments, run_tabulate),
+    "table": (add_table_arguments, run_table),
+    "orbit": (add_orbit_arguments, run_orbit),
+    "rheology": (add_rheology_arguments, run_rheology),
+    "serve": (add_serve_arguments, run_serve),
+}
+"""Subcommand name -> ``(add_arguments(parser), run(args) -> int)``; add new ones here."""
+
+
+def _first_line(func):
+    """First line of a function's docstring (the subcommand help)."""
+    doc = (func.__doc__ or "").strip()
+    return doc.splitlines()[0] if doc else ""
+
+
+def build_parser():
+    """Build the ``chainslit`` argument parser from :data:`SUBCOMMANDS`.
+
+    Returns
+    -------
+    argparse.ArgumentParser
+    """
+    parser = Parser(
+        prog="chainslit",
+        description="Rigid chains of touching spheres in shear flow between two parallel walls. "
+                    "Units: lengths in sphere diameters d, time in 1/gammadot, viscosity eta.",
+    )
+    parser.add_argument("--version", action="version", version=f"chainslit {version()}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    for name, (add_arguments, run) in SUBCOMMANDS.items():
+        help_text = _first_line(add_arguments)
+        sp = sub.add_parser(name, help=help_text, description=help_text)
+        add_arguments(sp)
+        sp.set_defaults(_run=run)
+    return parser
+
+
+def _error(message):
+    """Print ``chainslit: error: <message>`` as one line on stderr; return 2."""
+    print(f"chainslit: error: {' '.join(str(message).split())}", file=sys.stderr)
+    return 2
+
+
+def main(argv=None):
+    """Run the ``chainslit`` command line.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        Arguments without the program name; default ``sys.argv[1:]``.
+
+    Returns
+    -------
+    int
+        Exit code: 0 on success (``--help``, ``--version`` included), 2 for bad
+        input (one ``chainslit: error: ...`` line on stderr), 130 if interrupted.
+    """
+    parser = build_parser()
+    try:
+        args = parser.parse_args(argv)
+    except UsageError as exc:
+        return _error(exc)
+    except SystemExit as exc:  # --help / --version
+        return exc.code if isinstance(exc.code, int) else 0
+    if args.command is None:
+        parser.print_help(sys.stderr)
+        return 2
+    try:
+        return int(args._run(args))
+    except (ValueError, FileNotFoundError) as exc:
+        return _error(exc)
+    except KeyboardInterrupt:
+        print("chainslit: interrupted", file=sys.stderr)
+        return 130

@@ -1,0 +1,99 @@
+"""``chainslit rheology``: one start-up ensemble (paper Sec. V) with its CSV, JSON and PNG.
+
+Stresslets are reported over S_INF (paper Eqs. 18-22), times in 1/gammadot.
+"""
+import os
+import time
+
+import numpy as np
+
+
+def add_rheology_arguments(parser):
+    """Start-up rheology of a dilute suspension from a shipped table (paper Sec. V)."""
+    parser.add_argument("--n", type=int, required=True, help="spheres per chain")
+    parser.add_argument("--h", type=float, required=True,
+                        help="wall separation H/d ('inf': unbounded, analytic free chain)")
+    parser.add_argument("--trajectories", type=int, default=10000, help="ensemble size")
+    parser.add_argument("--t-max", type=float, default=1000.0, help="last time (1/gammadot)")
+    parser.add_argument("--seed", type=int, default=0, help="seed of the initial ensemble")
+    parser.add_argument("--table-dir", default=None, help="tables directory (default tables/)")
+    parser.add_argument("--out", default="rheology-out", help="output directory")
+    parser.add_argument("--workers", type=int, default=1,
+                        help="local Dask worker processes (default 1: in-process)")
+    parser.add_argument("--scheduler", default=None, help="address of a running Dask scheduler")
+    parser.add_argument("--tolerance", type=float, default=None, metavar="TOL",
+                        help="use the smallest measured ensemble whose standard error of "
+                             "<S_xy>(0)/S_INF (engine/measure/data/speed_accuracy.csv) is <= TOL; "
+                             "replaces --trajectories")
+
+
+def run_rheology(args):
+    """Run one start-up ensemble (see :func:`add_rheology_arguments`)."""
+    if args.tolerance is not None:
+        from chainslit.measure.lookup import pick_ensemble
+
+        pick = pick_ensemble(args.tolerance)
+        args.trajectories = pick["trajectories"]
+        note = "" if (args.n, args.h) == (pick["n"], pick["h"]) else (
+            f"; measured for N={pick['n']}, H={pick['h']:g}, not N={args.n}, H={args.h:g}")
+        print(f"tolerance: picked {args.trajectories} trajectories: {pick['reason']}{note}")
+    if args.trajectories < 2:
+        raise ValueError(f"--trajectories must be >= 2, got {args.trajectories}")
+    if args.workers < 1:
+        raise ValueError(f"--workers must be >= 1, got {args.workers}")
+    try:
+        text = run_ensemble(args.n, args.h, args.trajectories, args.t_max, args.out, args.seed,
+                    args.table_dir, workers=args.workers, scheduler=args.scheduler)
+    except OSError as exc:  # distributed raises OSError / TimeoutError for a dead address
+        if not args.scheduler or isinstance(exc, FileNotFoundError):
+            raise
+        raise ValueError(f"scheduler: cannot reach a Dask scheduler at {args.scheduler!r} "
+                         f"({type(exc).__name__}: {exc})") from None
+    print(text)
+    return 0
+
+
+def run_ensemble(n, h, trajectories, t_max, out_dir, seed=0, table_dir=None, progress=True,
+                 workers=1, scheduler=None):
+    """One ensemble: compute, write CSV/JSON/PNG; return the summary text.
+
+    ``workers`` > 1 spreads the trajectories over a local Dask cluster (processes),
+    ``scheduler`` over a running one (address).
+    """
+    from chainslit.dynamics.ensembles import confinement_summary, startup
+    from chainslit.dynamics.orbits import source_for
+    from chainslit.figures.rheology import plot_startup, write_startup
+
+    src = source_for(n, h, table_dir)
+    chunks = max(1, min(40, trajectories // 250))
+    t0 = time.perf_counter()
+    if workers > 1 or scheduler:
+        from distributed import Client, LocalCluster
+
+        if scheduler:
+            with Client(scheduler, timeout="10s") as client:
+                res = startup(src, trajectories, t_max, seed, chunks=chunks, client=client)
+        else:
+            with LocalCluster(n_workers=workers, threads_per_worker=1, dashboard_address=None,
+                              processes=True) as cl, Client(cl) as client:
+                res = startup(src, trajectories, t_max, seed, chunks=chunks, client=client)
+    else:
+        res = startup(src, trajectories, t_max, seed, progress=progress, chunks=chunks)
+    wall = time.perf_counter() - t0
+    stem = f"rheology_N{n}_H{h:g}"
+    summ = write_startup(res, out_dir, stem)
+    plot_startup(res, os.path.join(out_dir, f"{stem}.png"))
+    conf = confinement_summary(res)
+    lines = [f"N = {n}, H/d = {h:g}: {res.kept} trajectories kept, excluded {res.excluded}",
+             f"<S_xy>/S_INF at t = 0: {res.sxy_t0[0]:.4f} +- {res.sxy_t0[1]:.4f}; long time: "
+             f"{res.sxy_long[0]:.4f} +- {res.sxy_long[1]:.4f}",
+             f"N1, N2 initial oscillation amplitudes (/S_INF): {res.s1_amplitude:.4f}, "
+             f"{res.s2_amplitude:.4f}",
+             f"Eqs. 20-22 (/(N <S_sphere^H>), <S_sphere^H> = {conf['sphere_mean']:.4f}): short "
+             f"{conf['short'][0]:.4f}, long {conf['long'][0]:.4f}",
+             f"median period {np.median(res.periods):.4f}; fraction eps_min < 1e-3: "
+             f"{summ['near_contact_fraction_1e-3']:.4f}",
+             f"wall time {wall:.2f} s ({1e3 * wall / trajectories:.3f} ms per trajectory, "
+             f"{workers if not scheduler else 'cluster'} worker(s))",
+             f"wrote {out_dir}/{stem}_*.csv, {stem}_summary.json, {stem}.png"]
+    return "\n".join(lines)

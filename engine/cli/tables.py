@@ -1,0 +1,288 @@
+"""``chainslit tabulate`` and ``chainslit table info|check|export|list|manifest``.
+
+Registered in :data:`chainslit.cli.main.SUBCOMMANDS`.  Heavy imports (zarr, dask,
+numba kernels) happen inside the run functions so that ``chainslit --help``
+stays fast.
+"""
+import json
+from pathlib import Path
+
+
+def _options(args):
+    from chainslit.cli.common import model_options
+
+    return model_options(args)
+
+
+def _add_model_arguments(parser):
+    parser.add_argument("--model", default="slit-fts",
+                        help="hydrodynamic model (see 'chainslit models'); default %(default)s")
+    parser.add_argument("--option", action="append", metavar="KEY=VALUE", default=[],
+                        help="model option, repeatable (e.g. --option lubrication=false); "
+                             "recorded in the store")
+    from chainslit.cli.common import add_order_argument
+
+    add_order_argument(parser)
+
+
+def _add_scheduler_arguments(parser):
+    parser.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                        help="address of a running Dask scheduler (tcp://host:port), or 'serial' "
+                             "to run in this process; default: a LocalCluster of worker processes")
+    parser.add_argument("--workers", type=int, default=None,
+                        help="LocalCluster workers (default: the number of CPUs)")
+
+
+def add_tabulate_arguments(parser):
+    """Build (or resume) a coefficient table on dask.distributed."""
+    parser.add_argument("--n", type=int, required=True, help="number of spheres in the chain")
+    parser.add_argument("--h", type=float, required=True, help="wall separation H/d (finite, > 1)")
+    _add_model_arguments(parser)
+    parser.add_argument("--resolution", default=None,
+                        help="preset (tiny, coarse, default, fine), NGAPxNTILT (e.g. 64x48) or "
+                             "key=value list: gap, tilt, eps_min, tilt_floor, floor_share, tile")
+    _add_scheduler_arguments(parser)
+    parser.add_argument("--out", default=None,
+                        help="directory of the store (default: $CHAINSLIT_TABLES or the user table "
+                             "directory, ~/.local/share/chainslit/tables)")
+    parser.add_argument("--check-samples", type=int, default=1000,
+                        help="random configurations for the error measurement (0: skip); "
+                             "default %(default)s")
+    parser.add_argument("--seed", type=int, default=0, help="seed of the check samples")
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+
+
+def _print_errors(errors):
+    if not errors:
+        print("interpolation error: not measured")
+        return
+    print(f"interpolation error vs direct ({errors['samples']} samples, normalised by component "
+          f"scale):")
+    for label, band in errors["bands"].items():
+        if band.get("count"):
+            target = band.get("target")
+            print(f"  {label:<28} n={band['count']:<5} max {band['max']:.3g}  p99 "
+                  f"{band['p99']:.3g}  worst {band['worst_component']}"
+                  + (f"  (target {target:g})" if target else ""))
+    for label, entry in errors["normal_velocity"].items():
+        if isinstance(entry, dict) and entry.get("count"):
+            print(f"  nearest-sphere normal velocity, {label:<26} max rel {entry['max_rel']:.3g}"
+                  f"  (n={entry['count']})")
+    print(f"  targets met: {'yes' if errors['pass'] else 'NO'}")
+
+
+def _tabulate_command(args):
+    """The canonical ``chainslit tabulate`` command line of ``args`` (stored in the table)."""
+    parts = ["chainslit", "tabulate", "--n", str(args.n), "--h", f"{args.h:.10g}",
+             "--model", args.model]
+    parts += [f"--option {o}" for o in args.option]
+    for flag, val in (("--L", args.L), ("--resolution", args.resolution), ("--scheduler", args.scheduler),
+                      ("--workers", args.workers), ("--out", args.out)):
+        if val is not None:
+            parts += [flag, str(val)]
+    parts += ["--check-samples", str(args.check_samples), "--seed", str(args.seed)]
+    return " ".join(parts)
+
+
+def run_tabulate(args):
+    """Run :func:`chainslit.tables.build.build_table` (see :func:`add_tabulate_arguments`)."""
+    from chainslit.tables.build import build_table
+
+    if args.check_samples < 0:
+        raise ValueError(f"--check-samples must be >= 0, got {args.check_samples}")
+    command = _tabulate_command(args)
+    rep = build_table(args.n, args.h, model=args.model, options=_options(args),
+                      resolution=args.resolution, out=args.out, scheduler=args.scheduler,
+                      workers=args.workers, check_samples=args.check_samples, seed=args.seed,
+                      progress=not args.no_progress, command=command)
+    print(f"store     {rep['path']}")
+    if rep["executor"] is None:
+        print(f"tiles     all {rep['tiles']} present; nothing to do")
+    else:
+        print(f"tiles     {len(rep['computed'])} computed of {rep['tiles']} "
+              f"({'resumed' if rep['resumed'] else 'new'}) on {rep['executor']}")
+        print(f"time      {rep['seconds']:.1f} s")
+    _print_errors(rep["errors"])
+    return 0
+
+
+def add_table_arguments(parser):
+    """Inspect, check or export coefficient tables."""
+    parser.add_argument("action", choices=("info", "check", "export", "list", "manifest"),
+                        help="info: provenance; check: error vs the direct engine; export: node "
+                             "values (CSV) or, with --dense, the literal (x, theta, phi) grid "
+                             "(zarr); list: tables in a directory; manifest: rewrite "
+                             "manifest.json")
+    parser.add_argument("store", nargs="?", default=None, help="path of one store (.zarr)")
+    parser.add_argument("--n", type=int, default=None, help="chain length (with --h)")
+    parser.add_argument("--h", type=float, default=None, help="wall separation (with --n)")
+    parser.add_argument("--path", default=None,
+                        help="directory of stores (default: the shipped tables/)")
+    _add_model_arguments(parser)
+    parser.add_argument("--json", action="store_true", help="info/list: print JSON")
+    parser.add_argument("--samples", type=int, default=1000, help="check: random configurations")
+    parser.add_argument("--seed", type=int, default=0, help="check: seed")
+    parser.add_argument("--write", action="store_true",
+                        help="check: store the measured errors in the table (and its manifest)")
+    _add_scheduler_arguments(parser)
+    parser.add_argument("--out", default=None, help="export: output file (CSV) or store (--dense)")
+    parser.add_argument("--dense", action="store_true",
+                        help="export: evaluate the literal (x, theta, phi) grid")
+    parser.add_argument("--nx", type=int, default=32, help="export --dense: heights")
+    parser.add_argument("--ntheta", type=int, default=19, help="export --dense: polar angles")
+    parser.add_argument("--nphi", type=int, default=36, help="export --dense: azimuths")
+
+
+def _target_store(args):
+    """Path of the store named by the arguments."""
+    from chainslit.tables import table as tables
+
+    if args.store is not None:
+        path = Path(args.store)
+        if not (path / "zarr.json").is_file():
+            raise FileNotFoundError(f"store: no table store at {path}")
+        return path
+    if args.n is None or args.h is None:
+        raise ValueError("give a store path or both --n and --h")
+    return tables.open_table(args.n, args.h, path=args.path, model=args.model,
+                             **_options(args)).path
+
+
+def run_table(args):
+    """Dispatch ``chainslit table ACTION`` (see :func:`add_table_arguments`)."""
+    from chainslit.tables import store as tablestore
+    from chainslit.tables import table as tables
+
+    if args.action == "list":
+        found = tables.available_tables(args.path)
+        if args.json:
+            print(json.dumps(tablestore.jsonable([dict(e, path=str(e["path"])) for e in found]),
+                             indent=1))
+        for e in found if not args.json else ():
+            print(f"n={e['n']:<3} h={float(e['h']):<8g} {e['model']:<14} {e['status']:<10} "
+                  f"{e['options'] or ''}  {e['name']}")
+        if not found and not args.json:
+            print(f"no tables in {', '.join(map(str, tablestore.search_dirs(args.path)))}")
+        return 0
+    if args.action == "manifest":
+        directory = Path(args.path) if args.path else tablestore.shipped_dir()
+        man = tablestore.write_manifest(directory)
+        print(f"{directory / tablestore.MANIFEST_NAME}: {len(man['tables'])} tables, "
+              f"{man['total_bytes'] / 1e6:.2f} MB")
+        return 0
+    path = _target_store(args)
+    if args.action == "info":
+        return _info(path, args.json)
+    if args.action == "check":
+        return _check(path, args)
+    return _export(path, args)
+
+
+def _info(path, as_json):
+    from chainslit.tables import store as tablestore
+
+    attrs = tablestore.read_attrs(path)
+    if as_json:
+        print(json.dumps(attrs, indent=1))
+        return 0
+    grid = tablestore.grid_of(attrs)
+    listed, ok = tablestore.verify_checksum(path)
+    build = attrs.get("build", {})
+    rows = [
+        ("store", str(path)),
+        ("status", attrs.get("status")),
+        ("model", f"{attrs['model']}  options {attrs.get('options') or '(defaults)'}  "
+                  f"resolved {attrs.get('resolved_options')}"),
+        ("chain", f"n = {attrs['n']}, h = {attrs['h']:g}"),
+        ("grid", f"{grid.n_gap} gap x {grid.n_tilt} tilt nodes, eps_min = {grid.eps_min:g}, "
+                 f"c_end = {grid.c_end:.9g}{' (jammed beyond)' if grid.jammed else ''}, "
+                 f"{len(grid.tiles)} tiles of {grid.tile_gap}x{grid.tile_tilt}"),
+        ("stored", ", ".join(attrs.get("stored_functions", []))),
+        ("build", f"{build.get('seconds', '?')} s on {build.get('executor', '?')}, "
+                  f"finished {build.get('finished', '?')}"),
+        ("engine", f"{attrs.get('engine_version')} (git {attrs.get('git_commit')})"),
+        ("command", attrs.get("command")),
+        ("checksum", "not in a manifest" if not listed else ("matches the manifest" if ok
+                                                             else "DIFFERS from the manifest")),
+    ]
+    for label, text in rows:
+        print(f"{label:<10}{text}")
+    _print_errors(attrs.get("interpolation_error"))
+    return 0
+
+
+def _check(path, args):
+    from chainslit.tables import check as tablecheck
+    from chainslit.tables import store as tablestore
+    from chainslit.tables.executors import executor
+    from chainslit.tables.table import Table
+
+    if args.samples < 10:
+        raise ValueError(f"--samples must be >= 10, got {args.samples}")
+    table = Table(path)
+    listed, ok = tablestore.verify_checksum(path)
+    if listed:
+        print(f"checksum  {'matches the manifest' if ok else 'DIFFERS from the manifest'}")
+    with executor(args.scheduler, args.workers) as ex:
+        errors = tablecheck.measure_errors(table, count=args.samples, seed=args.seed,
+                                           executor=ex, progress=True)
+    _print_errors(errors)
+    if args.write:
+        tablestore.update_attrs(path, {"interpolation_error": errors})
+        tablestore.consolidate(path)
+        if listed:
+            tablestore.write_manifest(path.parent)
+        print(f"written into {path}")
+    return 0 if errors["pass"] else 1
+
+
+def _export(path, args):
+    import numpy as np
+
+    from chainslit.tables import store as tablestore
+    from chainslit.tables.table import Table
+
+    if args.out is None:
+        raise ValueError("export needs --out (a .csv file, or a .zarr store with --dense)")
+    table = Table(path)
+    out = Path(args.out)
+    if out.exists():
+        raise ValueError(f"out: {out} exists; choose a new path")
+    if not args.dense:
+        x, c, eps = table.grid.nodes()
+        s, chi = table.grid.axes()
+        names = table.meta["stored_functions"]
+        ii, jj = np.meshgrid(np.arange(len(s)), np.arange(len(chi)), indexing="ij")
+        cols = [ii.ravel(), jj.ravel(), s[ii].ravel(), chi[jj].ravel(), c[jj].ravel(),
+                x.ravel(), eps.ravel()] + [table.values[..., k].ravel() for k in range(len(names))]
+        header = ",".join(["i_gap", "j_tilt", "s", "chi", "c", "x", "eps"] + list(names))
+        np.savetxt(out, np.column_stack(cols), delimiter=",", header=header, comments="",
+                   fmt="%.17g")
+        print(f"{out}: {x.size} nodes x {len(names)} stored functions (units: "
+              f"{table.meta['units']})")
+        return 0
+    import zarr
+
+    dense = table.dense(args.nx, args.ntheta, args.nphi)
+    root = zarr.open_group(str(out), mode="w-")
+    dims = {"x": ("x",), "theta": ("theta",), "phi": ("phi",), "gap": ("x", "theta", "phi"),
+            "status": ("x", "theta", "phi"), "U": ("x", "theta", "phi", "vector"),
+            "Omega": ("x", "theta", "phi", "vector"), "S": ("x", "theta", "phi", "i", "j")}
+    units = {"x": "d", "theta": "rad", "phi": "rad", "gap": "d", "status": "1",
+             "U": "gammadot d", "Omega": "gammadot", "S": "eta gammadot d^3"}
+    for name, data in dense.items():
+        data = np.asarray(data)
+        fill = np.nan if data.dtype.kind == "f" else 0
+        arr = root.create_array(name, shape=data.shape, dtype=data.dtype, fill_value=fill,
+                                dimension_names=dims[name])
+        arr[...] = data
+        arr.attrs.update({"units": units[name]})
+    root.attrs.update(tablestore.jsonable({
+        "source_table": str(path), "model": table.model, "options": table.options, "n": table.n,
+        "h": table.h, "units": table.meta["units"],
+        "note": "U, Omega, S from the table at the literal (x, theta, phi) grid; "
+                "p = (sin theta cos phi, sin theta sin phi, cos theta); NaN where the chain "
+                "overlaps a wall or lies outside the table (status != 0, 1)"}))
+    tablestore.consolidate(out)
+    print(f"{out}: dense grid {args.nx} x {args.ntheta} x {args.nphi} (x, theta, phi)")
+    return 0

@@ -1,0 +1,185 @@
+"""Rigid chains under "slit-multipole": the order-L multipole system of N spheres.
+
+The one-sphere pieces are in :mod:`chainslit.hydro.multipole`; this module couples the
+spheres of a chain (paper Sec. II A; hydrodynamics.md §3):
+
+* free-space sphere–sphere blocks (the displacement theorems): computed in
+  the frame whose polar axis is the chain orientation p, where the two
+  surfaces do not overlap along the axis and the free Green's function
+  factorises in the Cartesian representation (multipole.free_pair_kernel);
+  the frame is rotated back to the lab basis by the exact unitary change of
+  basis U(p) within each harmonic degree (quadrature on the sphere);
+* wall blocks between spheres i and j: the per-k reflection kernel of
+  multipole.wall_kernel at q-angle 0, each (target sector M, source sector M')
+  entry multiplied by the angular integral
+      int dphi_q e^{-i(M - M') phi_q} e^{i q.rho_ij} = 2 pi i^n J_n(k rho) e^{-i n phi_ij},
+  n = M - M' (rotation invariance fixes the phi_q dependence of the kernel);
+* the grand resistance R_L = X^H G^-1 X (11N x 11N, chainslit.hydro.fts convention) of
+  the Galerkin matrix G, then sphere–wall lubrication per sphere by pair
+  superposition as for one sphere.  No sphere–sphere lubrication: the chain
+  is rigid (paper Sec. II A: "for rigid arrays of spheres, the sphere-sphere
+  lubrication corrections are not needed").
+
+Units: d = 1 (a = 0.5), eta = 1.
+"""
+import functools
+import math
+
+import numpy as np
+from scipy.special import jv
+
+from chainslit.hydro import multipole as mp
+from chainslit.hydro.fts import A_RADIUS
+
+K_CHUNK = 64
+"""k nodes per batch of wall kernels (memory ~ K_CHUNK nb^2 complex numbers)."""
+
+
+def axis_frame(p):
+    """(3, 3) orthonormal right-handed frame with columns (p, e2, e3)."""
+    p = np.asarray(p, dtype=float)
+    p = p / np.linalg.norm(p)
+    helper = np.eye(3)[int(np.argmin(np.abs(p)))]
+    e2 = np.cross(helper, p)
+    e2 /= np.linalg.norm(e2)
+    return np.stack([p, e2, np.cross(p, e2)], axis=1)
+
+
+def rotation(deg, frame):
+    """U (nb, nb): lab-basis functions in the basis whose polar axis is frame[:, 0].
+
+    U[a', a] = <phi^loc_a', phi^lab_a> on the unit sphere; both bases span the
+    rotation-invariant space of degree <= deg components, so U is unitary and
+    G_lab = U^H G_loc U.
+    """
+    labels = mp.basis_labels(deg)
+    u_loc, w, th_loc, ph_loc = mp._sphere_rule(deg + 3, 2 * deg + 6)
+    u_lab = u_loc @ frame.T
+    th = np.arccos(np.clip(u_lab[:, 0], -1.0, 1.0))
+    ph = np.arctan2(u_lab[:, 2], u_lab[:, 1])
+    lab = mp.basis_values(labels, th, ph)                              # (nb, n, 3)
+    loc = mp.basis_values(labels, th_loc, ph_loc) @ frame.T            # vectors to lab
+    return np.einsum("n,anj,bnj->ab", w, loc.conj(), lab)
+
+
+@functools.lru_cache(maxsize=256)
+def free_pair_local(deg, dist, tol_scale=1.0, a=A_RADIUS):
+    """Free-space Galerkin block (nb, nb) between two spheres on the polar axis,
+    the target ``dist`` (d) above the source, in the axis frame."""
+    sd = mp.basis_data(deg)
+    k, wk = mp.k_rule(dist, math.inf, deg, 0.0, tol_scale)
+    blk = np.einsum("k,kab->ab", wk * k / (2.0 * math.pi), mp.free_pair_kernel(sd, k, dist, a))
+    return blk * (sd["sector"][:, None] == sd["sector"][None, :])
+
+
+def wall_blocks(deg, centres, h, pairs, a=A_RADIUS, tol_scale=1.0):
+    """Wall-reflection Galerkin blocks {(t, s): (nb, nb)} for sphere pairs of one chain.
+
+    One k grid serves every pair (the smallest image distance and the largest
+    lateral offset set it), so each sphere's reflected field (wall_source)
+    and projection (wall_target) are computed once per k batch; a pair then
+    costs one batched product and the Bessel-weighted sum.  h finite: two
+    walls; h = inf: the lower wall only.
+    """
+    sd = mp.basis_data(deg)
+    x = centres[:, 0]
+    s_min = 2.0 * (min(x.min(), h - x.max()) if math.isfinite(h) else x.min())
+    lateral = {(t, s): centres[t, 1:] - centres[s, 1:] for t, s in pairs}
+    rho_max = max(float(np.hypot(*v)) for v in lateral.values())
+    k, wk = mp.k_rule(s_min, h, deg, rho_max, tol_scale)
+    weight = wk * k / (2.0 * math.pi)
+    n = sd["sector"][:, None] - sd["sector"][None, :]
+    orders = np.arange(int(n.min()), int(n.max()) + 1)
+    out = {pair: np.zeros(n.shape, dtype=complex) for pair in pairs}
+    used = sorted({i for pair in pairs for i in pair})
+    for lo in range(0, len(k), K_CHUNK):                 # bounded memory at large L
+        kc, wc = k[lo:lo + K_CHUNK], weight[lo:lo + K_CHUNK]
+        src = {i: mp.wall_source(sd, kc, x[i], h, a) for i in used}
+        tgt = {i: mp.wall_target(sd, kc, x[i], h, a) for i in used}
+        for (t, s), blk in out.items():
+            kern = tgt[t] @ src[s]
+            rv = lateral[(t, s)]
+            rho = float(np.hypot(*rv))
+            if rho == 0.0:
+                blk += np.einsum("k,kab->ab", wc, kern) * (n == 0)
+                continue
+            fac = (1j ** orders) * np.exp(-1j * orders * math.atan2(rv[1], rv[0]))
+            bes = jv(orders[None, :], kc[:, None] * rho) * fac[None, :] * wc[:, None]
+            blk += np.einsum("kab,kab->ab", bes[:, n - orders[0]], kern)
+    return out
+
+
+def wall_pair(deg, xt, xs, rho_vec, h, a=A_RADIUS, tol_scale=1.0):
+    """One wall block (nb, nb): target at height xt, source at xs, lateral offset rho_vec (y, z)."""
+    centres = np.array([[xt, rho_vec[0], rho_vec[1]], [xs, 0.0, 0.0]], dtype=float)
+    return wall_blocks(deg, centres, h, [(0, 1)], a, tol_scale)[(0, 1)]
+
+
+def galerkin_matrix(L, centres, p, h, walls="slit", a=A_RADIUS, tol_scale=1.0):
+    """Galerkin matrix G (N nb, N nb) of a straight chain of touching-or-apart spheres
+    on the line through ``centres`` along p (lab basis, walls "slit", "lower", "none")."""
+    deg = mp.check_order(L) - 1
+    sd = mp.basis_data(deg)
+    nb, n = len(sd["labels"]), len(centres)
+    g = np.zeros((n * nb, n * nb), dtype=complex)
+    self_free = a ** 3 * (sd["free"] + np.outer(sd["null"], sd["null"].conj()))
+    frame = axis_frame(p)
+    umat = rotation(deg, frame) if n > 1 else None
+    pairs = [(t, s) for t in range(n) for s in range(t + 1)]
+    hh = h if walls == "slit" else math.inf
+    walled = wall_blocks(deg, centres, hh, pairs, a, tol_scale) if walls != "none" else {}
+    for t, s in pairs:
+        st, ss = slice(t * nb, (t + 1) * nb), slice(s * nb, (s + 1) * nb)
+        blk = walled.get((t, s), np.zeros((nb, nb), dtype=complex))
+        if s == t:
+            g[st, st] += blk + self_free
+            continue
+        d = centres[t] - centres[s]
+        if d @ frame[:, 0] < 0:
+            raise ValueError("centres must be ordered along p")
+        dist = round(float(np.linalg.norm(d)), 12)
+        blk = blk + umat.conj().T @ free_pair_local(deg, dist, tol_scale, a) @ umat
+        g[st, ss] += blk
+        g[ss, st] += blk.conj().T
+    return 0.5 * (g + g.conj().T)
+
+
+def chain_resistance(L, centres, p, h, walls="slit", a=A_RADIUS, tol_scale=1.0):
+    """Grand resistance R_L (11N, 11N) of the spheres at order L, no lubrication."""
+    deg = mp.check_order(L) - 1
+    sd = mp.basis_data(deg)
+    centres = np.asarray(centres, dtype=float)
+    n, nb = len(centres), len(sd["labels"])
+    g = galerkin_matrix(L, centres, p, h, walls, a, tol_scale)
+    x1 = mp.scaled_projections(sd, a)
+    x = np.zeros((n * nb, 11 * n), dtype=complex)
+    for k in range(n):
+        x[k * nb:(k + 1) * nb, 11 * k:11 * k + 11] = x1
+    res = (x.conj().T @ np.linalg.solve(g, x)).real
+    return 0.5 * (res + res.T)
+
+
+def lubricated_resistance(L, centres, p, h, lubrication=True, a=A_RADIUS, tol_scale=1.0):
+    """(R0, squeeze) for the registry: R_L plus the per-sphere wall corrections.
+
+    ``squeeze`` holds (kappa, g (11N,), (sphere, wall)) as chainslit.chain.registry
+    expects; h = inf means free space (no walls, no corrections).
+    """
+    centres = np.asarray(centres, dtype=float)
+    n = len(centres)
+    if not math.isfinite(h):
+        return chain_resistance(L, centres, p, h, "none", a, tol_scale), []
+    if n == 1:
+        res = mp.resistance(L, centres[0, 0], h, "slit", a, tol_scale)
+    else:
+        res = chain_resistance(L, centres, p, h, "slit", a, tol_scale)
+    squeeze = []
+    if lubrication:
+        for k in range(n):
+            d, sq = mp.wall_lubrication(L, centres[k, 0], h, a, tol_scale)
+            res[11 * k:11 * k + 11, 11 * k:11 * k + 11] += d
+            for kappa, g, (_, wall) in sq:
+                gg = np.zeros(11 * n)
+                gg[11 * k:11 * k + 11] = g
+                squeeze.append((kappa, gg, (k, wall)))
+    return res, squeeze

@@ -1,0 +1,88 @@
+"""Rigid-body kinematics of a chain of spheres in an ambient linear flow (paper Eqs. 3–5).
+
+Every model of :mod:`chainslit.chain.registry` gives the 11n x 11n grand resistance R
+of the spheres (11 generalized dof per sphere: U, Omega, and the strain E in the SYM5
+basis of :mod:`chainslit.hydro.fts`). A rigid chain moves with V = Pi Y + V_E, Y =
+(U', Omega') its velocity relative to the ambient flow, and zero net force and torque,
+Pi^T R V = 0, gives
+
+    Y = -(Pi^T R Pi)^-1 Pi^T R V_E,
+
+with the chain stresslet S = -sum_k [S_k + (F_k d_k)_sym,dev] (paper Eq. 5; the minus
+sign because F_k, S_k are exerted on the fluid). See docs/chain.md.
+"""
+import numpy as np
+
+from chainslit.hydro.fts import from_sym5, to_sym5
+
+E_SHEAR = 0.5 * (np.outer([1.0, 0, 0], [0, 1.0, 0]) + np.outer([0, 1.0, 0], [1.0, 0, 0]))
+OMEGA_SHEAR = np.array([0.0, 0.0, 0.5])
+"""Shear v = x e_y: strain rate E (gammadot) and vorticity Omega_inf = (0, 0, 1/2) (gammadot)."""
+
+
+def rigid_projection(offsets):
+    """Pi (11n, 6): chain (U', Omega') -> sphere (U'_k, Omega'_k, 0); offsets (n, 3)."""
+    n = len(offsets)
+    pi = np.zeros((11 * n, 6))
+    for k, d in enumerate(offsets):
+        pi[11 * k:11 * k + 3, :3] = np.eye(3)
+        # Omega x d = -[d]_x Omega
+        pi[11 * k:11 * k + 3, 3:6] = -np.array([[0, -d[2], d[1]], [d[2], 0, -d[0]],
+                                                [-d[1], d[0], 0]])
+        pi[11 * k + 3:11 * k + 6, 3:6] = np.eye(3)
+    return pi
+
+
+def strain_drive(offsets, strains):
+    """V_E (11n, m): sphere data for ambient strains ``strains`` (m, 3, 3)."""
+    n = len(offsets)
+    out = np.zeros((11 * n, len(strains)))
+    for j, e in enumerate(strains):
+        e5 = to_sym5(e)
+        for k, d in enumerate(offsets):
+            out[11 * k:11 * k + 3, j] = -e @ d
+            out[11 * k + 6:11 * k + 11, j] = -e5
+    return out
+
+
+def solve_rigid(res, offsets, strains, squeeze=(), contact=None):
+    """Force/torque-free rigid chain in ambient strains: (Y (6, m), S (m, 3, 3)).
+
+    Y = (U', Omega') per strain; S the particle stresslet (paper Eq. 5).
+    ``res`` is R0 and ``squeeze`` the rank-one terms kappa g g^T of
+    :func:`sphere_resistance`.  They enter through the Woodbury identity
+    (design note §7): with G = Pi^T g, K = diag(kappa), c = g^T V_E,
+    z = (K^-1 + G^T A0^-1 G)^-1 (c - G^T A0^-1 b0) is K times the contact-point
+    normal velocities, computed without cancellation, so a normal velocity of
+    order eps keeps its relative accuracy down to eps ~ 1e-10.  If ``contact``
+    is a dict it receives {(sphere, wall): z (m,)}: the rate at which that
+    sphere's gap to that wall opens (gammadot d), per strain.
+    """
+    pi = rigid_projection(offsets)
+    ve = strain_drive(offsets, strains)
+    a0 = pi.T @ res @ pi
+    b0 = pi.T @ res @ ve
+    if squeeze:
+        kap = np.array([s[0] for s in squeeze])
+        gs = np.array([s[1] for s in squeeze])          # (q, 11n)
+        gmat = pi.T @ gs.T                              # (6, q)
+        c = gs @ ve                                     # (q, m)
+        a0g = np.linalg.solve(a0, np.concatenate([gmat, b0], axis=1))
+        ainv_g, ainv_b = a0g[:, :gmat.shape[1]], a0g[:, gmat.shape[1]:]
+        cap = np.diag(1.0 / kap) + gmat.T @ ainv_g
+        kz = np.linalg.solve(cap, c - gmat.T @ ainv_b)  # K z  (q, m)
+        y = -(ainv_b + ainv_g @ kz)
+        p = res @ (pi @ y + ve) + gs.T @ kz
+        if contact is not None:
+            contact.update({sq[2]: kz[i] / kap[i] for i, sq in enumerate(squeeze)})
+    else:
+        y = -np.linalg.solve(a0, b0)
+        p = res @ (pi @ y + ve)
+    s = np.zeros((len(strains), 3, 3))
+    for j in range(len(strains)):
+        s5 = np.zeros(5)
+        for k, d in enumerate(offsets):
+            blk = p[11 * k:11 * k + 11, j]
+            s5 += blk[6:] + to_sym5(np.outer(blk[:3], d))
+        s[j] = -from_sym5(s5)
+    return y, s

@@ -1,0 +1,207 @@
+"""Compiled evaluation of a coefficient table (numba, ``cache=True``).
+
+All jitted table code lives in this one module (numba's cache does not see
+edits of jitted helpers in other files, ecosystem.md §3).  The kernels are
+pure: arrays in, arrays out.  An integrator calls them from its own njit code:
+
+    from chainslit.tables.kernel import table_point, OUT_SIZE
+    k = table.kernel                       # TableKernel(coef, geom)
+    out = np.empty(OUT_SIZE)
+    status = table_point(x, px, py, pz, k.coef, k.geom, out)
+
+``coef`` (n_gap + 2, n_tilt + 2, k) holds, for the k stored functions (the
+11 body functions, then vn/eps for tables with the sphere–wall squeeze),
+either the tensor cubic B-spline coefficients (``order`` 3) or the node
+values padded by one ghost layer on each side of both axes (``order`` 1,
+tensor linear: coef[i + 1, j + 1] is node (i, j)); ``geom`` the grid
+constants in the order :data:`chainslit.tables.grid.GEOM_LAYOUT`, its ``order`` entry
+selecting the interpolation.
+
+Output ``out`` (OUT_SIZE = 17): U (3, gammadot d, lab frame), Omega (3,
+gammadot), S row-major (9, eta gammadot d^3), the chain gap eps (d) and
+d ln(eps)/dt (gammadot) of the sphere nearest to a wall.
+Status: 0 inside the table, 1 gap below eps_min (linear extrapolation in
+ln eps, the lubrication asymptote), 2 outside the table (a jammed tilt of a
+chain longer than the slit; NaN), 3 overlap or touching (NaN).
+"""
+import math
+
+import numpy as np
+from numba import njit
+
+OUT_SIZE = 17
+STATUS_OK, STATUS_EXTRAPOLATED, STATUS_OUTSIDE, STATUS_OVERLAP = 0, 1, 2, 3
+STATUS_NAMES = {0: "inside the table", 1: "gap below eps_min (extrapolated in ln eps)",
+                2: "outside the table (jammed tilt)", 3: "overlap or contact"}
+
+
+@njit(cache=True)
+def _weights(t, m, order):
+    """Interpolation weights at coordinate t (cell units, nodes 0..m-1) of order 1 or 3.
+
+    Returns (first coefficient index i, w0, w1, w2, w3): the value is
+    sum_b w_b coef[i + b].  Order 3: the uniform cubic B-spline.  Order 1:
+    linear between nodes i and i + 1, i.e. (i, 0, 1 - u, u, 0) on coefficients
+    padded by one ghost layer (coef[i + 1] is node i).  For t < 0 both
+    extrapolate linearly from t = 0 (value plus slope).
+    """
+    if order == 1:
+        if t < 0.0:
+            return 0, 0.0, 1.0 - t, t, 0.0
+        i = int(t)
+        if i > m - 2:
+            i = m - 2
+        u = t - i
+        return i, 0.0, 1.0 - u, u, 0.0
+    if t < 0.0:
+        return 0, 1.0 / 6.0 - 0.5 * t, 4.0 / 6.0, 1.0 / 6.0 + 0.5 * t, 0.0
+    i = int(t)
+    if i > m - 2:
+        i = m - 2
+    u = t - i
+    v = 1.0 - u
+    u2 = u * u
+    u3 = u2 * u
+    return (i, v * v * v / 6.0, (3.0 * u3 - 6.0 * u2 + 4.0) / 6.0,
+            (-3.0 * u3 + 3.0 * u2 + 3.0 * u + 1.0) / 6.0, u3 / 6.0)
+
+
+@njit(cache=True)
+def _accumulate(out, coef, i, j, wa, b0, b1, b2, b3):
+    """out[k] += wa * sum_b w_b coef[i, j + b, k] for every stored function k."""
+    if wa == 0.0:
+        return
+    for k in range(coef.shape[2]):
+        out[k] += wa * (b0 * coef[i, j, k] + b1 * coef[i, j + 1, k]
+                        + b2 * coef[i, j + 2, k] + b3 * coef[i, j + 3, k])
+
+
+@njit(cache=True)
+def _accumulate2(out, coef, i, j, wa, b1, b2):
+    """out[k] += wa * (b1 coef[i, j, k] + b2 coef[i, j + 1, k]) (order 1: two nodes)."""
+    if wa == 0.0:
+        return
+    for k in range(coef.shape[2]):
+        out[k] += wa * (b1 * coef[i, j, k] + b2 * coef[i, j + 1, k])
+
+
+@njit(cache=True)
+def _fill_nan(out):
+    for k in range(out.shape[0]):
+        out[k] = np.nan
+
+
+@njit(cache=True)
+def table_point(x, px, py, pz, coef, geom, out):
+    """Evaluate one configuration (x, p) into ``out`` (OUT_SIZE,); returns the status.
+
+    x: centre height (d); (px, py, pz): unit orientation.  Symmetries S1 and
+    S4 map (x, p) onto the fundamental domain; the response is mapped back.
+    """
+    n = geom[0]
+    h = geom[1]
+    eps_min = geom[2]
+    m_s = int(geom[3])
+    m_c = int(geom[4])
+    flip = x > 0.5 * h
+    if flip:
+        xf, qx, qy, qz = h - x, -px, -py, pz
+    else:
+        xf, qx, qy, qz = x, px, py, pz
+    if qx < 0.0:
+        qx, qy, qz = -qx, -qy, -qz
+    c = min(qx, 1.0)
+    half = 0.5 * (n - 1.0)
+    eps = xf - 0.5 - half * c
+    if not eps > 0.0:
+        _fill_nan(out)
+        return STATUS_OVERLAP
+    if c > geom[5] * (1.0 + 1e-14):
+        _fill_nan(out)
+        return STATUS_OUTSIDE
+    c = min(c, geom[5])
+    status = STATUS_OK
+    if eps < eps_min:
+        status = STATUS_EXTRAPOLATED
+    # gap coordinate s (chainslit.tables.grid.TableGrid.s_of)
+    top = 0.5 * (h - 1.0) - half * c
+    w_lin = geom[14]
+    r0 = eps_min / top
+    r = eps / top
+    span = -math.log(r0) + w_lin * (1.0 - r0) + 0.5 * (1.0 - r0 * r0)
+    s = (math.log(eps / eps_min) + w_lin * (r - r0) + 0.5 * (r * r - r0 * r0)) / span \
+        if span > 0.0 else 0.0
+    # tilt coordinate chi (chainslit.tables.grid.TableGrid.chi_of_c)
+    chi = geom[7] * math.asin(c) / geom[6]
+    if geom[8] > 0.0:
+        chi += geom[8] * math.asinh(c / geom[10]) / geom[11]
+    if geom[9] > 0.0:
+        chi += geom[9] * math.log(0.5 * (h - 1.0) / top) / geom[12]
+    chi = min(max(chi, 0.0), 1.0)
+    order = int(geom[16])
+    i0, a0, a1, a2, a3 = _weights(s * (m_s - 1), m_s, order)
+    j0, b0, b1, b2, b3 = _weights(chi * (m_c - 1), m_c, order)
+    nf = coef.shape[2]
+    for k in range(nf):
+        out[k] = 0.0
+    if order == 1:  # only the middle two weights are nonzero
+        _accumulate2(out, coef, i0 + 1, j0 + 1, a1, b1, b2)
+        _accumulate2(out, coef, i0 + 2, j0 + 1, a2, b1, b2)
+    else:
+        _accumulate(out, coef, i0, j0, a0, b0, b1, b2, b3)
+        _accumulate(out, coef, i0 + 1, j0, a1, b0, b1, b2, b3)
+        _accumulate(out, coef, i0 + 2, j0, a2, b0, b1, b2, b3)
+        _accumulate(out, coef, i0 + 3, j0, a3, b0, b1, b2, b3)
+    u1, u2, w3, s11, s12, s22 = out[0], out[1], out[2], out[3], out[4], out[5]
+    u3, w1, w2, s13, s23 = out[6], out[7], out[8], out[9], out[10]
+    sb = math.sqrt(max(0.0, 1.0 - c * c))
+    rot = half * sb * (w3 + 0.5)
+    if nf == 12:  # vn/eps stored: blend it in toward the wall (chainslit.tables.store.TRANSFORMS)
+        q = out[11]
+        g = eps / geom[15]
+        beta = 1.0 / (1.0 + g * g)
+        rate = beta * q + (1.0 - beta) * (u1 + rot) / eps
+        u1 = rate * eps - rot
+    else:
+        rate = (u1 + rot) / eps
+    sl = math.sqrt(qy * qy + qz * qz)
+    if sl > 0.0:
+        cp, sp = qy / sl, qz / sl
+    else:
+        cp, sp = 1.0, 0.0
+    cc, ss, cs = cp * cp, sp * sp, cp * sp
+    sign = -1.0 if flip else 1.0
+    out[0] = sign * cp * u1
+    out[1] = sign * (cc * u2 + ss * u3) + x
+    out[2] = cs * (u2 - u3)
+    out[3] = -sign * sp * w1
+    out[4] = -sign * cs * (w2 + w3)
+    out[5] = -ss * w2 + cc * w3 + 0.5
+    # S = Q B Q^T, B the body-frame stresslet (chainslit.chain.orient.reconstruct)
+    b01, b02 = cp * s12, -sp * s13
+    b11, b12, b22 = cp * s22, -sp * s23, -cp * (s11 + s22)
+    sxy = cp * b01 - sp * b02
+    sxz = sign * (sp * b01 + cp * b02)
+    syz = sign * (cs * (b11 - b22) + (cc - ss) * b12)
+    out[6] = cp * s11
+    out[7] = sxy
+    out[8] = sxz
+    out[9] = sxy
+    out[10] = cc * b11 - 2.0 * cs * b12 + ss * b22
+    out[11] = syz
+    out[12] = sxz
+    out[13] = syz
+    out[14] = ss * b11 + 2.0 * cs * b12 + cc * b22
+    out[15] = eps
+    out[16] = cp * rate
+    return status
+
+
+@njit(cache=True)
+def table_batch(x, p, coef, geom, out, status):
+    """Evaluate m configurations: x (m,), p (m, 3) -> out (m, OUT_SIZE), status (m,)."""
+    buf = np.empty(OUT_SIZE)
+    for i in range(x.shape[0]):
+        status[i] = table_point(x[i], p[i, 0], p[i, 1], p[i, 2], coef, geom, buf)
+        for k in range(OUT_SIZE):
+            out[i, k] = buf[k]

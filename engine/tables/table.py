@@ -1,0 +1,419 @@
+"""Coefficient tables for reading: ``chainslit.open_table(n, h)`` -> :class:`Table`.
+
+A table answers any (x, p) exactly as the engine would, up to interpolation
+error: the 11 functions of (x, c) (chainslit.chain.orient) are interpolated on the
+grid of :mod:`chainslit.tables.grid` by a tensor cubic B-spline (``order=3``, the
+default; C2: smooth right-hand sides for adaptive integrators; not-a-knot
+ends except at the midplane, where each function's parity fixes f' = 0 or
+f'' = 0) or tensor linearly (``order=1``: cheaper, second order in the node
+spacing, only C0) and the orientation dependence is reconstructed exactly.
+Below eps_min the interpolant continues linearly in ln eps (the lubrication
+asymptote), flagged by a status.
+Layout and attributes of the stores: :mod:`chainslit.tables.store`; building:
+:mod:`chainslit.tables.build`.
+"""
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from chainslit.chain import geometry
+from chainslit.chain.registry import _check_options, get_model
+from chainslit.tables import store as tablestore
+from chainslit.tables.grid import SIGN_S1, SIGN_S4, check_order
+from chainslit.tables.kernel import OUT_SIZE, STATUS_NAMES, table_batch, table_point
+
+
+class TableNotFoundError(FileNotFoundError):
+    """No table for the requested (model, options, n, h); the message lists those available."""
+
+
+def spline_matrix(m, end="not-a-knot"):
+    """Collocation matrix (m + 2, m + 2) of the uniform cubic B-spline on nodes 0..m-1.
+
+    Rows: not-a-knot at node 1 (fourth difference of the coefficients 0), the
+    m interpolation conditions (c_{i-1} + 4 c_i + c_{i+1})/6 = f_i, and at the
+    last node: not-a-knot, "clamped" (f' = 0) or "natural" (f'' = 0).
+    """
+    a = np.zeros((m + 2, m + 2))
+    a[0, :5] = (1.0, -4.0, 6.0, -4.0, 1.0)
+    for i in range(m):
+        a[i + 1, i:i + 3] = (1.0 / 6.0, 4.0 / 6.0, 1.0 / 6.0)
+    if end == "not-a-knot":
+        a[m + 1, m - 3:] = (1.0, -4.0, 6.0, -4.0, 1.0)
+    elif end == "clamped":
+        a[m + 1, m - 1:] = (-0.5, 0.0, 0.5)
+    elif end == "natural":
+        a[m + 1, m - 1:] = (1.0, -2.0, 1.0)
+    else:
+        raise ValueError(f"end must be 'not-a-knot', 'clamped' or 'natural', got {end!r}")
+    return a
+
+
+MIDPLANE_PARITY = SIGN_S4 * SIGN_S1
+"""f(h - x, c) = MIDPLANE_PARITY * f(x, c): u1, u2, u3 odd, the rest even."""
+
+
+def gap_end_conditions(k):
+    """Spline end condition at the midplane (s = 1) for each of k stored functions.
+
+    Even functions have f' = 0 there, odd ones f = 0 and (x being linear in s
+    to second order at s = 1, chainslit.tables.grid) f'' = 0; vn/eps has no parity.
+    """
+    ends = ["clamped" if sgn > 0 else "natural" for sgn in MIDPLANE_PARITY]
+    return (ends + ["not-a-knot"] * k)[:k]
+
+
+def spline_coefficients(values, gap_ends=None):
+    """Tensor B-spline coefficients (m_s + 2, m_c + 2, k) interpolating values (m_s, m_c, k).
+
+    ``gap_ends``: end condition at the last gap node per function (default
+    not-a-knot); the tilt axis is not-a-knot at both ends.
+    """
+    values = np.asarray(values, dtype=float)
+    m_s, m_c, k = values.shape
+    gap_ends = ["not-a-knot"] * k if gap_ends is None else list(gap_ends)
+    pad = np.zeros((m_s + 2, m_c, k))
+    pad[1:-1] = values
+    tmp = np.empty_like(pad)
+    for end in set(gap_ends):
+        sel = [i for i, e in enumerate(gap_ends) if e == end]
+        block = pad[:, :, sel].reshape(m_s + 2, -1)
+        tmp[:, :, sel] = np.linalg.solve(spline_matrix(m_s, end), block).reshape(
+            m_s + 2, m_c, len(sel))
+    pad = np.zeros((m_s + 2, m_c + 2, k))
+    pad[:, 1:-1] = tmp
+    rhs = np.moveaxis(pad, 1, 0).reshape(m_c + 2, -1)
+    coef = np.linalg.solve(spline_matrix(m_c), rhs).reshape(m_c + 2, m_s + 2, k)
+    return np.ascontiguousarray(np.moveaxis(coef, 0, 1))
+
+
+def linear_coefficients(values):
+    """Order-1 coefficients (m_s + 2, m_c + 2, k): the node values values (m_s, m_c, k)
+    padded by one ghost layer on each side of both axes (coef[i + 1, j + 1] is node
+    (i, j)).  The ghosts (linear extrapolation, 2 f_0 - f_1) only ever get weight 0
+    in chainslit.tables.kernel; they keep every coefficient finite."""
+    values = np.asarray(values, dtype=float)
+    pad = np.pad(values, ((1, 1), (1, 1), (0, 0)), mode="reflect", reflect_type="odd")
+    return np.ascontiguousarray(pad)
+
+
+def interpolation_coefficients(values, order=3):
+    """Coefficients of interpolation ``order`` (1 or 3) for node values (m_s, m_c, k).
+
+    Order 3: :func:`spline_coefficients` with the midplane parity conditions
+    (:func:`gap_end_conditions`); order 1: :func:`linear_coefficients`.
+    """
+    if check_order(order) == 1:
+        return linear_coefficients(values)
+    return spline_coefficients(values, gap_end_conditions(np.shape(values)[2]))
+
+
+@dataclass(frozen=True)
+class TableKernel:
+    """Arrays for the compiled kernels of :mod:`chainslit.tables.kernel`.
+
+    ``point(x, px, py, pz, coef, geom, out) -> status`` and
+    ``batch(x, p, coef, geom, out, status)`` are njit functions; call them
+    from njit code with ``coef`` and ``geom``.  ``out`` has ``out_size`` slots.
+    """
+
+    coef: np.ndarray
+    geom: np.ndarray
+    point: object = table_point
+    batch: object = table_batch
+    out_size: int = OUT_SIZE
+
+
+@dataclass(frozen=True)
+class TableEvaluation:
+    """Table answers with diagnostics: U (m, 3), Omega (m, 3), S (m, 3, 3) as in
+    :meth:`Table.response`; gap (m,) the chain gap (d); gap_rate (m,) d ln(gap)/dt
+    of the nearest sphere (gammadot); status (m,) codes of chainslit.tables.kernel."""
+
+    U: np.ndarray
+    Omega: np.ndarray
+    S: np.ndarray
+    gap: np.ndarray
+    gap_rate: np.ndarray
+    status: np.ndarray
+
+
+def _check_points(n, h, x, p, p_tol=geometry.P_TOL):
+    """Validate vectorised (x, p); returns (x (m,), p (m, 3) normalised, scalar)."""
+    try:
+        xa = np.asarray(x, dtype=float)
+        pa = np.asarray(p, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError("x and p must be numbers: x (m,) heights, p (m, 3) orientations") from None
+    scalar = xa.ndim == 0
+    if xa.ndim > 1:
+        raise ValueError(f"x must be a number or a 1-d array of heights, got shape {xa.shape}")
+    xs = np.atleast_1d(xa)
+    if pa.shape == (3,) and scalar:
+        pa = pa[None]
+    if pa.ndim != 2 or pa.shape[1] != 3:
+        raise ValueError(f"p must have shape (m, 3) (unit orientations), got shape {pa.shape}")
+    if len(pa) != len(xs):
+        raise ValueError(f"x and p must have the same length, got {len(xs)} and {len(pa)}")
+    if not np.all(np.isfinite(xs)):
+        i = int(np.argmin(np.isfinite(xs)))
+        raise ValueError(f"x must be finite, got {float(xs[i])!r} at index {i}")
+    if not np.all(np.isfinite(pa)):
+        raise ValueError(f"p must be finite (index {int(np.argmin(np.isfinite(pa).all(1)))})")
+    norm = np.linalg.norm(pa, axis=1)
+    bad = np.abs(norm - 1.0) > p_tol
+    if bad.any():
+        i = int(np.argmax(bad))
+        raise ValueError(f"p must be unit vectors (| |p| - 1 | <= {p_tol:g}), got |p| = "
+                         f"{float(norm[i])!r} at index {i}")
+    pa = pa / norm[:, None]
+    ext = 0.5 * (n - 1) * np.abs(pa[:, 0]) + 0.5
+    extent = 2 * ext
+    if np.any(extent >= h):
+        i = int(np.argmax(extent >= h))
+        raise ValueError(f"p: chain does not fit between the walls at index {i}: (n - 1)|p_x| + 1 = "
+                         f"{extent[i]:.6g} >= h = {h:g}")
+    gap = np.minimum(xs - ext, h - xs - ext)
+    if np.any(gap <= 0):
+        i = int(np.argmax(gap <= 0))
+        raise ValueError(f"x: chain at x = {float(xs[i])!r} (index {i}) overlaps a wall: gap "
+                         f"{gap[i]:.6g} (sphere diameters); the gap must be > 0")
+    return np.ascontiguousarray(xs), np.ascontiguousarray(pa), scalar
+
+
+class Table:
+    """One coefficient table (read-only), the same "source" interface as :class:`chainslit.Direct`.
+
+    Parameters
+    ----------
+    path : str or Path, a complete store written by ``chainslit tabulate``.
+    order : int, interpolation order: 3 (tensor cubic B-spline, default) or 1
+        (tensor linear between the nodes); ValueError naming ``order`` otherwise.
+        The stored ``interpolation_error`` (meta) was measured for order 3.
+
+    Attributes
+    ----------
+    n, h, model, options : the chain, slit and model of the table.
+    order : the interpolation order (1 or 3).
+    grid : :class:`chainslit.tables.grid.TableGrid` rebuilt from the store.
+    meta : dict, the store's attributes (provenance, units, measured errors) plus ``path``.
+    values : (n_gap, n_tilt, k) stored functions at the nodes (k = 11, or 12 with vn/eps).
+    kernel : :class:`TableKernel` for compiled callers.
+    """
+
+    def __init__(self, path, require_complete=True, order=3):
+        order = check_order(order)
+        zarr = tablestore._zarr()
+        path = Path(path)
+        if not (path / "zarr.json").is_file():
+            raise FileNotFoundError(f"no table store at {path}")
+        try:
+            consolidated = _has_consolidated(path)
+            root = zarr.open_group(str(path), mode="r", use_consolidated=consolidated)
+            attrs = dict(root.attrs)
+        except (ValueError, KeyError, RuntimeError, OSError) as exc:
+            raise _corrupt(path, exc) from None
+        tablestore.check_schema(attrs, path)
+        if require_complete and (attrs.get("status") != "complete" or not consolidated):
+            raise ValueError(f"table {path} is incomplete (interrupted build?); resume it with "
+                             f"'chainslit tabulate' and the same arguments")
+        self.path = path
+        self.meta = dict(attrs, path=str(path), source="table")
+        self.grid = tablestore.grid_of(attrs)
+        self.n, self.h = int(attrs["n"]), float(attrs["h"])
+        self.model = attrs["model"]
+        self.options = dict(attrs.get("options", {}))
+        self.lubricated = bool(attrs["lubricated"])
+        try:
+            self.values = np.asarray(root["values"][...])
+        except (ValueError, KeyError, RuntimeError, OSError) as exc:
+            raise _corrupt(path, exc) from None
+        if np.isnan(self.values).any():
+            raise ValueError(f"table {path} has missing tiles; resume it with 'chainslit tabulate'")
+        self.order = order
+        self.kernel = TableKernel(coef=interpolation_coefficients(self.values, order),
+                                  geom=self.grid.kernel_geometry(self.lubricated, order))
+
+    def __repr__(self):
+        return (f"Table(n={self.n}, h={self.h:g}, model={self.model!r}, options={self.options}, "
+                f"grid={self.grid.n_gap}x{self.grid.n_tilt}, order={self.order}, "
+                f"path={str(self.path)!r})")
+
+    def evaluate(self, x, p):
+        """Vectorised answers with diagnostics (:class:`TableEvaluation`); no domain errors.
+
+        x (m,), p (m, 3) unit orientations (not validated beyond shapes);
+        configurations outside the table come back as NaN with their status.
+        """
+        xs = np.ascontiguousarray(np.atleast_1d(np.asarray(x, dtype=float)))
+        ps = np.ascontiguousarray(np.asarray(p, dtype=float).reshape(-1, 3))
+        if len(xs) != len(ps):
+            raise ValueError(f"x and p must have the same length, got {len(xs)} and {len(ps)}")
+        out = np.empty((len(xs), OUT_SIZE))
+        status = np.empty(len(xs), dtype=np.int64)
+        table_batch(xs, ps, self.kernel.coef, self.kernel.geom, out, status)
+        return TableEvaluation(U=out[:, 0:3], Omega=out[:, 3:6], S=out[:, 6:15].reshape(-1, 3, 3),
+                               gap=out[:, 15], gap_rate=out[:, 16], status=status)
+
+    def response(self, x, p):
+        """U, Omega, S of chains at heights x with orientations p (same meaning as chain_response).
+
+        Parameters
+        ----------
+        x : float or (m,), centre heights (d).
+        p : (3,) or (m, 3), unit orientations.
+
+        Returns
+        -------
+        U (m, 3) in gammadot d (lab frame), Omega (m, 3) in gammadot, S (m, 3, 3)
+        in eta gammadot d^3; single arrays (3,), (3,), (3, 3) for a scalar x.
+        Chain gaps below the grid's eps_min (1e-10 by default) are answered by
+        linear extrapolation in ln(gap) (see :meth:`evaluate` for the status).
+
+        Raises
+        ------
+        ValueError naming the argument: shapes, non-finite values, |p| != 1, a
+        chain that does not fit or overlaps a wall, or a jammed tilt outside
+        the table (a chain longer than the slit, both ends within eps_min of
+        the walls).
+        """
+        xs, ps, scalar = _check_points(self.n, self.h, x, p)
+        ev = self.evaluate(xs, ps)
+        outside = ev.status == 2
+        if outside.any():
+            i = int(np.argmax(outside))
+            raise ValueError(f"p: tilt |p_x| = {abs(ps[i, 0]):.9g} at index {i} is beyond the "
+                             f"table's c_end = {self.grid.c_end:.9g} (both chain ends within "
+                             f"eps_min = {self.grid.eps_min:g} of the walls)")
+        if scalar:
+            return ev.U[0], ev.Omega[0], ev.S[0]
+        return ev.U, ev.Omega, ev.S
+
+    def dense(self, nx=32, ntheta=19, nphi=36):
+        """The literal (x, theta, phi) grid over the whole channel.
+
+        x: nx cell centres of (1/2, h - 1/2); theta in [0, pi] (ntheta nodes);
+        phi in [0, 2 pi) (nphi nodes).  Returns a dict of arrays: x, theta,
+        phi, U (nx, ntheta, nphi, 3), Omega (..., 3), S (..., 3, 3), gap, status;
+        configurations that overlap a wall or lie outside the table are NaN.
+        """
+        for name, val, low in (("nx", nx, 1), ("ntheta", ntheta, 2), ("nphi", nphi, 1)):
+            if not isinstance(val, (int, np.integer)) or val < low:
+                raise ValueError(f"{name} must be an integer >= {low}, got {val!r}")
+        xg = 0.5 + (np.arange(nx) + 0.5) * (self.h - 1.0) / nx
+        th = np.linspace(0.0, math.pi, ntheta)
+        ph = 2.0 * math.pi * np.arange(nphi) / nphi
+        X, T, P = np.meshgrid(xg, th, ph, indexing="ij")
+        p = np.stack([np.sin(T) * np.cos(P), np.sin(T) * np.sin(P), np.cos(T)], axis=-1)
+        ev = self.evaluate(X.ravel(), p.reshape(-1, 3))
+        shape = X.shape
+        return {"x": xg, "theta": th, "phi": ph, "U": ev.U.reshape(shape + (3,)),
+                "Omega": ev.Omega.reshape(shape + (3,)), "S": ev.S.reshape(shape + (3, 3)),
+                "gap": ev.gap.reshape(shape), "status": ev.status.reshape(shape)}
+
+
+def _corrupt(path, exc):
+    """ValueError for a store that cannot be read (one line, names the store)."""
+    detail = " ".join(str(exc).split())[:200]
+    return ValueError(f"table {path} is corrupt or unreadable ({type(exc).__name__}: {detail}); "
+                      f"rebuild it with 'chainslit tabulate'")
+
+
+def _has_consolidated(path):
+    """Whether the store's root metadata holds consolidated metadata."""
+    import json
+
+    meta = json.loads((Path(path) / "zarr.json").read_text())
+    return meta.get("consolidated_metadata") is not None
+
+
+def _table_from_store(path):
+    """A :class:`Table` of a store whose tiles are complete but whose build is not finished."""
+    return Table(path, require_complete=False)
+
+
+# --------------------------------------------------------------------------
+# lookup
+# --------------------------------------------------------------------------
+def resolved_options(model, options):
+    """The model's full option dict (defaults filled in); ValueError for a bad option."""
+    return _check_options(get_model(model), dict(options))
+
+
+def available_tables(path=None):
+    """Tables in ``path`` or, by default, in every directory of the lookup order.
+
+    List of dicts (name, path, model, options, resolved_options, n, h, status);
+    a store name found in an earlier directory hides the same name in a later
+    one (see :func:`chainslit.tables.store.search_dirs`).
+    """
+    out, seen = [], set()
+    for directory in tablestore.search_dirs(path):
+        if not directory.is_dir():
+            continue
+        for p in sorted(directory.glob("*.zarr")):
+            if p.name in seen:
+                continue
+            try:
+                attrs = tablestore.read_attrs(p)
+            except (ValueError, FileNotFoundError):
+                continue
+            seen.add(p.name)
+            out.append({"name": p.name, "path": p, "model": attrs.get("model"),
+                        "options": attrs.get("options", {}),
+                        "resolved_options": attrs.get("resolved_options", {}),
+                        "n": attrs.get("n"), "h": attrs.get("h"), "status": attrs.get("status")})
+    return out
+
+
+def open_table(n, h, path=None, model="slit-fts", order=3, **options):
+    """Open the table of a chain of n spheres in a slit h.
+
+    Parameters
+    ----------
+    n : int, spheres in the chain; h : float, wall separation (d).
+    path : directory of stores or the path of one store. Default: the lookup
+        order ``$CHAINSLIT_TABLES``, the user table directory, the shipped set
+        (:func:`chainslit.tables.store.search_dirs`); a given path is searched alone.
+    model : str, the model the table was built with; **options : its options
+        (default: the model's defaults), matched against the stored ones.
+    order : int, interpolation order of the returned table: 3 (tensor cubic
+        B-spline, default) or 1 (tensor linear); see :class:`Table`.
+
+    Returns
+    -------
+    :class:`Table`
+
+    Raises
+    ------
+    ValueError for a bad n, h, order, model or option, or an unknown schema version;
+    :class:`TableNotFoundError` listing the (n, h) available otherwise.
+    """
+    n = geometry._check_n(n)
+    h = geometry._check_h(h)
+    order = check_order(order)
+    want = resolved_options(model, options)
+    if path is not None and (Path(path) / "zarr.json").is_file():
+        table = Table(path, order=order)
+        if (table.n, table.model) != (n, model) or not math.isclose(table.h, h, rel_tol=1e-9):
+            raise ValueError(f"path: the table at {path} is n = {table.n}, h = {table.h:g}, "
+                             f"model {table.model!r}, not n = {n}, h = {h:g}, model {model!r}")
+        return table
+    found = available_tables(path)
+    for entry in found:
+        if (entry["n"] == n and math.isclose(float(entry["h"]), h, rel_tol=1e-9)
+                and entry["model"] == model and entry["resolved_options"] == want):
+            return Table(entry["path"], order=order)
+    listing = "; ".join(f"(n={e['n']}, h={float(e['h']):g}) {e['model']}"
+                        + (f" {e['options']}" if e["options"] else "")
+                        for e in found) or "none"
+    raise TableNotFoundError(f"no table for n = {n}, h = {h:g}, model {model!r}, options "
+                             f"{options or '(defaults)'} in "
+                             f"{', '.join(str(d) for d in tablestore.search_dirs(path))}; "
+                             f"available: {listing}")
+
+
+__all__ = ["Table", "TableEvaluation", "TableKernel", "TableNotFoundError", "open_table",
+           "available_tables", "spline_coefficients", "linear_coefficients",
+           "interpolation_coefficients", "STATUS_NAMES"]
