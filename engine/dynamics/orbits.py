@@ -336,7 +336,7 @@ def run_stepper(point, coef, geom, ctrl, state, chart, t0=0.0, compiled=True, ca
     point, coef, geom, ctrl : as for :func:`chainslit.dynamics.stepper.dp45`.
     state : (6,) start (q, y, z, p) in ``chart``; t0 : start time (gammadot^-1).
     compiled : run the compiled stepper (point must be a compiled point
-        function) or its interpreted twin ``dp45.py_func`` (any Python callable).
+        function) or its interpreted twin (``stepper.interpreted()``, any Python callable).
     capacity : records per buffer chunk.
 
     Returns
@@ -345,7 +345,7 @@ def run_stepper(point, coef, geom, ctrl, state, chart, t0=0.0, compiled=True, ca
     pstatus, hs, dq (m, 6, 4), crossings, directions, n_eval, n_accept,
     n_reject, eps_min, t_eps_min.
     """
-    run = ig.dp45 if compiled else ig.dp45.py_func
+    run = ig.dp45 if compiled else ig.interpreted()
     ctrl = np.ascontiguousarray(ctrl, dtype=float)
     st = np.array(state, dtype=float)
     fst = np.array([float(t0), 0.0])

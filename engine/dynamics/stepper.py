@@ -19,7 +19,7 @@ State y = (q, y, z, p_x, p_y, p_z) in one of three charts:
 * chart 1 (2): q = ln eps, the gap of the chain to the lower (upper) wall;
   used while the gap is below ``log_gap`` (default 1e-2), so that gaps down
   to the floor (default 1e-10) keep full relative accuracy: dq/dt is the
-  point function's d ln(eps)/dt, O(1) near contact (hydrodynamics.md §7).
+  point function's d ln(eps)/dt, O(1) near contact (docs/integrator.md).
 
 p is integrated as a vector (p' = Omega x p, renormalised after every step),
 so theta = 0 is harmless.  The error norm covers q and p only: y and z never
@@ -31,41 +31,36 @@ order 4 (Shampine, Math. Comp. 46:135, 1986), as in Hairer, Nørsett & Wanner,
 Solving ODEs I (1993), Secs. II.4–6.  :func:`dp45` has an explicit signature
 whose first argument is a first-class function type: it is cached once for
 every compiled point function and never goes stale when the table kernel's
-module changes.  The same function runs interpreted (``dp45.py_func``) with a
-Python point function: that is how the direct engine drives it.
+module changes.  The same code runs interpreted (:func:`interpreted`) with a
+Python point function: that is how the direct engine drives it.  Each piece of a
+step is a small compiled helper: the starting step, one trial step (its stages),
+the error estimate and step growth, dense output, event location and recording.
 """
+import functools
 import math
+import types as pytypes
 
 import numpy as np
 from numba import njit, types
 
-OUT_SIZE = 17
+from chainslit.dynamics.rk import (
+    MIN_FACTOR,
+    SAFETY,
+    bisect_q,
+    crossing_fraction,
+    dense_coefficients,
+    dense_state,
+    error_norm,
+    growth,
+    initial_guess,
+    initial_step,
+    local_error,
+    normalise_p,
+    px_sign,
+    stage_state,
+)
 
-# ------------------------------------------------------------------ tableau
-DP_A = np.array([
-    [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
-    [1 / 5, 0.0, 0.0, 0.0, 0.0, 0.0],
-    [3 / 40, 9 / 40, 0.0, 0.0, 0.0, 0.0],
-    [44 / 45, -56 / 15, 32 / 9, 0.0, 0.0, 0.0],
-    [19372 / 6561, -25360 / 2187, 64448 / 6561, -212 / 729, 0.0, 0.0],
-    [9017 / 3168, -355 / 33, 46732 / 5247, 49 / 176, -5103 / 18656, 0.0],
-    [35 / 384, 0.0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84],
-])
-"""Stage coefficients; row 6 is the 5th-order solution (FSAL: stage 7 is f(y_new))."""
-DP_E = np.array([-71 / 57600, 0.0, 71 / 16695, -71 / 1920, 17253 / 339200, -22 / 525, 1 / 40])
-"""Error weights: (5th - 4th order solution) / h."""
-DP_P = np.array([
-    [1.0, -8048581381 / 2820520608, 8663915743 / 2820520608, -12715105075 / 11282082432],
-    [0.0, 0.0, 0.0, 0.0],
-    [0.0, 131558114200 / 32700410799, -68118460800 / 10900136933, 87487479700 / 32700410799],
-    [0.0, -1754552775 / 470086768, 14199869525 / 1410260304, -10690763975 / 1880347072],
-    [0.0, 127303824393 / 49829197408, -318862633887 / 49829197408,
-     701980252875 / 199316789632],
-    [0.0, -282668133 / 205662961, 2019193451 / 616988883, -1453857185 / 822651844],
-    [0.0, 40617522 / 29380423, -110615467 / 29380423, 69997945 / 29380423],
-])
-"""Dense output: y(t + th h) = y + h sum_s K_s sum_k P[s, k] th^(k+1)."""
-SAFETY, MIN_FACTOR, MAX_FACTOR = 0.9, 0.2, 10.0
+OUT_SIZE = 17
 
 # ------------------------------------------------------------------ codes
 STOP_T_END, STOP_CROSSINGS, STOP_GAP_FLOOR, STOP_OUTSIDE = 0, 1, 2, 3
@@ -119,7 +114,7 @@ def chart_x(chart, q, px, n, h):
 def wall_gaps(chart, q, x, px, n, h):
     """(lower, upper) gaps (d) of the chain; the chart's own gap is exp(q), to full accuracy."""
     if not math.isfinite(h):
-        return math.inf, math.inf  # no walls (conventions.md)
+        return math.inf, math.inf  # no walls (h = inf, docs/conventions.md)
     ext = 0.5 + 0.5 * (n - 1.0) * abs(px)
     lo = x - ext
     up = h - x - ext
@@ -165,18 +160,6 @@ def derivative(status, chart, n, h, x, yv, pn, o, k):
 
 
 @njit(cache=True)
-def dense_state(y0, hs, dq, theta, out):
-    """Dense output at fraction theta of a step: out = y0 + hs * dq @ (th, th^2, th^3, th^4)."""
-    for i in range(6):
-        acc = 0.0
-        pw = theta
-        for k in range(4):
-            acc += dq[i, k] * pw
-            pw *= theta
-        out[i] = y0[i] + hs * acc
-
-
-@njit(cache=True)
 def chain_gap_of(chart, y, n, h):
     """Chain gap (d, smallest over both walls) of a state y (6,) in ``chart``."""
     pn = math.sqrt(y[3] * y[3] + y[4] * y[4] + y[5] * y[5])
@@ -184,45 +167,6 @@ def chain_gap_of(chart, y, n, h):
     x = chart_x(chart, y[0], px, n, h)
     lo, up = wall_gaps(chart, y[0], x, px, n, h)
     return min(lo, up)
-
-
-@njit(cache=True)
-def _error_norm(y, ynew, err, rtol, atol):
-    """RMS of err/(atol + rtol max(|y|, |ynew|)) over q and p (y, z excluded)."""
-    acc = 0.0
-    for i in (0, 3, 4, 5):
-        sc = atol + rtol * max(abs(y[i]), abs(ynew[i]))
-        acc += (err[i] / sc) ** 2
-    return math.sqrt(acc / 4.0)
-
-
-@njit(cache=True)
-def _bisect_px(y0, hs, dq, lo, hi, tmp):
-    """Fraction in [lo, hi] where the dense p_x changes sign (bisection, 60 halvings)."""
-    dense_state(y0, hs, dq, lo, tmp)
-    s_lo = tmp[3] > 0.0
-    for _ in range(60):
-        mid = 0.5 * (lo + hi)
-        dense_state(y0, hs, dq, mid, tmp)
-        if (tmp[3] > 0.0) == s_lo:
-            lo = mid
-        else:
-            hi = mid
-    return 0.5 * (lo + hi)
-
-
-@njit(cache=True)
-def _bisect_q(y0, hs, dq, level, hi, tmp):
-    """Fraction in [0, hi] where the dense q falls to ``level`` (q(0) > level >= q(hi))."""
-    lo = 0.0
-    for _ in range(60):
-        mid = 0.5 * (lo + hi)
-        dense_state(y0, hs, dq, mid, tmp)
-        if tmp[0] > level:
-            lo = mid
-        else:
-            hi = mid
-    return hi
 
 
 @njit(cache=True)
@@ -289,6 +233,121 @@ def _switch_chart(chart, y, x, n, h, log_gap):
     return chart
 
 
+# ------------------------------------------------------------------ pieces of one step
+@njit(cache=True, inline="always")
+def _record(r, t, y, chart, x, gap, out, status, T, YC, CH, X, GAP, OUT, PST, HS):
+    """Write record r: time, state in its chart, centre height, chain gap, point output, status."""
+    T[r] = t
+    YC[r, :] = y
+    CH[r] = chart
+    X[r] = x
+    GAP[r] = gap
+    OUT[r, :] = out
+    PST[r] = status
+    HS[r] = 0.0
+
+
+@njit(cache=True, inline="always")
+def _finish(y, t, hstep, chart, last_sign, ncross, steps, state, fstate, istate):
+    """Hand the final state, time, next step and counters back to the caller's arrays."""
+    for i in range(6):
+        state[i] = y[i]
+    fstate[0] = t
+    fstate[1] = hstep
+    istate[I_CHART] = chart
+    istate[I_SIGN] = last_sign
+    istate[I_NCROSS] = ncross
+    istate[I_STEPS] = steps
+    istate[I_FRESH] = 0
+
+
+@njit(cache=True, inline="always")
+def _locate_events(y, ynew, hstep, dq, chart, log_floor, t, last_sign, deadband, stop_cross,
+                   ncross, n_cr, TC, DC, tmp):
+    """Events inside an accepted step, located on its dense output.
+
+    The gap floor (log charts: q falls below ln floor) and crossings of p_x = 0 outside
+    the dead band; a crossing is recorded in TC/DC (time, new sign). Returns (th_stop,
+    kind, last_sign, ncross, n_cr): the fraction of the step where the orbit stops
+    (2 if it goes on) and why (STOP_GAP_FLOOR, STOP_CROSSINGS, or -1).
+    """
+    th_stop = 2.0
+    kind = -1
+    if chart != 0 and ynew[0] < log_floor:
+        th_stop = bisect_q(y, hstep, dq, log_floor, 1.0, tmp)
+        kind = STOP_GAP_FLOOR
+    s_new = px_sign(ynew[3], deadband)
+    if last_sign != 0 and s_new != 0 and s_new != last_sign:
+        th = crossing_fraction(y, ynew, hstep, dq, tmp)
+        if th < th_stop:
+            TC[n_cr] = t + th * hstep
+            DC[n_cr] = s_new
+            n_cr += 1
+            ncross += 1
+            if stop_cross > 0 and ncross >= stop_cross:
+                th_stop = th
+                kind = STOP_CROSSINGS
+        last_sign = s_new
+    elif last_sign == 0 and s_new != 0:
+        last_sign = s_new
+    return th_stop, kind, last_sign, ncross, n_cr
+
+
+@njit(cache=True, inline="always")
+def _first_crossing(px, dpx, t, deadband, last_sign, TC, DC):
+    """On a fresh start: (sign of p_x, crossings recorded). A start inside the dead band that
+    leaves it counts as a crossing at t (recorded in TC[0], DC[0]); one that stays keeps
+    ``last_sign``."""
+    if abs(px) <= deadband:
+        if abs(dpx) > deadband:
+            sign = 1 if dpx > 0.0 else -1
+            TC[0] = t
+            DC[0] = sign
+            return sign, 1
+        return last_sign, 0
+    return (1 if px > 0.0 else -1), 0
+
+
+# ------------------------------------------------------------------ calls of the point function
+@njit(cache=True, inline="always")
+def _evaluate(point, coef, geom, chart, n, h, y, out, k):
+    """Point function at state y (unnormalised p) and the time derivative k (6,); returns its status."""
+    pn = math.sqrt(y[3] * y[3] + y[4] * y[4] + y[5] * y[5])
+    x = chart_x(chart, y[0], y[3] / pn, n, h)
+    s = point(x, y[3] / pn, y[4] / pn, y[5] / pn, coef, geom, out)
+    return derivative(s, chart, n, h, x, y, pn, out, k)
+
+
+@njit(cache=True, inline="always")
+def _trial_step(point, coef, geom, chart, n, h, y, K, outs, st, hstep, ytmp):
+    """Stages 1..6 of one trial step of size hstep from y (K[0] = f(y) given).
+
+    Fills K, outs and st per stage and leaves the 5th-order solution in ytmp.
+    Returns (failure status of the first failing stage or 0, point evaluations).
+    """
+    for s in range(1, 7):
+        stage_state(y, K, s, hstep, ytmp)
+        st[s] = _evaluate(point, coef, geom, chart, n, h, ytmp, outs[s], K[s])
+        if st[s] >= 2:
+            return st[s], s
+    return 0, 6
+
+
+@njit(cache=True, inline="always")
+def _starting_step(point, coef, geom, chart, n, h, y, K, outs, ytmp, ctrl):
+    """The first step size: ctrl's C_FIRST_STEP if > 0, else Hairer, Norsett & Wanner's
+    estimate (one extra point evaluation). Returns (step, evaluations)."""
+    if ctrl[C_FIRST_STEP] > 0.0:
+        return ctrl[C_FIRST_STEP], 0
+    h0, d1 = initial_guess(y, K[0], ctrl[C_RTOL], ctrl[C_ATOL], ctrl[C_MAX_STEP])
+    for i in range(6):
+        ytmp[i] = y[i] + h0 * K[0, i]
+    s1 = _evaluate(point, coef, geom, chart, n, h, ytmp, outs[1], K[1])
+    if s1 >= 2:
+        return 1e-3 * h0, 1
+    return initial_step(y, K[0], K[1], h0, d1, ctrl[C_RTOL], ctrl[C_ATOL]), 1
+
+
 # ------------------------------------------------------------------ the stepper
 @njit(DP45_SIG, cache=True)
 def dp45(point, coef, geom, ctrl, state, fstate, istate,
@@ -339,78 +398,30 @@ def dp45(point, coef, geom, ctrl, state, fstate, istate,
     err = np.empty(6)
     tmp = np.empty(6)
     dq = np.empty((6, 4))
-    n_eval = n_acc = n_rej = n_cr = 0
+    n_acc = n_rej = n_cr = 0
     status = -1
 
+    st[0] = _evaluate(point, coef, geom, chart, n, hw, y, outs[0], K[0])
+    n_eval = 1
     pn = math.sqrt(y[3] * y[3] + y[4] * y[4] + y[5] * y[5])
     x = chart_x(chart, y[0], y[3] / pn, n, hw)
-    s0 = point(x, y[3] / pn, y[4] / pn, y[5] / pn, coef, geom, outs[0])
-    n_eval += 1
-    s0 = derivative(s0, chart, n, hw, x, y, pn, outs[0], K[0])
-    st[0] = s0
-    T[0] = t
-    YC[0, :] = y
-    CH[0] = chart
-    X[0] = x
     lo, up = wall_gaps(chart, y[0], x, y[3] / pn, n, hw)
-    GAP[0] = min(lo, up)
-    OUT[0, :] = outs[0]
-    PST[0] = s0
-    HS[0] = 0.0
+    _record(0, t, y, chart, x, min(lo, up), outs[0], st[0], T, YC, CH, X, GAP, OUT, PST, HS)
     n_rec = 1
     eps_min = GAP[0]
     t_eps_min = t
-    if s0 >= 2:
-        status = _stop_code(s0)
+    if st[0] >= 2:
+        status = _stop_code(st[0])
     elif walls and GAP[0] <= floor:
         status = STOP_GAP_FLOOR
     elif istate[I_FRESH] == 1:
-        if abs(y[3] / pn) <= deadband:
-            if abs(K[0, 3]) > deadband:
-                last_sign = 1 if K[0, 3] > 0.0 else -1
-                TC[0] = t
-                DC[0] = last_sign
-                n_cr = 1
-                ncross += 1
-                if stop_cross > 0 and ncross >= stop_cross:
-                    status = STOP_CROSSINGS
-        else:
-            last_sign = 1 if y[3] > 0.0 else -1
-
+        last_sign, n_cr = _first_crossing(y[3] / pn, K[0, 3], t, deadband, last_sign, TC, DC)
+        ncross += n_cr
+        if n_cr and stop_cross > 0 and ncross >= stop_cross:
+            status = STOP_CROSSINGS
     if status < 0 and hstep <= 0.0:
-        if ctrl[C_FIRST_STEP] > 0.0:
-            hstep = ctrl[C_FIRST_STEP]
-        else:  # Hairer, Norsett & Wanner (1993), Sec. II.4
-            d0 = 0.0
-            d1 = 0.0
-            for i in (0, 3, 4, 5):
-                sc = atol + rtol * abs(y[i])
-                d0 += (y[i] / sc) ** 2
-                d1 += (K[0, i] / sc) ** 2
-            d0 = math.sqrt(d0 / 4.0)
-            d1 = math.sqrt(d1 / 4.0)
-            h0 = 1e-6 if (d0 < 1e-5 or d1 < 1e-5) else 0.01 * d0 / d1
-            h0 = min(h0, max_step)
-            for i in range(6):
-                ytmp[i] = y[i] + h0 * K[0, i]
-            pn = math.sqrt(ytmp[3] * ytmp[3] + ytmp[4] * ytmp[4] + ytmp[5] * ytmp[5])
-            x = chart_x(chart, ytmp[0], ytmp[3] / pn, n, hw)
-            s1 = point(x, ytmp[3] / pn, ytmp[4] / pn, ytmp[5] / pn, coef, geom, outs[1])
-            n_eval += 1
-            s1 = derivative(s1, chart, n, hw, x, ytmp, pn, outs[1], K[1])
-            if s1 >= 2:
-                hstep = 1e-3 * h0
-            else:
-                d2 = 0.0
-                for i in (0, 3, 4, 5):
-                    sc = atol + rtol * abs(y[i])
-                    d2 += ((K[1, i] - K[0, i]) / sc) ** 2
-                d2 = math.sqrt(d2 / 4.0) / h0
-                if max(d1, d2) <= 1e-15:
-                    h1 = max(1e-6, 1e-3 * h0)
-                else:
-                    h1 = (0.01 / max(d1, d2)) ** 0.2
-                hstep = min(100.0 * h0, h1)
+        hstep, evals = _starting_step(point, coef, geom, chart, n, hw, y, K, outs, ytmp, ctrl)
+        n_eval += evals
 
     while status < 0:
         if t >= t_end:
@@ -430,23 +441,9 @@ def dp45(point, coef, geom, ctrl, state, fstate, istate,
             last = True
         rejected = False
         factor = 1.0
-        while True:
-            fail = 0
-            for s in range(1, 7):
-                for i in range(6):
-                    acc = 0.0
-                    for j in range(s):
-                        acc += DP_A[s, j] * K[j, i]
-                    ytmp[i] = y[i] + hstep * acc
-                pn = math.sqrt(ytmp[3] * ytmp[3] + ytmp[4] * ytmp[4] + ytmp[5] * ytmp[5])
-                x = chart_x(chart, ytmp[0], ytmp[3] / pn, n, hw)
-                ss = point(x, ytmp[3] / pn, ytmp[4] / pn, ytmp[5] / pn, coef, geom, outs[s])
-                n_eval += 1
-                ss = derivative(ss, chart, n, hw, x, ytmp, pn, outs[s], K[s])
-                st[s] = ss
-                if ss >= 2:
-                    fail = ss
-                    break
+        while True:  # trial steps until one is accepted
+            fail, evals = _trial_step(point, coef, geom, chart, n, hw, y, K, outs, st, hstep, ytmp)
+            n_eval += evals
             if fail == 0:
                 for i in range(6):
                     ynew[i] = ytmp[i]
@@ -461,16 +458,10 @@ def dp45(point, coef, geom, ctrl, state, fstate, istate,
                 last = False
                 rejected = True
                 continue
-            for i in range(6):
-                acc = 0.0
-                for s in range(7):
-                    acc += DP_E[s] * K[s, i]
-                err[i] = hstep * acc
-            en = _error_norm(y, ynew, err, rtol, atol)
+            local_error(K, hstep, err)
+            en = error_norm(y, ynew, err, rtol, atol)
             if en <= 1.0:
-                factor = MAX_FACTOR if en == 0.0 else min(MAX_FACTOR, SAFETY * en ** -0.2)
-                if rejected:
-                    factor = min(1.0, factor)
+                factor = growth(en, rejected)
                 break
             n_rej += 1
             if hstep <= h_min:
@@ -486,58 +477,24 @@ def dp45(point, coef, geom, ctrl, state, fstate, istate,
         n_acc += 1
         steps += 1
         t_new = t_end if last else t + hstep
-        for i in range(6):
-            for k in range(4):
-                acc = 0.0
-                for s in range(7):
-                    acc += K[s, i] * DP_P[s, k]
-                dq[i, k] = acc
-        th_stop = 2.0
-        kind = -1
-        if chart != 0 and ynew[0] < log_floor:
-            th_stop = _bisect_q(y, hstep, dq, log_floor, 1.0, tmp)
-            kind = STOP_GAP_FLOOR
-        s_new = 0
-        if ynew[3] > deadband:
-            s_new = 1
-        elif ynew[3] < -deadband:
-            s_new = -1
-        if last_sign != 0 and s_new != 0 and s_new != last_sign:
-            th = 0.0  # sign changed earlier, inside the dead band: record at the step start
-            if (y[3] > 0.0) != (ynew[3] > 0.0):
-                th = _bisect_px(y, hstep, dq, 0.0, 1.0, tmp)
-            if th < th_stop:
-                TC[n_cr] = t + th * hstep
-                DC[n_cr] = s_new
-                n_cr += 1
-                ncross += 1
-                if stop_cross > 0 and ncross >= stop_cross:
-                    th_stop = th
-                    kind = STOP_CROSSINGS
-            last_sign = s_new
-        elif last_sign == 0 and s_new != 0:
-            last_sign = s_new
-        th_end = min(th_stop, 1.0)
+        dense_coefficients(K, dq)
+        th_stop, kind, last_sign, ncross, n_cr = _locate_events(
+            y, ynew, hstep, dq, chart, log_floor, t, last_sign, deadband, stop_cross, ncross, n_cr,
+            TC, DC, tmp)
         if walls and outs[0, 16] < 0.0 and (outs[6, 16] > 0.0 or kind >= 0):
-            th, g = _min_gap(chart, y, hstep, dq, th_end, n, hw, tmp)
+            th, g = _min_gap(chart, y, hstep, dq, min(th_stop, 1.0), n, hw, tmp)
             g = max(g, floor) if kind == STOP_GAP_FLOOR else g  # bisection round-off
             if g < eps_min:
                 eps_min = g
                 t_eps_min = t + th * hstep
-        if kind >= 0:
+        if kind >= 0:  # stop inside the step: state and point output at the event
             dense_state(y, hstep, dq, th_stop, ynew)
             if kind == STOP_GAP_FLOOR:
                 ynew[0] = log_floor
             t_new = t + th_stop * hstep
-            pn = math.sqrt(ynew[3] * ynew[3] + ynew[4] * ynew[4] + ynew[5] * ynew[5])
-            x = chart_x(chart, ynew[0], ynew[3] / pn, n, hw)
-            ss = point(x, ynew[3] / pn, ynew[4] / pn, ynew[5] / pn, coef, geom, outs[6])
+            st[6] = _evaluate(point, coef, geom, chart, n, hw, ynew, outs[6], K[6])
             n_eval += 1
-            st[6] = derivative(ss, chart, n, hw, x, ynew, pn, outs[6], K[6])
-        pn = math.sqrt(ynew[3] * ynew[3] + ynew[4] * ynew[4] + ynew[5] * ynew[5])
-        for i in range(3, 6):
-            ynew[i] /= pn
-            K[6, i] /= pn
+        normalise_p(ynew, K[6])
         xnew = chart_x(chart, ynew[0], ynew[3], n, hw)
         lo, up = wall_gaps(chart, ynew[0], xnew, ynew[3], n, hw)
         g = min(lo, up)
@@ -548,14 +505,7 @@ def dp45(point, coef, geom, ctrl, state, fstate, istate,
             if new_chart != chart:
                 chart = new_chart
                 st[6] = derivative(st[6], chart, n, hw, xnew, ynew, 1.0, outs[6], K[6])
-        T[n_rec] = t_new
-        YC[n_rec, :] = ynew
-        CH[n_rec] = chart
-        X[n_rec] = xnew
-        GAP[n_rec] = g
-        OUT[n_rec, :] = outs[6]
-        PST[n_rec] = st[6]
-        HS[n_rec] = 0.0
+        _record(n_rec, t_new, ynew, chart, xnew, g, outs[6], st[6], T, YC, CH, X, GAP, OUT, PST, HS)
         n_rec += 1
         if g < eps_min:
             eps_min = g
@@ -579,15 +529,7 @@ def dp45(point, coef, geom, ctrl, state, fstate, istate,
         if not last:
             hstep *= factor
 
-    for i in range(6):
-        state[i] = y[i]
-    fstate[0] = t
-    fstate[1] = hstep
-    istate[I_CHART] = chart
-    istate[I_SIGN] = last_sign
-    istate[I_NCROSS] = ncross
-    istate[I_STEPS] = steps
-    istate[I_FRESH] = 0
+    _finish(y, t, hstep, chart, last_sign, ncross, steps, state, fstate, istate)
     info[N_REC] = n_rec
     info[N_CROSS] = n_cr
     info[N_EVAL] = n_eval
@@ -596,3 +538,24 @@ def dp45(point, coef, geom, ctrl, state, fstate, istate,
     info[EPS_MIN] = eps_min
     info[T_EPS_MIN] = t_eps_min
     return status
+
+
+_POINT_CALLERS = ("_evaluate", "_trial_step", "_starting_step", "dp45")
+"""The functions that call the point function (the rest never see it)."""
+
+
+@functools.cache
+def interpreted():
+    """:func:`dp45` run by the Python interpreter, for a point function that is plain Python.
+
+    The functions of :data:`_POINT_CALLERS` are rebuilt from their Python source
+    (``py_func``) around one shared namespace, so that each calls the others'
+    interpreted twins; every helper that never sees the point function stays compiled.
+    This is how the direct engine drives the same stepper.
+    """
+    namespace = dict(globals())
+    for name in _POINT_CALLERS:
+        f = globals()[name].py_func
+        namespace[name] = pytypes.FunctionType(f.__code__, namespace, name, f.__defaults__,
+                                               f.__closure__)
+    return namespace["dp45"]
