@@ -5,18 +5,26 @@ PIP    := $(VENV)/bin/pip
 CLI    := $(VENV)/bin/chainslit
 STAMP  := $(VENV)/.stamp
 
-.PHONY: setup test serve bench clean
+.PHONY: setup test lint wheel-smoke serve bench clean
 
 # Re-install only when the venv is missing or pyproject.toml / constraints.txt changed.
 setup: $(STAMP)
 
 $(STAMP): pyproject.toml constraints.txt
 	@test -x $(PYTHON) || python3 -m venv $(VENV)
-	$(PIP) install --disable-pip-version-check -q -c constraints.txt -e '.[dashboard,test]'
+	$(PIP) install --disable-pip-version-check -q -c constraints.txt -e '.[dashboard,test,lint]'
 	@touch $(STAMP)
 
 test: setup
 	$(PYTHON) -m pytest -q
+
+# ruff: pyflakes, pycodestyle and import order (configured in pyproject.toml).
+lint: setup
+	$(VENV)/bin/ruff check .
+
+# Build the wheel, install it into a fresh venv outside the checkout, run the CLI there.
+wheel-smoke: setup
+	.ci/wheel-smoke
 
 # The dashboard on http://127.0.0.1:5006 (override: make serve PORT=5007 ADDRESS=0.0.0.0;
 # make serve TOLERANCE=1e-4 starts with that measured-error tolerance).
@@ -28,6 +36,6 @@ bench: setup
 
 # Removes build and run outputs and caches; keeps .venv (delete it by hand to rebuild it).
 clean:
-	rm -rf build bench-out out .pytest_cache *.egg-info
+	rm -rf build dist bench-out out .pytest_cache *.egg-info
 	find . -path ./$(VENV) -prune -o \( -name __pycache__ -o -name '*.nbi' -o -name '*.nbc' \) -print0 \
 		| xargs -0 rm -rf

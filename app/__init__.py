@@ -1,6 +1,6 @@
 """The chainslit dashboard: Panel + HoloViews views over the shipped coefficient tables.
 
-Layers (shared/design/style.md §4.9):
+Layers (see "How the pieces fit" in the README):
 
 * :mod:`chainslit.app.data` loads tables (``pn.cache``), replays orbits, runs and caches
   start-up ensembles per (N, H, size, seed), and builds the DataFrame behind

@@ -1,9 +1,18 @@
-"""chainslit engine: hydrodynamics of rigid sphere chains in shear between two walls.
+"""chainslit: hydrodynamics and rheology of rigid chains of touching spheres in shear flow
+between two parallel walls (Bhattacharya, Blawzdziewicz & Wajnryb, J. Rheol. 51, 2007).
 
-Public API (../shared/design/conventions.md): S_INF, orientation, angles,
-models, chain_response, Response, Direct,
-Table, open_table, replay, Orbit, startup, Startup.
+Public API (units and meanings: docs/conventions.md): S_INF, orientation, angles, models,
+chain_response, Response, Direct, Table, open_table, replay, Orbit, startup, Startup.
+
+The package is layered, each layer importing only from those below it
+(docs/architecture.md): ``hydro`` (Green's functions, FTS, lubrication, multipoles),
+``chain`` (geometry, model registry, rigid-chain response), ``tables`` (grid, store,
+build, kernel, check), ``dynamics`` (integrator, orbits, ensembles), this facade,
+``measure`` (scenes, bench, speed-accuracy data, tolerance lookups), ``figures``
+(the only matplotlib users), ``cli``; the dashboard ``chainslit.app`` sits beside figures.
 """
+from importlib import metadata as _metadata
+
 from chainslit.chain.direct import Direct
 from chainslit.chain.geometry import S_INF, angles, orientation
 from chainslit.chain.registry import Response, chain_response, models
@@ -11,7 +20,10 @@ from chainslit.tables.table import Table, open_table
 
 __all__ = ["S_INF", "angles", "orientation", "models", "chain_response", "Response", "Direct",
            "Table", "open_table", "replay", "Orbit", "startup", "Startup"]
-__version__ = "0.1.0"
+try:
+    __version__ = _metadata.version("chainslit")
+except _metadata.PackageNotFoundError:  # running from a source tree that is not installed
+    __version__ = "unknown"
 
 
 def __getattr__(name):
@@ -21,7 +33,11 @@ def __getattr__(name):
 
         return getattr(orbits, name)
     if name in ("startup", "Startup"):
-        from chainslit.dynamics import ensembles as rheology
+        from chainslit.dynamics import ensembles
 
-        return getattr(rheology, name)
-    raise AttributeError(f"module 'engine' has no attribute {name!r}")
+        return getattr(ensembles, name)
+    raise AttributeError(f"module 'chainslit' has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(set(globals()) | set(__all__))

@@ -1,4 +1,4 @@
-"""Build the shipped coefficient tables (issue 4) into tables/ and rewrite its manifest.
+"""Build the shipped coefficient tables (docs/tables.md) into tables/ and rewrite its manifest.
 
     python scripts/build_tables.py --list            # the shipped (n, h) set and its commands
     python scripts/build_tables.py                   # build / resume all of them (LocalCluster)
@@ -31,7 +31,7 @@ DEMO = (1, 2.4)
 SIZE_BUDGET_MB = 40.0
 
 RESOLUTION = {(2, 100.0): "72x88"}
-"""Tables that need more than the default resolution to meet the issue's 1e-4 target
+"""Tables that need more than the default resolution to meet the 1e-4 target (docs/tables.md)
 (N = 2, H = 100 at the default 56x72: 1.2e-4 for gap >= 1e-3; at 72x88: 7.3e-5)."""
 
 
@@ -41,7 +41,7 @@ def _ratio_h(n, ratio):
 
 
 def shipped():
-    """The shipped (n, h) list of issue 4, without duplicates, in build order."""
+    """The shipped (n, h) list, without duplicates, in build order."""
     items = [(1, h) for h in TABLE1_H]
     items += [(2, 2.5), (2, 4.0), (2, 7.0), (4, 3.0), (4, 6.0)]
     items += [(n, 6.0) for n in range(2, 6)]

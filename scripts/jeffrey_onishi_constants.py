@@ -37,7 +37,7 @@ and in Townsend's public reference implementation (the code below is an
 independent, vectorised formulation).  The formulas follow T and are
 checked against J&O's
 published far-field polynomials and Townsend's published lambda = 1
-partial sums (tests/test_jo_constants.py).  With
+partial sums (tests/hydro/test_jo_constants.py).  With
 s' = 2 r / (a_1 + a_2) and xi = s' - 2 (= r/a - 2 for lambda = 1) this is the
 normalisation of ``chainslit.hydro.pairlub`` (checked by ``closed_form_singular``
 against NEAR_FIELD's p_f, l_f).
@@ -141,7 +141,7 @@ bounds the actual error in every case (largest error / uncertainty 0.61).
 Measured errors (against K = 3000): K = 300: <= 1.5e-4; K = 500: <= 6e-6;
 K = 1000: <= 7e-7 (G, M families; <= 1e-7 for the others); K = 1200
 (default): <= 5e-7; K = 1500: <= 1e-7; K = 2000: <= 1.4e-8.  The K = 3000
-values (uncertainty <= 3e-8) are the reference of tests/test_jo_constants.py.
+values (uncertainty <= 3e-8) are the reference of tests/hydro/test_jo_constants.py.
 Partial sums without tail at K ~ 300 can be off by 1e-4; the tail fit needs
 K >~ 500 (below that it chases the oscillation).
 

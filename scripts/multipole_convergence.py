@@ -26,7 +26,7 @@ and collected in ``summary.md``:
    smallest L within 1e-3 of the reference.
    -> chain_convergence.{csv,png}
 3. Cost per evaluation (time.perf_counter) against L for N = 1, 2, 5 (the
-   issue's benchmark; run first, in a fresh process): one warm-up call at each
+   cost benchmark of the README; run first, in a fresh process): one warm-up call at each
    L (it fills the L-dependent caches: basis data, quadrature rules,
    free-space pair blocks; its time is kept as "first call"), then REPEATS or
    more calls at slightly shifted heights x + j 1e-3, so that only the

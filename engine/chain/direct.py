@@ -1,5 +1,6 @@
 """The direct engine behind the same ``response(x, p)`` interface as a table."""
 import numpy as np
+from numpy.typing import ArrayLike
 
 from chainslit.chain import geometry
 from chainslit.chain.registry import chain_response, get_model
@@ -14,7 +15,7 @@ class Direct:
     model : str, registry name; **options : model options (see chain_response).
     """
 
-    def __init__(self, n, h, model="slit-fts", **options):
+    def __init__(self, n: int, h: float, model: str = "slit-fts", **options) -> None:
         get_model(model)
         self.n, self.h = geometry._check_n(n), geometry._check_h(h)
         self.model = model
@@ -22,7 +23,7 @@ class Direct:
         self.meta = {"source": "direct", "model": model, "options": self.options,
                      "n": self.n, "h": self.h}
 
-    def response(self, x, p):
+    def response(self, x: ArrayLike, p: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Vectorised response: x (m,), p (m, 3) -> U (m, 3), Omega (m, 3), S (m, 3, 3).
 
         A scalar x with p of shape (3,) returns single arrays of shape (3,), (3,), (3, 3).

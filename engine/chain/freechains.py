@@ -3,7 +3,7 @@
 In unbounded shear an axisymmetric body has U' = 0 and
 Omega' = B_N p x (E.p) (Bretherton, J. Fluid Mech. 14:284, 1962), so its
 orientation follows a Jeffery orbit with r_e = sqrt((1 + B)/(1 - B)) and period
-2 pi (r_e + 1/r_e) / gammadot (Jeffery 1922; design note §6).
+2 pi (r_e + 1/r_e) / gammadot (Jeffery 1922; docs/chain.md).
 """
 import math
 

@@ -1,6 +1,6 @@
 """Geometry of a rigid chain of touching spheres between two parallel walls.
 
-Frame and units follow ``shared/design/conventions.md`` (the paper's Fig. 1):
+Frame and units follow ``docs/conventions.md`` (the paper's Fig. 1):
 
 * x is the wall normal (velocity-gradient direction), y the flow direction and
   z the vorticity axis. The walls sit at x = 0 and x = h.
@@ -17,6 +17,7 @@ import math
 import numbers
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 S_INF = 5.0 * math.pi / 12.0
 """Stresslet S_xy of a free sphere in unbounded shear (paper Eq. 10), in units
@@ -109,7 +110,7 @@ def _check_angle(value, name):
 # --------------------------------------------------------------------------
 # orientation
 # --------------------------------------------------------------------------
-def orientation(theta, phi):
+def orientation(theta: float, phi: float) -> np.ndarray:
     """Unit orientation vector from the paper's spherical angles.
 
     Parameters
@@ -137,7 +138,7 @@ def orientation(theta, phi):
     return np.array([s * math.cos(phi), s * math.sin(phi), math.cos(theta)])
 
 
-def angles(p, *, p_tol=P_TOL):
+def angles(p: ArrayLike, *, p_tol: float = P_TOL) -> tuple[float, float]:
     """Spherical angles of a unit orientation vector (inverse of :func:`orientation`).
 
     Parameters
@@ -311,7 +312,7 @@ def validate_chain(n, h, x, p, *, p_tol=P_TOL):
             f"(got h = {h!r})"
         )
     if math.isinf(h):
-        return n, h, x, arr  # no walls (conventions.md): every height is allowed
+        return n, h, x, arr  # no walls (docs/conventions.md): every height is allowed
     lower, upper = sphere_gaps(n, h, x, arr)
     for wall, gaps in (("lower wall (x = 0)", lower), (f"upper wall (x = h = {h:g})", upper)):
         k = int(np.argmin(gaps))

@@ -1,6 +1,6 @@
 """Exact orientation structure: the whole (x, theta, phi) dependence as 11 functions.
 
-Design note hydrodynamics.md §1.  With p = (c, s cos psi, s sin psi), c = p_x,
+See docs/reduction.md.  With p = (c, s cos psi, s sin psi), c = p_x,
 s = sqrt(1 - c^2) and Q(psi) the rotation about e_x taking p0 = (c, s, 0) to p,
 the body-frame forcing is Q^T E Q = cos(psi) E_A - sin(psi) E_B with
 E_A = (xy + yx)/2 (the shear's strain) and E_B = (xz + zx)/2.  The mirror

@@ -8,14 +8,21 @@ squeeze terms); the rigid solve of :mod:`chainslit.hydro.rigid` turns it into
 U, Omega and the stresslet (docs/chain.md).
 """
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
+from functools import partial
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from chainslit.chain import geometry
 from chainslit.hydro.fts import A_RADIUS
 from chainslit.hydro.mobility import grand_mobility
+from chainslit.hydro.multichain import lubricated_resistance
+from chainslit.hydro.multipole import check_order
+from chainslit.hydro.pairlub import doublet_correction
 from chainslit.hydro.rigid import E_SHEAR, OMEGA_SHEAR, solve_rigid
+from chainslit.hydro.walllub import wall_correction
 
 
 @dataclass(frozen=True)
@@ -28,39 +35,77 @@ class Response:
     info: dict = field(default_factory=dict, compare=False)
 
 
+def fts_resistance(walls, centres, h, opts, a=A_RADIUS):
+    """(R0, squeeze) of the FTS models: the inverse grand mobility with ``walls``
+    ("none", "superposition", "slit"), plus sphere–wall lubrication by pair
+    superposition (:func:`chainslit.hydro.walllub.wall_correction`)."""
+    walls = walls if math.isfinite(h) else "none"
+    mob = grand_mobility(centres, h, walls, opts["quad_scale"], a)
+    res = np.linalg.inv(mob)
+    res = 0.5 * (res + res.T)
+    squeeze = []
+    if opts["lubrication"] and walls != "none":
+        for k, xk in enumerate(centres[:, 0]):
+            sk = slice(11 * k, 11 * k + 11)
+            for eps, wall in ((xk / a - 1.0, "lower"), ((h - xk) / a - 1.0, "upper")):
+                d, kappa, g = wall_correction(eps, wall, a)
+                res[sk, sk] += d
+                if kappa > 0:
+                    gg = np.zeros(11 * len(centres))
+                    gg[sk] = g
+                    squeeze.append((kappa, gg, (k, wall)))
+    return res, squeeze
+
+
+def multipole_resistance(centres, h, opts, a=A_RADIUS):
+    """(R, squeeze) of the spheres under "slit-multipole" (:mod:`chainslit.hydro.multichain`)."""
+    p = centres[-1] - centres[0] if len(centres) > 1 else np.array([1.0, 0.0, 0.0])
+    return lubricated_resistance(opts["L"], centres, p, h, opts["lubrication"], a,
+                                 opts["quad_scale"])
+
+
 @dataclass(frozen=True)
 class Model:
-    """One rung of the model ladder."""
+    """One rung of the model ladder.
+
+    ``resistance(centres, h, opts, a) -> (R0, squeeze)`` builds the spheres' grand
+    resistance (see :func:`sphere_resistance`); ``walls`` names its wall treatment
+    ("none", "superposition", "slit", "multipole"), ``lubrication`` whether the
+    sphere–wall near field is on by default, ``options`` the accepted option names.
+    """
 
     name: str
     description: str
     walls: str
     lubrication: bool
+    resistance: Callable = field(compare=False, repr=False)
     options: tuple = ("quad_scale", "pair_correction")
 
 
 _REGISTRY = {
     m.name: m
     for m in (
-        Model("free", "free-space RPY (FTS, Faxén) chain; walls ignored", "none", False),
+        Model("free", "free-space RPY (FTS, Faxén) chain; walls ignored", "none", False,
+              partial(fts_resistance, "none")),
         Model("superposition",
               "free space + single-wall FTS images of each wall added independently, "
               "+ sphere–wall lubrication", "superposition", True,
+              partial(fts_resistance, "superposition"),
               ("quad_scale", "lubrication", "pair_correction")),
         Model("slit-fts",
               "exact two-wall Green's function at FTS level (Fourier–Bessel) "
-              "+ sphere–wall lubrication", "slit", True,
+              "+ sphere–wall lubrication", "slit", True, partial(fts_resistance, "slit"),
               ("quad_scale", "lubrication", "pair_correction")),
         Model("slit-multipole",
               "the paper's method: Galerkin force multipoles to order L (option L, "
               "default 4) with the two-wall reflection in the Cartesian representation "
-              "+ sphere–wall lubrication", "multipole", True,
+              "+ sphere–wall lubrication", "multipole", True, multipole_resistance,
               ("L", "quad_scale", "lubrication")),
     )
 }
 
 
-def models():
+def models() -> dict[str, str]:
     """Registered models: dict name -> one-line description."""
     return {name: m.description for name, m in _REGISTRY.items()}
 
@@ -89,8 +134,6 @@ def _check_options(model, options):
                 raise ValueError(f"quad_scale must be a number >= 1, got {val!r}")
             out[key] = float(val)
         elif key == "L":
-            from chainslit.hydro.multipole import check_order
-
             out[key] = check_order(val)
         elif key in ("lubrication", "pair_correction"):
             if not isinstance(val, (bool, np.bool_)):
@@ -104,37 +147,9 @@ def sphere_resistance(model, centres, h, opts, a=A_RADIUS):
 
     R = R0 + sum_j kappa_j g_j g_j^T, with R0 (11n, 11n) at most logarithmic in
     the gaps and ``squeeze`` a list of (kappa_j, g_j (11n,), (sphere, wall))
-    sphere–wall squeeze terms (design note §7), empty without lubrication.
+    sphere–wall squeeze terms (docs/lubrication.md), empty without lubrication.
     """
-    if model.walls == "multipole":
-        return _multipole_resistance(centres, h, opts, a)
-    walls = model.walls if math.isfinite(h) or model.walls == "none" else "none"
-    mob = grand_mobility(centres, h, walls, opts["quad_scale"], a)
-    res = np.linalg.inv(mob)
-    res = 0.5 * (res + res.T)
-    squeeze = []
-    if opts["lubrication"] and walls != "none":
-        from chainslit.hydro.walllub import wall_correction
-
-        for k, xk in enumerate(centres[:, 0]):
-            sk = slice(11 * k, 11 * k + 11)
-            for eps, wall in ((xk / a - 1.0, "lower"), ((h - xk) / a - 1.0, "upper")):
-                d, kappa, g = wall_correction(eps, wall, a)
-                res[sk, sk] += d
-                if kappa > 0:
-                    gg = np.zeros(11 * len(centres))
-                    gg[sk] = g
-                    squeeze.append((kappa, gg, (k, wall)))
-    return res, squeeze
-
-
-def _multipole_resistance(centres, h, opts, a):
-    """(R, squeeze) of the spheres under "slit-multipole" (chainslit.hydro.multichain)."""
-    from chainslit.hydro.multichain import lubricated_resistance
-
-    p = centres[-1] - centres[0] if len(centres) > 1 else np.array([1.0, 0.0, 0.0])
-    return lubricated_resistance(opts["L"], centres, p, h, opts["lubrication"], a,
-                                 opts["quad_scale"])
+    return model.resistance(centres, h, opts, a)
 
 
 def with_pair_corrections(res, squeeze, offsets, p, opts, a=A_RADIUS):
@@ -149,8 +164,6 @@ def with_pair_corrections(res, squeeze, offsets, p, opts, a=A_RADIUS):
     n = len(offsets)
     if not opts["pair_correction"] or n < 2:
         return res, squeeze, offsets
-    from chainslit.hydro.pairlub import doublet_correction
-
     dr = doublet_correction(p, a)
     m = n - 1
     big = np.zeros((11 * (n + m), 11 * (n + m)))
@@ -179,7 +192,8 @@ def chain_system(n, h, x, p, model="slit-fts", **options):
     return res, squeeze, offs, p, opts
 
 
-def chain_response(n, h, x, p, model="slit-fts", **options):
+def chain_response(n: int, h: float, x: float, p: ArrayLike, model: str = "slit-fts",
+                   **options) -> Response:
     """Velocity, angular velocity and stresslet of a force- and torque-free chain.
 
     Parameters

@@ -52,7 +52,7 @@ def gap_quadrature(h, panels=6, order=8, gap_min=1e-10):
 def mean_stresslet(h, model="slit-fts", panels=6, order=8, **options):
     """<S_sphere^H>/S_INF for centres uniform across the channel (paper Fig. 3, Table I).
 
-    Uses the symmetry S(x) = S(h - x) (design note S4): average over the lower half.
+    Uses the symmetry S(x) = S(h - x) (S4 of docs/reduction.md): average over the lower half.
     """
     g, w = gap_quadrature(h, panels, order)
     vals = np.array([sphere_state(h, 0.5 + gi, model, **options)[2] for gi in g])

@@ -19,6 +19,7 @@ stresslets in eta*gammadot*d**3 (printed over ``S_INF``).
 """
 import json
 import math
+import os
 import sys
 import time
 
@@ -311,3 +312,7 @@ def main(argv=None):
     except KeyboardInterrupt:
         print("chainslit: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:  # output piped into e.g. head, which closed early
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        return 141

@@ -167,9 +167,9 @@ def _mean_se(values):
     return float(v.mean()), float(v.std(ddof=1) / math.sqrt(v.size))
 
 
-def startup(source, trajectories, t_max, seed=0, *, n_times=2001, rtol=1e-7,
-            eps_cut=EPS_CUT, chunks=None, client=None, progress=False, n_samples=3,
-            t_limit=None):
+def startup(source, trajectories: int, t_max: float, seed: int = 0, *, n_times: int = 2001,
+            rtol: float = 1e-7, eps_cut: float = EPS_CUT, chunks: int | None = None, client=None,
+            progress: bool = False, n_samples: int = 3, t_limit: float | None = None) -> "Startup":
     """The paper's start-up problem: ensemble stress after the onset of shear.
 
     Parameters

@@ -8,7 +8,7 @@ with ``response(x, p)``, ``n`` and ``h`` such as :class:`chainslit.Direct`
 
 Periods come from crossings of p_x = 0 (p in the flow–vorticity plane,
 phi = pi/2 mod pi): successive same-direction crossings are one period T
-apart.  By the symmetry S3 of hydrodynamics.md §1 (rotation by pi about the
+apart.  By the symmetry S3 of docs/reduction.md (rotation by pi about the
 wall normal plus flow reversal) an orbit is time-symmetric about every
 crossing t_c: x(t_c + s) = x(t_c - s), p_x(t_c + s) = -p_x(t_c - s),
 p_y, p_z even; so consecutive crossings are exactly T/2 apart.  Both serve
@@ -20,6 +20,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from numba import njit
+from numpy.typing import ArrayLike
 
 from chainslit.chain import geometry
 from chainslit.chain.registry import chain_response
@@ -432,8 +433,11 @@ def _source_parts(source):
     return python_point(source), np.zeros((1, 1, 1)), np.zeros(1), False, desc
 
 
-def replay(source, x0, p0, t_end, *, rtol=1e-8, atol=1e-10, gap_floor=1e-10, log_gap=1e-2,
-           periods=None, max_steps=1_000_000, first_step=None, max_step=None, r0=(0.0, 0.0)):
+def replay(source, x0: float, p0: ArrayLike, t_end: float, *, rtol: float = 1e-8,
+           atol: float = 1e-10, gap_floor: float = 1e-10, log_gap: float = 1e-2,
+           periods: float | None = None, max_steps: int = 1_000_000,
+           first_step: float | None = None, max_step: float | None = None,
+           r0: tuple[float, float] = (0.0, 0.0)) -> "Orbit":
     """Integrate one chain orbit (paper Eqs. 8–9) with Dormand–Prince 5(4).
 
     Parameters

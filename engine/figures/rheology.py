@@ -11,7 +11,7 @@ from chainslit.dynamics.orbits import source_for
 from chainslit.figures.plotting import pyplot as _plt
 from chainslit.figures.plotting import write_csv as _csv
 
-RATIOS = (1.2, 1.5, 2.0, 3.0, 4.0)  # H/(N d) of the shipped tables (issue 4)
+RATIOS = (1.2, 1.5, 2.0, 3.0, 4.0)  # H/(N d) of the shipped tables (docs/tables.md)
 
 
 

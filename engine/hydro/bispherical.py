@@ -6,7 +6,7 @@ s^1/2 sinh((n+1/2)(alpha - xi) or xi) P_n^m(cos eta) and fitted to the surface d
 the sphere; forces, torques and particle stresslets follow from the surface tractions.  It supplies
 X^G, Y^G, Y^H, X^M, Y^M, Z^M of :mod:`chainslit.hydro.lubrication` for eps >= 0.02 (no published values);
 the multipole method of :mod:`chainslit.hydro.multipole` confirms them to 1e-14 at eps = 1 and 0.5
-(tests/test_multipole.py).
+(tests/hydro/test_multipole.py).
 """
 import functools
 

@@ -1,6 +1,6 @@
 """Wall part of the Stokes Green's function between two parallel walls, FTS level.
 
-Fourier–Bessel method (design note hydrodynamics.md §2; Liron & Mochon,
+Fourier–Bessel method (docs/walls.md; Liron & Mochon,
 J. Eng. Math. 10:287, 1976; Bhattacharya, Blawzdziewicz & Wajnryb, Physica A
 356:294, 2005).  Walls at x = 0 and x = H, viscosity 1, lengths in sphere
 diameters.  For a lateral wave vector q (k = |q|) and the local frame
@@ -408,7 +408,7 @@ def k_nodes(s_min, rho, h, order=12, tol_scale=1.0):
     geometric grading from k ~ 1/H (Hele-Shaw structure) up, at most six image
     decay lengths and one Bessel oscillation per 12-point panel; k_max =
     50/s_min covers the decay exp(-k s_min) times the k^10 growth of the Faxén
-    terms.  Measured: <= 1e-11 relative against tol_scale = 2.5 (tests/test_greens.py).
+    terms.  Measured: <= 1e-11 relative against tol_scale = 2.5 (tests/hydro/test_greens.py).
     """
     return graded_panels(50.0 / s_min, s_min, rho, h, order, tol_scale, 0.05, 6.0)
 

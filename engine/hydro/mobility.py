@@ -10,7 +10,7 @@ Wall treatments
 ``"slit"``          M = M_RPY + W_slit, W_slit the exact two-wall wall part.
 ``"superposition"`` M = M_RPY + W_lower + W_upper, the single-wall (Blake-type)
                     wall parts of each wall added independently (the cheap
-                    baseline; misses the Hele-Shaw far field, design note §6).
+                    baseline; misses the Hele-Shaw far field, docs/walls.md).
 """
 import functools
 import math

@@ -1,7 +1,7 @@
 """Rigid chains under "slit-multipole": the order-L multipole system of N spheres.
 
 The one-sphere pieces are in :mod:`chainslit.hydro.multipole`; this module couples the
-spheres of a chain (paper Sec. II A; hydrodynamics.md §3):
+spheres of a chain (paper Sec. II A; docs/multipole.md):
 
 * free-space sphere–sphere blocks (the displacement theorems): computed in
   the frame whose polar axis is the chain orientation p, where the two

@@ -26,18 +26,18 @@ Chains couple the spheres in chainslit.hydro.multichain.
   Weber–Schafheitlin) give
       <e_mu Y_lm, G0 e_nu Y_l'm'> = delta_ll' a^3/(2l+1) int dOmega conj(e_mu Y_lm).(I - kk).e_nu Y_lm'.
 * Wall part (Cartesian representation): with the lateral Fourier transform,
-  the free field at the walls is G0^(q; x - x') (hydrodynamics.md §2) applied
+  the free field at the walls is G0^(q; x - x') (docs/walls.md) applied
   to the source moments int e^{-iq.rho'} {1, x'} e^{-+kx'} Y_lm dS'; for the
   null vector K = (+-k, -ik, 0) (e^{K.u} harmonic), transformation (ii)
   int dS e^{K.u} Y_lm = a^2 (ak)^l / l! int dOmega (K/k . u)^l Y_lm is exact
   (only degree l survives), and the x-weighted moments follow from
   u_x (K.u)^l' having degrees l' +- 1.  The walls' reflection is the per-k
-  toroidal / poloidal solve of §2 (denominators sinh kH, sinh^2 kH - k^2 H^2);
+  toroidal / poloidal solve of docs/walls.md (denominators sinh kH, sinh^2 kH - k^2 H^2);
   its field is projected back with the conjugate moments.  The k integrand
   grows only like k^{2L} e^{-2k min(x, H-x)} (x the centre height), so the k
   range stays finite at any gap; the near field is left to lubrication (below).
 * Rotation invariance makes the q-angle integrand constant within a sector, so
-  one angle suffices (checked in tests/test_multipole.py).
+  one angle suffices (checked in tests/hydro/test_multipole.py).
 
 The FTS resistance is R_L = sum_M X_M^H G_M^-1 X_M, X the projections of the
 11 rigid/strain fields.  The radial density n (the single layer's null vector)
@@ -187,8 +187,8 @@ def wall_source(sd, k, xs, h, a=A_RADIUS):
     terms (e_x, q, t) x {e^{-kx}, x e^{-kx}, e^{k(x-h)}, x e^{k(x-h)}} (two
     walls, nc = 10; the toroidal part has no x-weighted terms) or on
     {e^{-kx}, x e^{-kx}} (lower wall only, h = inf, nc = 5).  The free field of
-    the source at the walls is G0^(q; x - x') of hydrodynamics.md §2; the
-    reflection is the §2 per-k solve, in closed form for one wall.
+    the source at the walls is G0^(q; x - x') of docs/walls.md; the
+    reflection is its per-k solve, in closed form for one wall.
     """
     ex, qc, tc = _frame(sd)
     em, xm = _moments(sd, k, xs, h, -1, a)

@@ -227,7 +227,7 @@ def doublet_resistance_exact(a=A_RADIUS):
     1992, Townsend 2018), Pi = :func:`doublet_map`; see the module notes for
     why this is the exact contact limit.
 
-    Independent checks (tests/test_pairlub.py), per sphere unless stated:
+    Independent checks (tests/hydro/test_pairlub.py), per sphere unless stated:
     axial drag R[0,0] / (12 pi a) = 0.64514 (Stimson & Jeffery 1926: 0.6451);
     broadside R[1,1] / (12 pi a) = 0.72466 (Nir & Acrivos 1973, Table 2:
     8.691 / 12 = 0.72425); axial rotation R[3,3] / (16 pi a^3) =

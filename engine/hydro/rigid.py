@@ -51,7 +51,7 @@ def solve_rigid(res, offsets, strains, squeeze=(), contact=None):
     Y = (U', Omega') per strain; S the particle stresslet (paper Eq. 5).
     ``res`` is R0 and ``squeeze`` the rank-one terms kappa g g^T of
     :func:`sphere_resistance`.  They enter through the Woodbury identity
-    (design note §7): with G = Pi^T g, K = diag(kappa), c = g^T V_E,
+    (docs/lubrication.md): with G = Pi^T g, K = diag(kappa), c = g^T V_E,
     z = (K^-1 + G^T A0^-1 G)^-1 (c - G^T A0^-1 b0) is K times the contact-point
     normal velocities, computed without cancellation, so a normal velocity of
     order eps keeps its relative accuracy down to eps ~ 1e-10.  If ``contact``

@@ -8,7 +8,7 @@ log-uniform in [eps_min, 1e-3] next to either wall, and a few with gaps in
 
     U' = U - x e_y (3), Omega' = Omega - e_z/2 (3), S_xx, S_xy, S_xz, S_yy, S_yz (5)
 
-(units of conventions.md).  The error of a component is |table - direct|
+(units of docs/conventions.md).  The error of a component is |table - direct|
 divided by the component's scale: the largest |direct value| of that
 component over the uniform samples, floored at 1e-3 of the largest scale of
 its group (U', Omega', S) so that components that vanish identically (e.g.
@@ -29,7 +29,7 @@ GAP_BANDS = (("gap >= 1e-3", 1e-3, math.inf, 1e-4),
              ("eps_min <= gap < 1e-8", None, 1e-8, 1e-3),
              ("gap < eps_min (extrapolated)", 0.0, None, None))
 """(label, lowest gap, highest gap, target of the max normalised error); None: eps_min.
-The first two bands and targets are the issue's; the third (only when eps_min < 1e-8)
+The first two bands and targets are the project's (docs/tables.md); the third (only when eps_min < 1e-8)
 holds the table to the near-wall target down to its smallest gap."""
 NORMAL_VELOCITY_TARGET = 1e-2
 COMPONENTS = ("U'x", "U'y", "U'z", "W'x", "W'y", "W'z", "Sxx", "Sxy", "Sxz", "Syy", "Syz")

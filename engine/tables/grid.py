@@ -1,7 +1,7 @@
 """Grid of a coefficient table: the one source of truth for its axes.
 
 A table stores the 11 body functions of :mod:`chainslit.chain.orient` on the
-symmetry-reduced (fundamental) domain of hydrodynamics.md §1:
+symmetry-reduced (fundamental) domain of docs/reduction.md:
 
 * S1 (p -> -p is the same chain) maps c = p_x < 0 onto c > 0;
 * S4 (rotation by pi about the midline) maps x > h/2 onto x < h/2.
@@ -58,7 +58,7 @@ With p = (c, s cos psi, s sin psi) the rotation R = diag(-1, -1, 1) sends psi to
 pi - psi and Q(pi - psi) = R Q(psi) M, M = diag(-1, 1, -1); so the E_A
 responses pick up -M(.)M (vectors: -M) and the E_B responses +M(.)M (+M).
 Combined with S1, f(h - x, c) = SIGN_S4 * SIGN_S1 * f(x, c): u1, u2, u3 odd,
-the other eight even (hydrodynamics.md §1)."""
+the other eight even (docs/reduction.md)."""
 
 GEOM_LAYOUT = ("n", "h", "eps_min", "n_gap", "n_tilt", "c_end", "tau_end", "share_uniform",
                "share_floor", "share_jam", "tilt_floor", "asinh_norm", "jam_norm",
@@ -78,7 +78,7 @@ def check_order(order):
     raise ValueError(f"order must be one of {choices}, got {order!r}")
 
 DEFAULT_EPS_MIN = 1e-10
-"""Smallest tabulated gap (d): the integrator's contact stop (hydrodynamics.md §7).
+"""Smallest tabulated gap (d): the integrator's contact stop (docs/integrator.md).
 Below 1e-8 the lubrication functions still curve in ln(eps) (they approach their
 limits like 1/ln(1/eps)), so tabulating to 1e-10 beats extrapolating from 1e-8."""
 

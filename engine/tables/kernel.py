@@ -1,7 +1,7 @@
 """Compiled evaluation of a coefficient table (numba, ``cache=True``).
 
 All jitted table code lives in this one module (numba's cache does not see
-edits of jitted helpers in other files, ecosystem.md §3).  The kernels are
+edits of jitted helpers in other files, docs/tables.md).  The kernels are
 pure: arrays in, arrays out.  An integrator calls them from its own njit code:
 
     from chainslit.tables.kernel import table_point, OUT_SIZE

@@ -13,10 +13,12 @@ Layout and attributes of the stores: :mod:`chainslit.tables.store`; building:
 :mod:`chainslit.tables.build`.
 """
 import math
+import os
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+from numpy.typing import ArrayLike
 from chainslit.chain import geometry
 from chainslit.chain.registry import _check_options, get_model
 from chainslit.tables import store as tablestore
@@ -256,7 +258,7 @@ class Table:
         return TableEvaluation(U=out[:, 0:3], Omega=out[:, 3:6], S=out[:, 6:15].reshape(-1, 3, 3),
                                gap=out[:, 15], gap_rate=out[:, 16], status=status)
 
-    def response(self, x, p):
+    def response(self, x: ArrayLike, p: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """U, Omega, S of chains at heights x with orientations p (same meaning as chain_response).
 
         Parameters
@@ -367,7 +369,8 @@ def available_tables(path=None):
     return out
 
 
-def open_table(n, h, path=None, model="slit-fts", order=3, **options):
+def open_table(n: int, h: float, path: str | os.PathLike | None = None, model: str = "slit-fts",
+               order: int = 3, **options) -> "Table":
     """Open the table of a chain of n spheres in a slit h.
 
     Parameters

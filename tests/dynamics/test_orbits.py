@@ -3,7 +3,7 @@
 Truths used: Jeffery's closed form with the chain's own Bretherton constant
 (free space), the direct engine (same orbit replayed without a table),
 scipy's solve_ivp on the same table right-hand side, and the S3 time
-reversal of hydrodynamics.md §1.  Tables are built small, once per session.
+reversal of docs/reduction.md.  Tables are built small, once per session.
 """
 import math
 

@@ -43,7 +43,7 @@ import pytest
 
 from chainslit.hydro import pairlub
 
-_SCRIPT = Path(__file__).resolve().parents[1] / "scripts" / "jeffrey_onishi_constants.py"
+_SCRIPT = Path(__file__).resolve().parents[2] / "scripts" / "jeffrey_onishi_constants.py"
 
 
 def _load_script():

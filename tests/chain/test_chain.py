@@ -1,4 +1,4 @@
-"""Rigid chains: symmetries (design note §1), the 11-function reconstruction, free-space limits."""
+"""Rigid chains: symmetries (docs/reduction.md), the 11-function reconstruction, free-space limits."""
 import math
 
 import numpy as np

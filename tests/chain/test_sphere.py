@@ -10,7 +10,7 @@ from chainslit.chain.sphere import TABLE1, mean_stresslet, sphere_state
 
 A = 0.5
 P = chainslit.orientation(math.pi / 2, math.pi / 2)
-# Brenner (1961) exact normal drag / (6 pi eta a) at h/a (design note §4)
+# Brenner (1961) exact normal drag / (6 pi eta a) at h/a (docs/lubrication.md)
 BRENNER = {1.1: 11.459, 1.5: 3.2054, 2.0: 2.1255, 3.0: 1.5692}
 
 
