@@ -4,7 +4,7 @@ Everything the views show passes through a :class:`pandas.DataFrame` built
 here; :mod:`chainslit.app.plots` draws that frame and the view offers the same frame as
 CSV, so a download holds exactly the plotted numbers.
 
-Units and normalisations are those of ``docs/conventions.md``:
+Units and normalisations are those of ``docs/contract.md``:
 lengths in sphere diameters d, time in 1/gammadot, velocities in gammadot d,
 angular velocities in gammadot, stresslets over S_INF = 5 pi/12 eta gammadot d^3.
 

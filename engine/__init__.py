@@ -1,7 +1,7 @@
 """chainslit: hydrodynamics and rheology of rigid chains of touching spheres in shear flow
 between two parallel walls (Bhattacharya, Blawzdziewicz & Wajnryb, J. Rheol. 51, 2007).
 
-Public API (units and meanings: docs/conventions.md): S_INF, orientation, angles, models,
+Public API (units and meanings: docs/contract.md): S_INF, orientation, angles, models,
 chain_response, Response, Direct, Table, open_table, replay, Orbit, startup, Startup.
 
 The package is layered, each layer importing only from those below it

@@ -1,6 +1,6 @@
 """Geometry of a rigid chain of touching spheres between two parallel walls.
 
-Frame and units follow ``docs/conventions.md`` (the paper's Fig. 1):
+Frame and units follow ``docs/contract.md`` (the paper's Fig. 1):
 
 * x is the wall normal (velocity-gradient direction), y the flow direction and
   z the vorticity axis. The walls sit at x = 0 and x = h.
@@ -312,7 +312,7 @@ def validate_chain(n, h, x, p, *, p_tol=P_TOL):
             f"(got h = {h!r})"
         )
     if math.isinf(h):
-        return n, h, x, arr  # no walls (docs/conventions.md): every height is allowed
+        return n, h, x, arr  # no walls (docs/contract.md): every height is allowed
     lower, upper = sphere_gaps(n, h, x, arr)
     for wall, gaps in (("lower wall (x = 0)", lower), (f"upper wall (x = h = {h:g})", upper)):
         k = int(np.argmin(gaps))

@@ -2,7 +2,7 @@
 
 Units in what the subcommands print: lengths in sphere diameters d, velocities in
 gammadot d, angular velocities in gammadot, stresslets in eta gammadot d^3 (printed
-over S_INF) -- docs/conventions.md.
+over S_INF) -- docs/contract.md.
 """
 import argparse
 from importlib import metadata

@@ -13,7 +13,7 @@ A ``ValueError`` or ``FileNotFoundError`` raised by ``run`` (bad input), and
 any usage error found by argparse, is reported as one line
 ``chainslit: error: <message>`` on stderr with exit code 2 and no traceback.
 
-Units are those of docs/conventions.md: lengths in sphere
+Units are those of docs/contract.md: lengths in sphere
 diameters d, velocities in gammadot*d, angular velocities in gammadot,
 stresslets in eta*gammadot*d**3 (printed over ``S_INF``).
 """

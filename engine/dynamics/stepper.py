@@ -114,7 +114,7 @@ def chart_x(chart, q, px, n, h):
 def wall_gaps(chart, q, x, px, n, h):
     """(lower, upper) gaps (d) of the chain; the chart's own gap is exp(q), to full accuracy."""
     if not math.isfinite(h):
-        return math.inf, math.inf  # no walls (h = inf, docs/conventions.md)
+        return math.inf, math.inf  # no walls (h = inf, docs/contract.md)
     ext = 0.5 + 0.5 * (n - 1.0) * abs(px)
     lo = x - ext
     up = h - x - ext

@@ -8,7 +8,7 @@ log-uniform in [eps_min, 1e-3] next to either wall, and a few with gaps in
 
     U' = U - x e_y (3), Omega' = Omega - e_z/2 (3), S_xx, S_xy, S_xz, S_yy, S_yz (5)
 
-(units of docs/conventions.md).  The error of a component is |table - direct|
+(units of docs/contract.md).  The error of a component is |table - direct|
 divided by the component's scale: the largest |direct value| of that
 component over the uniform samples, floored at 1e-3 of the largest scale of
 its group (U', Omega', S) so that components that vanish identically (e.g.
