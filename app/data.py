@@ -173,32 +173,6 @@ def orbit_state(orb, t):
 # --------------------------------------------------------------------------
 # start-up ensembles
 # --------------------------------------------------------------------------
-class ChunkRunner:
-    """Runs the work chunks of ``chainslit.dynamics.ensembles.startup`` one after another.
-
-    It provides the two methods of a ``dask.distributed.Client`` that
-    ``startup(..., client=...)`` uses, ``submit`` and ``gather``, so the
-    ensemble is computed exactly as serially while ``progress(done, total)``
-    is called after every chunk.
-    """
-
-    def __init__(self, progress=None):
-        self.progress = progress
-
-    def submit(self, func, *args, pure=False, **kwargs):
-        """Record one chunk; it runs in :meth:`gather`."""
-        return func, args, kwargs
-
-    def gather(self, futures):
-        """Run the recorded chunks in order and return their results."""
-        out = []
-        for i, (func, args, kwargs) in enumerate(futures):
-            out.append(func(*args, **kwargs))
-            if self.progress is not None:
-                self.progress(i + 1, len(futures))
-        return out
-
-
 def _key(n, h, size, seed):
     return int(n), float(h), int(size), int(seed)
 
@@ -209,14 +183,17 @@ def cached_ensemble(n, h, size, seed=0):
         return _ENSEMBLES.get(_key(n, h, size, seed))
 
 
-def ensemble(n, h, size, seed=0, progress=None):
+def ensemble(n, h, size, seed=0, progress=None, cancel=None):
     """Start-up ensemble (``chainslit.dynamics.ensembles.startup``) of one system, cached.
 
     Parameters
     ----------
     n, h : the system (a shipped table).
     size : int >= 2, trajectories before exclusions; seed : int >= 0.
-    progress : callable(done, total), optional, called after every chunk.
+    progress : callable(done, total), optional, called after every wave of batches
+        (done and total in trajectories).
+    cancel : threading.Event, optional; when set the run stops within a wave and
+        raises :class:`chainslit.dynamics.ensembles.Cancelled` (nothing is cached).
 
     Returns
     -------
@@ -232,9 +209,8 @@ def ensemble(n, h, size, seed=0, progress=None):
                 progress(1, 1)
             return _ENSEMBLES[key], 0.0
     start = time.perf_counter()
-    chunks = max(4, min(50, key[2] // 200))
-    res = startup(table(n, h), key[2], T_MAX, key[3], n_times=N_TIMES, chunks=chunks,
-                  client=ChunkRunner(progress))
+    res = startup(table(n, h), key[2], T_MAX, key[3], n_times=N_TIMES, progress=progress,
+                  cancel=cancel)
     seconds = time.perf_counter() - start
     with _LOCK:
         _ENSEMBLES[key] = res

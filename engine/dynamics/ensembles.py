@@ -4,7 +4,16 @@ A suspension at equilibrium at rest is suddenly sheared.  Without Brownian
 motion each chain follows its own periodic orbit; the ensemble's stress is the
 average of the single-chain stresslets (paper Eq. 7).  Following the paper, each
 trajectory is integrated over one period only, its stresslet is interpolated by
-a cubic spline on [0, T] and extended periodically to any time.
+a periodic cubic spline on [0, T) and extended periodically to any time
+(:mod:`chainslit.dynamics.ensemble_kernel`, compiled and threaded).
+
+Trajectories come in batches of :data:`~chainslit.dynamics.ensemble_kernel.BATCH`;
+batch b draws its initial configurations from ``numpy.random.default_rng([seed, b])``
+and is summed in trajectory order by one thread, and the batch sums are added in
+batch order.  The result is therefore bit-identical whatever the number of threads,
+the wave size or the Dask chunking.  Memory is O(time grid + histogram bins): per
+trajectory only a bounded sample of periods and gaps is kept beyond
+:data:`SAMPLE_LIMIT` trajectories, plus fixed-bin histograms of all of them.
 
 Normalisations: <S_xy>/S_INF and <S_i>/S_INF (Eqs. 18–19); the confinement
 summary uses <S_xy>/(N <S_sphere^H>) (Eqs. 20–22) with <S_sphere^H> of the
@@ -14,11 +23,18 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.interpolate import CubicSpline
 from tqdm import tqdm
 
 from chainslit.chain import geometry
-from chainslit.chain.geometry import S_INF
+from chainslit.dynamics import ensemble_kernel as ek
+from chainslit.dynamics import stepper
+
+SAMPLE_LIMIT = 200_000
+"""Trajectories whose period and eps_min are kept individually (the rest: histograms only)."""
+PERIOD_BINS = np.geomspace(1.0, 1e5, 4001)
+"""Fixed period histogram edges (1/gammadot): 4000 log bins, 0.23% wide."""
+EPS_BINS = np.geomspace(1e-12, 1e3, 1501)
+"""Fixed eps_min histogram edges (d): 1500 log bins (free space, eps_min = inf, not binned)."""
 
 EPS_CUT = 1e-5  # the paper excludes trajectories with eps_min <= 1e-5 (Sec. V)
 
@@ -32,8 +48,9 @@ class Startup:
     t : (m,) times (1/gammadot).
     Sxy, S1, S2 : (m,) ensemble means over the kept trajectories, over S_INF.
     Sxy_se, S1_se, S2_se : (m,) standard errors of those means.
-    periods : (k,) orbit periods T (1/gammadot) of the kept trajectories.
-    eps_min : (k_all,) minimal chain gap (d) of every closed trajectory.
+    periods : (k,) orbit periods T (1/gammadot) of the kept trajectories (the first
+        SAMPLE_LIMIT trajectories' when the ensemble is larger; see period_hist).
+    eps_min : (k_all,) minimal chain gap (d) of every closed trajectory (same limit).
     kept, excluded : number kept and a dict reason -> count.
     sxy_t0, sxy_long : <S_xy>/S_INF at t = 0 and the long-time value (the
         ensemble mean of orbit time averages), each as (mean, standard error).
@@ -42,7 +59,12 @@ class Startup:
     time_average_residual : max over kept trajectories of |time average| of
         S1, S2, S_xz, S_yz over one period, over S_INF (zero by symmetry S3).
     samples : a few single-trajectory S_xy, S1, S2 series over S_INF (Figs. 16–17 insets).
-    info : n, h, source description, seed, options.
+    info : n, h, source description, seed, options, threads, seconds, and
+        half_period_error (max |T - 2 (first crossing interval)| / T over kept trajectories).
+    Sxz, Syz, Sxz_se, Syz_se : (m,) means and standard errors of S_xz, S_yz over S_INF
+        (zero by symmetry; paper Fig. 13).
+    period_hist, eps_hist : (edges, counts) fixed-bin histograms of the periods of
+        every kept trajectory and the eps_min of every closed one (PERIOD_BINS, EPS_BINS).
     """
 
     t: np.ndarray
@@ -63,6 +85,12 @@ class Startup:
     time_average_residual: float
     samples: dict = field(default_factory=dict)
     info: dict = field(default_factory=dict)
+    Sxz: np.ndarray = field(default_factory=lambda: np.empty(0))
+    Syz: np.ndarray = field(default_factory=lambda: np.empty(0))
+    Sxz_se: np.ndarray = field(default_factory=lambda: np.empty(0))
+    Syz_se: np.ndarray = field(default_factory=lambda: np.empty(0))
+    period_hist: tuple = (PERIOD_BINS, np.zeros(len(PERIOD_BINS) - 1, dtype=np.int64))
+    eps_hist: tuple = (EPS_BINS, np.zeros(len(EPS_BINS) - 1, dtype=np.int64))
 
     def phase_coherence(self, t):
         """|<exp(4 pi i t / T_j)>| over kept trajectories: 1 while the stress oscillations
@@ -101,133 +129,285 @@ def sample_equilibrium(n, h, count, rng):
     return np.asarray(xs), np.asarray(ps)
 
 
-def _components(s):
-    """(S_xy, S1, S2, S_xz, S_yz) over S_INF from stresslets (..., 3, 3)."""
-    return np.stack([s[..., 0, 1], s[..., 1, 1] - s[..., 0, 0], s[..., 0, 0] - s[..., 2, 2],
-                     s[..., 0, 2], s[..., 1, 2]], axis=-1) / S_INF
+class Cancelled(Exception):
+    """Raised by :func:`startup` when its ``cancel`` signal is set (nothing is returned)."""
 
 
-def trajectory(source, x0, p0, rtol, t_limit):
-    """One orbit over at least one period: (times, components (m, 5), T, eps_min, status)."""
-    from chainslit.dynamics.orbits import replay
-
-    orb = replay(source, x0, p0, t_limit, rtol=rtol, periods=1)
-    t, keep = np.unique(orb.t, return_index=True)
-    eps_min = math.inf if math.isinf(float(source.h)) else orb.eps_min  # no walls
-    return t, _components(orb.S[keep]), orb.period, eps_min, orb.status
+def batch_configurations(n, h, seed, batch, size):
+    """Initial configurations of batch ``batch`` (``size`` trajectories) of an ensemble:
+    :func:`sample_equilibrium` with ``numpy.random.default_rng([seed, batch])``."""
+    return sample_equilibrium(n, h, size, np.random.default_rng([int(seed), int(batch)]))
 
 
-def _chunk(source, xs, ps, times, rtol, t_limit, eps_cut, n_samples):
-    """Partial sums over a chunk of trajectories (no per-trajectory arrays kept)."""
-    m = len(times)
-    acc = {"sum": np.zeros((m, 3)), "sq": np.zeros((m, 3)), "t0": [], "long": [],
-           "periods": [], "eps": [], "excluded": {}, "resid": 0.0, "samples": []}
-    for x0, p0 in zip(xs, ps):
-        t, comp, period, eps_min, status = trajectory(source, x0, p0, rtol, t_limit)
-        if not math.isfinite(period):
-            acc["excluded"][f"not closed ({status})"] = acc["excluded"].get(
-                f"not closed ({status})", 0) + 1
-            continue
-        acc["eps"].append(eps_min)
-        if eps_min <= eps_cut:
+def initial_configurations(n, h, trajectories, seed):
+    """The (x (k,), p (k, 3)) of every trajectory of :func:`startup` (batch by batch)."""
+    parts = [batch_configurations(n, h, seed, b, hi - lo)
+             for b, (lo, hi) in enumerate(_batch_bounds(trajectories))]
+    return np.concatenate([x for x, _ in parts]), np.concatenate([p for _, p in parts])
+
+
+def _batch_bounds(trajectories):
+    starts = list(range(0, int(trajectories), ek.BATCH)) + [int(trajectories)]
+    return list(zip(starts[:-1], starts[1:]))
+
+
+def _check_threads(threads):
+    """threads (None: every core numba may use) as an int in 1..NUMBA_NUM_THREADS."""
+    import numba
+
+    limit = int(numba.config.NUMBA_NUM_THREADS)
+    if threads is None:
+        return limit
+    if not isinstance(threads, (int, np.integer)) or isinstance(threads, bool) or threads < 1:
+        raise ValueError(f"threads must be an integer >= 1, got {threads!r}")
+    if threads > limit:
+        raise ValueError(f"threads must be <= {limit} (NUMBA_NUM_THREADS), got {threads}")
+    return int(threads)
+
+
+def _is_cancelled(cancel):
+    if cancel is None:
+        return False
+    is_set = getattr(cancel, "is_set", None)
+    return bool(is_set() if callable(is_set) else cancel())
+
+
+def run_batches(kernel_args, n, h, seed, batches, bounds, times, eps_cut, threads,
+                integrate_only=False):
+    """Run ``batches`` (indices into ``bounds``) with the compiled kernel on ``threads`` threads.
+
+    Returns (sums (nb, m, 5), sqs (nb, m, 5), kept (nb,), rows (k, NSCAL)), batch-major.
+    """
+    import numba
+
+    point, coef, geom, ctrl = kernel_args
+    xs, ps, starts = [], [], [0]
+    for b in batches:
+        lo, hi = bounds[b]
+        x, p = batch_configurations(n, h, seed, b, hi - lo)
+        xs.append(x)
+        ps.append(p)
+        starts.append(starts[-1] + hi - lo)
+    xs = np.ascontiguousarray(np.concatenate(xs))
+    ps = np.ascontiguousarray(np.concatenate(ps))
+    nb = len(batches)
+    sums = np.zeros((nb, len(times), ek.NCOMP))
+    sqs = np.zeros((nb, len(times), ek.NCOMP))
+    rows = np.zeros((len(xs), ek.NSCAL))
+    kept = np.zeros(nb, dtype=np.int64)
+    saved = numba.get_num_threads()
+    numba.set_num_threads(threads)
+    try:
+        ek.run_batches(point, coef, geom, ctrl, xs, ps, np.asarray(starts, dtype=np.int64),
+                       times, float(eps_cut), bool(integrate_only), sums, sqs, rows, kept)
+    finally:
+        numba.set_num_threads(saved)
+    return sums, sqs, kept, rows
+
+
+def _chunk(source, n, h, seed, batches, bounds, times, eps_cut, ctrl):
+    """One Dask task: ``batches`` on one thread (per-batch results, merged in batch order)."""
+    from chainslit.dynamics.orbits import _source_parts
+
+    point, coef, geom, _, _ = _source_parts(source)
+    return run_batches((point, coef, geom, ctrl), n, h, seed, batches, bounds, times, eps_cut, 1)
+
+
+class _Totals:
+    """Running sums over batches, added strictly in batch order."""
+
+    def __init__(self, m):
+        self.sum = np.zeros((m, ek.NCOMP))
+        self.sq = np.zeros((m, ek.NCOMP))
+        self.kept = 0
+        self.scalars = np.zeros((2, 2))    # rows t0 / long: (sum, sum of squares) of S_xy
+        self.resid = 0.0
+        self.half = 0.0
+        self.excluded = {}
+        self.periods, self.eps = [], []
+        self.stored = 0
+        self.period_counts = np.zeros(len(PERIOD_BINS) - 1, dtype=np.int64)
+        self.eps_counts = np.zeros(len(EPS_BINS) - 1, dtype=np.int64)
+        self.first_kept = []
+
+    def add(self, sums, sqs, kept, rows, sizes, offset, eps_cut, n_samples):
+        for b in range(len(kept)):
+            self.sum += sums[b]
+            self.sq += sqs[b]
+        self.kept += int(kept.sum())
+        status = rows[:, ek.R_STATUS].astype(int)
+        closed = status == stepper.STOP_CROSSINGS
+        for code in np.unique(status[~closed]):
+            reason = (f"not closed ({stepper.STOP_NAMES.get(int(code), 'spline')})"
+                      if code < ek.CODE_SPLINE else
+                      "too few steps for a spline" if code == ek.CODE_SPLINE else
+                      "non-finite stresslet")
+            self.excluded[reason] = self.excluded.get(reason, 0) + int((status == code).sum())
+        eps = rows[closed, ek.R_EPS]
+        near = eps <= eps_cut
+        if near.any():
             key = f"eps_min <= {eps_cut:g}"
-            acc["excluded"][key] = acc["excluded"].get(key, 0) + 1
-            continue
-        spl = CubicSpline(t, comp, axis=0)
-        vals = spl(np.mod(times, period))[:, :3]
-        acc["sum"] += vals
-        acc["sq"] += vals * vals
-        mean = spl.integrate(0.0, period) / period
-        acc["t0"].append(comp[0, 0])
-        acc["long"].append(mean[0])
-        acc["periods"].append(period)
-        acc["resid"] = max(acc["resid"], float(np.abs(mean[1:]).max()))
-        if len(acc["samples"]) < n_samples:
-            acc["samples"].append(vals)
-    return acc
+            self.excluded[key] = self.excluded.get(key, 0) + int(near.sum())
+        good = closed.copy()
+        good[closed] = ~near
+        if int(good.sum()) != int(kept.sum()):
+            raise RuntimeError("ensemble kernel: kept count and scalar rows disagree")
+        per = rows[good, ek.R_PERIOD]
+        lo = 0
+        for size in sizes:   # batch by batch, so that the sums do not depend on the wave size
+            sel = good[lo:lo + size]
+            for j, col in enumerate((ek.R_T0, ek.R_MEAN)):
+                v = rows[lo:lo + size][sel, col]
+                self.scalars[j] += (v.sum(), (v * v).sum())
+            lo += size
+        if good.any():
+            means = rows[good][:, ek.R_MEAN + 1:ek.R_MEAN + ek.NCOMP]
+            self.resid = max(self.resid, float(np.abs(means).max()))
+            self.half = max(self.half, float((np.abs(per - rows[good, ek.R_HALF]) / per).max()))
+        self.period_counts += np.histogram(per, PERIOD_BINS)[0]
+        self.eps_counts += np.histogram(eps[np.isfinite(eps)], EPS_BINS)[0]
+        room = SAMPLE_LIMIT - self.stored
+        if room > 0:
+            self.periods.extend(per[:room].tolist())
+            self.eps.extend(eps[:room].tolist())
+            self.stored += min(room, len(rows))
+        if len(self.first_kept) < n_samples:
+            idx = np.flatnonzero(good)[: n_samples - len(self.first_kept)]
+            self.first_kept.extend(int(offset + i) for i in idx)
 
-
-def _merge(parts):
-    out = parts[0]
-    for p in parts[1:]:
-        out["sum"] += p["sum"]
-        out["sq"] += p["sq"]
-        for k in ("t0", "long", "periods", "eps", "samples"):
-            out[k].extend(p[k])
-        for k, v in p["excluded"].items():
-            out["excluded"][k] = out["excluded"].get(k, 0) + v
-        out["resid"] = max(out["resid"], p["resid"])
-    return out
-
-
-def _mean_se(values):
-    v = np.asarray(values, float)
-    if v.size < 2:
-        return (float(v.mean()) if v.size else math.nan, math.nan)
-    return float(v.mean()), float(v.std(ddof=1) / math.sqrt(v.size))
+    def mean_se(self, j):
+        k = self.kept
+        if k < 1:
+            return math.nan, math.nan
+        s, q = self.scalars[j]
+        mean = s / k
+        if k < 2:
+            return float(mean), math.nan
+        var = max(q / k - mean * mean, 0.0) * k / (k - 1)
+        return float(mean), float(math.sqrt(var / k))
 
 
 def startup(source, trajectories: int, t_max: float, seed: int = 0, *, n_times: int = 2001,
-            rtol: float = 1e-7, eps_cut: float = EPS_CUT, chunks: int | None = None, client=None,
-            progress: bool = False, n_samples: int = 3, t_limit: float | None = None) -> "Startup":
+            rtol: float = 1e-7, eps_cut: float = EPS_CUT, threads: int | None = None,
+            chunks: int | None = None, client=None, progress=False, cancel=None,
+            n_samples: int = 3, t_limit: float | None = None) -> "Startup":
     """The paper's start-up problem: ensemble stress after the onset of shear.
 
     Parameters
     ----------
-    source : Table, Direct or FreeChain (see chainslit.dynamics.orbits.replay).
+    source : Table or FreeChain (a source with a compiled kernel; see
+        chainslit.dynamics.orbits.replay).
     trajectories : int >= 2, ensemble size before exclusions.
     t_max : float > 0, last time (1/gammadot); ``n_times`` uniform samples.
-    seed : int, seed of numpy's default_rng for the initial configurations.
+    seed : int >= 0; batch b of the ensemble draws from numpy's default_rng([seed, b]).
     rtol : integrator tolerance; eps_cut : exclude eps_min <= eps_cut (paper: 1e-5).
-    chunks : number of work chunks (default 1 serially, 4 per worker on Dask);
-    client : a dask.distributed Client to spread the chunks over (optional).
+    threads : numba threads on this machine (default: every core numba may use).
+    chunks, client : spread the batches over a dask.distributed Client in ``chunks``
+        tasks (default 4 per worker), one thread each; same result as locally.
+    progress : True for a progress bar, or a callable(done, total) called after every
+        wave of batches (done and total in trajectories).
+    cancel : a threading.Event (or a callable returning True) checked between waves of
+        2 batches per thread (about 0.15 s apart for N = 5 on this project's 2-core
+        machine); when set, :class:`Cancelled` is raised and nothing is returned.
     t_limit : time limit per orbit (default 40 x the free Jeffery period + 200).
 
     Returns
     -------
-    Startup
+    Startup (bit-identical for any ``threads``, ``chunks`` or ``client``)
     """
-    if not isinstance(trajectories, (int, np.integer)) or trajectories < 2:
+    import time as _time
+
+    from chainslit.dynamics.orbits import _source_parts, make_ctrl
+
+    if (not isinstance(trajectories, (int, np.integer)) or isinstance(trajectories, bool)
+            or trajectories < 2):
         raise ValueError(f"trajectories must be an integer >= 2, got {trajectories!r}")
     if not (isinstance(t_max, (int, float)) and math.isfinite(t_max) and t_max > 0):
         raise ValueError(f"t_max must be a finite number > 0, got {t_max!r}")
-    if not (isinstance(seed, (int, np.integer)) and seed >= 0):
+    if not (isinstance(seed, (int, np.integer)) and not isinstance(seed, bool) and seed >= 0):
         raise ValueError(f"seed must be an integer >= 0, got {seed!r}")
+    if not isinstance(n_times, (int, np.integer)) or n_times < 2:
+        raise ValueError(f"n_times must be an integer >= 2, got {n_times!r}")
+    if not (isinstance(rtol, float) and 0 < rtol < 1):
+        raise ValueError(f"rtol must be a float in (0, 1), got {rtol!r}")
+    threads = _check_threads(threads)
+    point, coef, geom, compiled, desc = _source_parts(source)
+    if not compiled:
+        raise ValueError(f"source: startup needs a compiled kernel (a Table or FreeChain), got "
+                         f"{type(source).__name__}; tabulate the model first "
+                         f"('chainslit tabulate')")
     n, h = int(source.n), float(source.h)
     geometry._check_n(n)
-    rng = np.random.default_rng(seed)
-    xs, ps = sample_equilibrium(n, h, int(trajectories), rng)
     times = np.linspace(0.0, float(t_max), int(n_times))
     if t_limit is None:
         t_limit = 200.0 + 40.0 * 2 * math.pi * (n + 1.0 / n)
-    nchunk = chunks or (1 if client is None else 8)
-    idx = np.array_split(np.arange(len(xs)), nchunk)
-    args = [(source, xs[i], ps[i], times, rtol, t_limit, eps_cut, n_samples) for i in idx]
-    if client is None:
-        it = tqdm(args, desc=f"startup n={n} h={h:g}", unit="chunk", disable=not progress)
-        parts = [_chunk(*a) for a in it]
-    else:
-        futs = [client.submit(_chunk, *a, pure=False) for a in args]
-        parts = client.gather(futs)
-    acc = _merge(parts)
-    kept = len(acc["periods"])
-    mean = acc["sum"] / max(kept, 1)
-    var = np.maximum(acc["sq"] / max(kept, 1) - mean**2, 0.0)
+    ctrl = make_ctrl(float(t_limit), n, h, rtol, 1e-10, 1e-10, 1e-2, 1_000_000, 3, 0.0,
+                     math.inf)
+    bounds = _batch_bounds(trajectories)
+    totals = _Totals(len(times))
+    start = _time.perf_counter()
+    bar = tqdm(total=int(trajectories), desc=f"startup n={n} h={h:g}", unit="traj",
+               disable=progress is not True, leave=False)
+    done = 0
+
+    def report(batches, parts):
+        nonlocal done
+        offset = bounds[batches[0]][0]
+        sizes = [bounds[b][1] - bounds[b][0] for b in batches]
+        totals.add(*parts, sizes, offset, eps_cut, n_samples)
+        count = sum(sizes)
+        done += count
+        bar.update(count)
+        if callable(progress) and progress is not True:
+            progress(done, int(trajectories))
+
+    try:
+        if client is None:
+            wave = 2 * threads
+            for w in range(0, len(bounds), wave):
+                if _is_cancelled(cancel):
+                    raise Cancelled(f"startup cancelled after {done} of {trajectories} "
+                                    "trajectories")
+                batches = list(range(w, min(w + wave, len(bounds))))
+                report(batches, run_batches((point, coef, geom, ctrl), n, h, seed, batches,
+                                            bounds, times, eps_cut, threads))
+        else:
+            nchunk = max(1, min(len(bounds), chunks or 8))
+            groups = [list(g) for g in np.array_split(np.arange(len(bounds)), nchunk) if len(g)]
+            futs = [client.submit(_chunk, source, n, h, seed, g, bounds, times, eps_cut, ctrl,
+                                  pure=False) for g in groups]
+            for g, part in zip(groups, client.gather(futs)):
+                report(g, part)
+    finally:
+        bar.close()
+    seconds = _time.perf_counter() - start
+    kept = totals.kept
+    mean = totals.sum / max(kept, 1)
+    var = np.maximum(totals.sq / max(kept, 1) - mean**2, 0.0)
     se = np.sqrt(var / max(kept - 1, 1))
-    window = times <= 2 * np.median(acc["periods"]) if kept else times < 0
+    periods = np.asarray(totals.periods)
+    window = times <= 2 * np.median(periods) if periods.size else times < 0
     amp = [float(np.ptp(mean[window, j])) if window.any() else math.nan for j in (1, 2)]
     samples = {}
-    for j, s in enumerate(acc["samples"]):
-        samples[f"trajectory {j}"] = s
+    if totals.first_kept:
+        xs, ps = initial_configurations(n, h, max(totals.first_kept) + 1, seed)
+        for j, i in enumerate(totals.first_kept):
+            series, _ = ek.trajectory_series(point, coef, geom, ctrl, float(xs[i]),
+                                             np.ascontiguousarray(ps[i]), times, float(eps_cut))
+            samples[f"trajectory {j}"] = series[:, :3]
     return Startup(
         t=times, Sxy=mean[:, 0], S1=mean[:, 1], S2=mean[:, 2],
         Sxy_se=se[:, 0], S1_se=se[:, 1], S2_se=se[:, 2],
-        periods=np.asarray(acc["periods"]), eps_min=np.asarray(acc["eps"]),
-        kept=kept, excluded=acc["excluded"], sxy_t0=_mean_se(acc["t0"]),
-        sxy_long=_mean_se(acc["long"]), s1_amplitude=amp[0], s2_amplitude=amp[1],
-        time_average_residual=acc["resid"], samples=samples,
+        periods=periods, eps_min=np.asarray(totals.eps),
+        kept=kept, excluded=totals.excluded, sxy_t0=totals.mean_se(0),
+        sxy_long=totals.mean_se(1), s1_amplitude=amp[0], s2_amplitude=amp[1],
+        time_average_residual=totals.resid, samples=samples,
         info={"n": n, "h": h, "source": repr(source), "seed": int(seed),
-              "trajectories": int(trajectories), "rtol": rtol, "eps_cut": eps_cut})
+              "trajectories": int(trajectories), "rtol": rtol, "eps_cut": eps_cut,
+              "threads": threads if client is None else "dask", "seconds": seconds,
+              "half_period_error": totals.half, "sample_limit": SAMPLE_LIMIT},
+        Sxz=mean[:, 3], Syz=mean[:, 4], Sxz_se=se[:, 3], Syz_se=se[:, 4],
+        period_hist=(PERIOD_BINS, totals.period_counts), eps_hist=(EPS_BINS, totals.eps_counts))
 
 
 def confinement_summary(result, model="slit-fts"):

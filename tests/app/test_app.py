@@ -137,18 +137,25 @@ def test_ensemble_plots_and_progress(system):
     _rendered(conf)
 
 
-def test_chunk_runner_matches_serial(system):
-    from chainslit.dynamics.ensembles import startup
+def test_ensemble_progress_and_cancel(system):
+    import threading
+
+    from chainslit.dynamics.ensembles import Cancelled, startup
 
     n, h = system
     tab = data.table(n, h)
-    serial = startup(tab, 6, 50.0, seed=1, n_times=51, chunks=3)
+    serial = startup(tab, 600, 50.0, seed=1, n_times=51)
     ticks = []
-    stepped = startup(tab, 6, 50.0, seed=1, n_times=51, chunks=3,
-                      client=data.ChunkRunner(lambda d, t: ticks.append(d)))
-    assert ticks == [1, 2, 3]
+    stepped = startup(tab, 600, 50.0, seed=1, n_times=51, threads=1,
+                      progress=lambda d, t: ticks.append((d, t)))
+    assert ticks == [(512, 600), (600, 600)]        # one call per wave of 2 batches of 256
     np.testing.assert_array_equal(serial.Sxy, stepped.Sxy)
     np.testing.assert_array_equal(serial.periods, stepped.periods)
+    stop = threading.Event()
+    stop.set()
+    with pytest.raises(Cancelled, match="cancelled after 0 of 600"):
+        data.ensemble(n, h, 600, seed=2, cancel=stop)
+    assert data.cached_ensemble(n, h, 600, seed=2) is None
 
 
 def test_speed_accuracy(tmp_path):

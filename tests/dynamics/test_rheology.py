@@ -6,7 +6,7 @@ import pytest
 
 import chainslit
 from chainslit.chain.geometry import S_INF
-from chainslit.dynamics.ensembles import sample_equilibrium, startup
+from chainslit.dynamics.ensembles import initial_configurations, startup
 from chainslit.dynamics.orbits import FreeChain
 
 
@@ -33,11 +33,11 @@ def test_t0_equals_independent_ensemble_average(dumbbell_h4):
     """<S_xy>(0) is the average of the table stresslet over the same rho_eq sample."""
     r = startup(dumbbell_h4, 300, 50.0, seed=5)
     assert r.excluded == {}
-    x, p = sample_equilibrium(2, 4.0, 300, np.random.default_rng(5))
+    x, p = initial_configurations(2, 4.0, 300, 5)
     _, _, s = dumbbell_h4.response(x, p)
     assert r.Sxy[0] == pytest.approx(s[:, 0, 1].mean() / S_INF, rel=1e-10)
     # and a fresh sample agrees within the statistical error
-    x2, p2 = sample_equilibrium(2, 4.0, 3000, np.random.default_rng(99))
+    x2, p2 = initial_configurations(2, 4.0, 3000, 99)
     _, _, s2 = dumbbell_h4.response(x2, p2)
     se = math.hypot(r.Sxy_se[0], s2[:, 0, 1].std() / S_INF / math.sqrt(3000))
     assert abs(r.Sxy[0] - s2[:, 0, 1].mean() / S_INF) < 4 * se
