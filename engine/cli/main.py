@@ -194,16 +194,23 @@ def add_figures_arguments(parser):
     parser.add_argument("--out", default=None,
                         help="output directory (default: figures-out/ for figures; "
                              "table1 writes table1.csv only when given)")
+    parser.add_argument("--trajectories", type=int, default=10000,
+                        help="rheology: trajectories per ensemble (default %(default)s, as in "
+                             "the paper)")
+    parser.add_argument("--threads", type=int, default=None,
+                        help="rheology: threads of the ensemble kernel (default: every core)")
 
 
 def run_figures(args):
     """Run one figure set (see :func:`add_figures_arguments`)."""
     from chainslit.figures.paper import run_figure
 
+    if args.trajectories < 2:
+        raise ValueError(f"--trajectories must be >= 2, got {args.trajectories}")
     out = args.out
     if out is None and args.name not in ("table1", "freechains"):
         out = "figures-out"
-    print(run_figure(args.name, out))
+    print(run_figure(args.name, out, trajectories=args.trajectories, threads=args.threads))
     return 0
 
 

@@ -18,8 +18,12 @@ def add_rheology_arguments(parser):
     parser.add_argument("--seed", type=int, default=0, help="seed of the initial ensemble")
     parser.add_argument("--table-dir", default=None, help="tables directory (default tables/)")
     parser.add_argument("--out", default="rheology-out", help="output directory")
+    parser.add_argument("--threads", type=int, default=None,
+                        help="threads of the compiled ensemble kernel on this machine "
+                             "(default: every core); the result does not depend on it")
     parser.add_argument("--workers", type=int, default=1,
-                        help="local Dask worker processes (default 1: in-process)")
+                        help="local Dask worker processes, one thread each (default 1: "
+                             "in-process, threaded)")
     parser.add_argument("--scheduler", default=None, help="address of a running Dask scheduler")
     parser.add_argument("--tolerance", type=float, default=None, metavar="TOL",
                         help="use the smallest measured ensemble whose standard error of "
@@ -43,7 +47,8 @@ def run_rheology(args):
         raise ValueError(f"--workers must be >= 1, got {args.workers}")
     try:
         text = run_ensemble(args.n, args.h, args.trajectories, args.t_max, args.out, args.seed,
-                    args.table_dir, workers=args.workers, scheduler=args.scheduler)
+                            args.table_dir, workers=args.workers, scheduler=args.scheduler,
+                            threads=args.threads)
     except OSError as exc:  # distributed raises OSError / TimeoutError for a dead address
         if not args.scheduler or isinstance(exc, FileNotFoundError):
             raise
@@ -54,11 +59,13 @@ def run_rheology(args):
 
 
 def run_ensemble(n, h, trajectories, t_max, out_dir, seed=0, table_dir=None, progress=True,
-                 workers=1, scheduler=None):
-    """One ensemble: compute, write CSV/JSON/PNG; return the summary text.
+                 workers=1, scheduler=None, threads=None):
+    """One ensemble: compute, then write CSV/JSON/PNG; return the summary text.
 
-    ``workers`` > 1 spreads the trajectories over a local Dask cluster (processes),
-    ``scheduler`` over a running one (address).
+    Locally the compiled kernel runs on ``threads`` threads with a progress bar;
+    ``workers`` > 1 spreads the batches over a local Dask cluster (processes),
+    ``scheduler`` over a running one (address).  Files are written only after the
+    ensemble is complete, so an interrupted run leaves none behind.
     """
     from chainslit.dynamics.ensembles import confinement_summary, startup
     from chainslit.dynamics.orbits import source_for
@@ -78,8 +85,10 @@ def run_ensemble(n, h, trajectories, t_max, out_dir, seed=0, table_dir=None, pro
                               processes=True) as cl, Client(cl) as client:
                 res = startup(src, trajectories, t_max, seed, chunks=chunks, client=client)
     else:
-        res = startup(src, trajectories, t_max, seed, progress=progress, chunks=chunks)
+        res = startup(src, trajectories, t_max, seed, progress=progress, threads=threads)
     wall = time.perf_counter() - t0
+    where = (f"{res.info['threads']} thread(s)" if workers == 1 and not scheduler else
+             "a Dask cluster" if scheduler else f"{workers} Dask workers")
     stem = f"rheology_N{n}_H{h:g}"
     summ = write_startup(res, out_dir, stem)
     plot_startup(res, os.path.join(out_dir, f"{stem}.png"))
@@ -94,6 +103,6 @@ def run_ensemble(n, h, trajectories, t_max, out_dir, seed=0, table_dir=None, pro
              f"median period {np.median(res.periods):.4f}; fraction eps_min < 1e-3: "
              f"{summ['near_contact_fraction_1e-3']:.4f}",
              f"wall time {wall:.2f} s ({1e3 * wall / trajectories:.3f} ms per trajectory, "
-             f"{workers if not scheduler else 'cluster'} worker(s))",
+             f"{where})",
              f"wrote {out_dir}/{stem}_*.csv, {stem}_summary.json, {stem}.png"]
     return "\n".join(lines)

@@ -165,11 +165,15 @@ FIGURES = {"sphere": "paper Figs. 2-3: sphere velocities and stresslet vs gap, <
                      "for slit-multipole",
            "freechains": "free-space chains N=1..8: Bretherton B_N, r_e, Jeffery period",
            "orbits": "paper Figs. 4, 5, 7, 8, 9, 12: chain orbits from tables (built if cheap)",
-           "rheology": "paper Figs. 6, 11, 14-19: start-up ensembles (1000 trajectories each)"}
+           "rheology": "paper Figs. 6, 11, 14-19: start-up ensembles (--trajectories each, "
+                       "default 10^4)"}
 
 
-def run_figure(name, out_dir):
-    """Produce one named figure set; returns the text to print."""
+def run_figure(name, out_dir, trajectories=10000, threads=None):
+    """Produce one named figure set; returns the text to print.
+
+    ``trajectories`` and ``threads`` are those of the rheology ensembles.
+    """
     if name == "orbits":
         from chainslit.figures.orbits import figure_orbits
 
@@ -204,7 +208,7 @@ def run_figure(name, out_dir):
     if name == "rheology":
         from chainslit.figures.rheology import figure_rheology
 
-        files = figure_rheology(out_dir)
+        files = figure_rheology(out_dir, trajectories=trajectories, threads=threads)
         return "wrote " + ", ".join(os.path.join(out_dir, f) for f in files)
     raise ValueError(f"unknown figure {name!r}; available: {', '.join(FIGURES)}")
 

@@ -63,7 +63,7 @@ def plot_startup(result, path):
     plt.close(fig)
 
 
-def figure_rheology(out_dir, trajectories=1000, t_max=1000.0, table_dir=None):
+def figure_rheology(out_dir, trajectories=10000, t_max=1000.0, table_dir=None, threads=None):
     """Paper Figs. 6, 11, 14–19 from the shipped tables (ensembles of ``trajectories``)."""
     from chainslit.dynamics.ensembles import confinement_summary, startup
 
@@ -73,8 +73,9 @@ def figure_rheology(out_dir, trajectories=1000, t_max=1000.0, table_dir=None):
     systems |= {(n, round(r * n, 6)) for n in (2, 3, 4, 5) for r in RATIOS}
     results = {}
     for n, h in tqdm(sorted(systems), desc="ensembles", unit="system"):
-        results[(n, h)] = startup(source_for(n, h, table_dir), trajectories, t_max, seed=0)
-    free = {n: startup(source_for(n, math.inf), trajectories, 150.0, seed=0)
+        results[(n, h)] = startup(source_for(n, h, table_dir), trajectories, t_max, seed=0,
+                                  threads=threads)
+    free = {n: startup(source_for(n, math.inf), trajectories, 150.0, seed=0, threads=threads)
             for n in range(1, 6)}
     rows = []
     for (n, h), r in sorted(results.items()):

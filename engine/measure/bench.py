@@ -88,7 +88,6 @@ def orbit_rheology_lines(out_dir, quick):
     table, with scipy's solve_ivp on the same table right-hand side and (full run)
     from the direct engine; ensembles of N = 5, H = 7 to gammadot t = 1000.
     """
-    from chainslit.dynamics.ensembles import startup
     from chainslit.dynamics.orbits import source_for
 
     try:
@@ -102,19 +101,7 @@ def orbit_rheology_lines(out_dir, quick):
         sec = b.get(f"{key}_seconds")
         if sec is not None and math.isfinite(sec):
             out.append(f"| {label} | {sec:.4g} | {sec / b['table_seconds']:.3g} |")
-    sizes = (1000,) if quick else (1000, 10000)
-    out += ["", "| ensemble N=5 H=7 to t=1000 | trajectories | wall s | ms per trajectory |",
-            "|---|---:|---:|---:|"]
-    per = None
-    for m in sizes:
-        t0 = time.perf_counter()
-        startup(table, m, 1000.0, seed=0, chunks=max(1, m // 250))
-        wall = time.perf_counter() - t0
-        per = wall / m
-        out.append(f"| serial, one process | {m} | {wall:.2f} | {1e3 * per:.3f} |")
-    out.append(f"\nLinear scaling from the largest run: 1e5 trajectories ~ {1e5 * per:.0f} s "
-               "on one core (trajectories are independent; `chainslit rheology --workers` or "
-               "`--scheduler` splits them over Dask processes).")
+    out += ["", *ensemble_lines(table, quick)]
     return out
 
 
@@ -187,3 +174,48 @@ def orbit_benchmark(n=5, h=7.0, x=2.0, theta=80.0, rtol=1e-8, atol=1e-10, table=
                    direct_eps_min=od.eps_min)
     res["table_eps_min"] = orbit.eps_min
     return res
+
+
+def integration_seconds(source, trajectories, seed=0, threads=None, t_limit=None, rtol=1e-7):
+    """Wall time of integrating the trajectories of ``startup(source, trajectories, seed=seed)``
+    alone (same kernel, same batches, no spline or sums): the baseline of the ensemble cost."""
+    from chainslit.dynamics import ensembles
+    from chainslit.dynamics.orbits import _source_parts, make_ctrl
+
+    point, coef, geom, _, _ = _source_parts(source)
+    n, h = int(source.n), float(source.h)
+    t_limit = t_limit or 200.0 + 40.0 * 2 * math.pi * (n + 1.0 / n)
+    ctrl = make_ctrl(t_limit, n, h, rtol, 1e-10, 1e-10, 1e-2, 1_000_000, 3, 0.0, math.inf)
+    threads = ensembles._check_threads(threads)
+    bounds = ensembles._batch_bounds(trajectories)
+    times = np.zeros(1)
+    t0 = time.perf_counter()
+    wave = 2 * threads
+    for w in range(0, len(bounds), wave):
+        ensembles.run_batches((point, coef, geom, ctrl), n, h, seed,
+                              list(range(w, min(w + wave, len(bounds)))), bounds, times, 1e-5,
+                              threads, integrate_only=True)
+    return time.perf_counter() - t0
+
+
+def ensemble_lines(table, quick):
+    """Start-up ensembles of N = 5, H = 7 to gammadot t = 1000 (2001 output times), measured now:
+    the compiled kernel on every core and on one, and the same trajectories integrated alone."""
+    import os as _os
+
+    from chainslit.dynamics.ensembles import startup
+
+    cores = _os.cpu_count() or 1
+    startup(table, 2 * 256 * cores, 1000.0, seed=1)           # compile and warm up
+    sizes = (10_000,) if quick else (10_000, 100_000)
+    out = ["| ensemble N=5 H=7 to t=1000, 2001 times | trajectories | threads | wall s | "
+           "ms per trajectory | integration alone, s | ratio |", "|---|---:|---:|---:|---:|---:|---:|"]
+    for m in sizes:
+        for threads in ((cores, 1) if m == 10_000 else (cores,)):
+            t0 = time.perf_counter()
+            startup(table, m, 1000.0, seed=0, threads=threads)
+            wall = time.perf_counter() - t0
+            alone = integration_seconds(table, m, seed=0, threads=threads)
+            out.append(f"| compiled kernel | {m} | {threads} | {wall:.2f} | {1e3 * wall / m:.3f} | "
+                       f"{alone:.2f} | {wall / alone:.2f} |")
+    return out
