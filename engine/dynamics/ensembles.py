@@ -389,12 +389,13 @@ def startup(source, trajectories: int, t_max: float, seed: int = 0, *, n_times: 
     window = times <= 2 * np.median(periods) if periods.size else times < 0
     amp = [float(np.ptp(mean[window, j])) if window.any() else math.nan for j in (1, 2)]
     samples = {}
-    if totals.first_kept:
-        xs, ps = initial_configurations(n, h, max(totals.first_kept) + 1, seed)
-        for j, i in enumerate(totals.first_kept):
-            series, _ = ek.trajectory_series(point, coef, geom, ctrl, float(xs[i]),
-                                             np.ascontiguousarray(ps[i]), times, float(eps_cut))
-            samples[f"trajectory {j}"] = series[:, :3]
+    for j, i in enumerate(totals.first_kept):
+        b = i // ek.BATCH
+        xs, ps = batch_configurations(n, h, seed, b, bounds[b][1] - bounds[b][0])
+        series, _ = ek.trajectory_series(point, coef, geom, ctrl, float(xs[i - bounds[b][0]]),
+                                         np.ascontiguousarray(ps[i - bounds[b][0]]), times,
+                                         float(eps_cut))
+        samples[f"trajectory {j}"] = series[:, :3]
     return Startup(
         t=times, Sxy=mean[:, 0], S1=mean[:, 1], S2=mean[:, 2],
         Sxy_se=se[:, 0], S1_se=se[:, 1], S2_se=se[:, 2],

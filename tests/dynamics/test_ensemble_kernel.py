@@ -56,6 +56,13 @@ def test_matches_the_per_trajectory_reference(dumbbell):
     scale = np.abs(ref[:, :3]).max()
     got = np.stack([r.Sxy, r.S1, r.S2, r.Sxz, r.Syz], axis=1)
     assert np.abs(got - ref).max() < 2e-4 * scale
+    # the single-trajectory samples are those of the first trajectories of the ensemble
+    assert r.excluded == {} and len(r.samples) == 3
+    x, p = initial_configurations(2, 4.0, 60, 4)
+    _, _, s = dumbbell.response(x[:3], p[:3])
+    for j in range(3):
+        series = r.samples[f"trajectory {j}"]
+        assert series[0, 0] == pytest.approx(s[j, 0, 1] / S_INF, rel=1e-9)
 
 
 def test_result_does_not_depend_on_threads_waves_or_chunks(dumbbell):
