@@ -5,7 +5,7 @@ PIP    := $(VENV)/bin/pip
 CLI    := $(VENV)/bin/chainslit
 STAMP  := $(VENV)/.stamp
 
-.PHONY: setup test lint wheel-smoke serve bench clean
+.PHONY: setup test lint wheel-smoke serve bench figures clean
 
 # Re-install only when the venv is missing or pyproject.toml / constraints.txt changed.
 setup: $(STAMP)
@@ -33,6 +33,10 @@ serve: setup
 
 bench: setup
 	$(CLI) bench --quick --out bench-out
+
+# Every paper figure (Figs. 1-19, Table I) into figures-out/, and the gallery docs/figures.md.
+figures: setup
+	$(CLI) figures all --out figures-out --gallery docs
 
 # Removes build and run outputs and caches; keeps .venv (delete it by hand to rebuild it).
 clean:

@@ -199,6 +199,11 @@ def add_figures_arguments(parser):
                              "the paper)")
     parser.add_argument("--threads", type=int, default=None,
                         help="rheology: threads of the ensemble kernel (default: every core)")
+    parser.add_argument("--gallery", default=None, metavar="DIR",
+                        help="also write small PNGs to DIR/figures and the gallery DIR/figures.md "
+                             "(e.g. docs)")
+    parser.add_argument("--tiny", action="store_true",
+                        help="shrink every scene (a fast check that each figure runs)")
 
 
 def run_figures(args):
@@ -210,7 +215,8 @@ def run_figures(args):
     out = args.out
     if out is None and args.name not in ("table1", "freechains"):
         out = "figures-out"
-    print(run_figure(args.name, out, trajectories=args.trajectories, threads=args.threads))
+    print(run_figure(args.name, out, trajectories=args.trajectories, threads=args.threads,
+                     tiny=args.tiny, gallery=args.gallery))
     return 0
 
 

@@ -58,7 +58,8 @@ class Startup:
         median periods (paper Fig. 19), over S_INF.
     time_average_residual : max over kept trajectories of |time average| of
         S1, S2, S_xz, S_yz over one period, over S_INF (zero by symmetry S3).
-    samples : a few single-trajectory S_xy, S1, S2 series over S_INF (Figs. 16–17 insets).
+    samples : a few single-trajectory series (m, 5): S_xy, S1, S2, S_xz, S_yz over S_INF
+        (Figs. 13, 16–17 insets).
     info : n, h, source description, seed, options, threads, seconds, and
         half_period_error (max |T - 2 (first crossing interval)| / T over kept trajectories).
     Sxz, Syz, Sxz_se, Syz_se : (m,) means and standard errors of S_xz, S_yz over S_INF
@@ -395,7 +396,7 @@ def startup(source, trajectories: int, t_max: float, seed: int = 0, *, n_times: 
         series, _ = ek.trajectory_series(point, coef, geom, ctrl, float(xs[i - bounds[b][0]]),
                                          np.ascontiguousarray(ps[i - bounds[b][0]]), times,
                                          float(eps_cut))
-        samples[f"trajectory {j}"] = series[:, :3]
+        samples[f"trajectory {j}"] = series
     return Startup(
         t=times, Sxy=mean[:, 0], S1=mean[:, 1], S2=mean[:, 2],
         Sxy_se=se[:, 0], S1_se=se[:, 1], S2_se=se[:, 2],

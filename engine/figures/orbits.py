@@ -1,12 +1,12 @@
-"""Orbit plots and the paper's orbit scenes (Figs. 4, 5, 7, 8, 9, 12).
+"""Orbit plots and the paper's orbit figures 4, 5, 8 and 9 (7, 10, 12: :mod:`.trajectories`).
 
-:func:`plot_orbit` draws one replay (``chainslit orbit``); ``chainslit figures orbits`` writes the
-paper's orbit scenes (PNG + CSV) and ``orbits_note.md``, which compares
-them with the paper's statements using the numbers just computed.  Tables
-are looked up in ``--table-dir``, the shipped tables/ and ``OUT/tables``; a
-missing one is built there (coarse grid, serial) when its estimated cost is
-below ``CHAINSLIT_BUILD_BUDGET`` seconds (default 120), else the scene is
-skipped with a message.  Units: lengths d, time 1/gammadot, S over S_INF.
+:func:`plot_orbit` draws one replay (``chainslit orbit``).  Each ``figNN(srcs, out, tiny)``
+writes one paper figure as a file set (:func:`chainslit.figures.style.save`) whose caption
+compares it with the paper's statements using the numbers just computed; ``tiny`` shrinks
+the scene for tests.  Tables are looked up in ``--table-dir``, the lookup order and
+``OUT/tables``; a missing one is built there (coarse grid, serial) when its estimated cost
+is below ``CHAINSLIT_BUILD_BUDGET`` seconds (default 120), else the figure says it skipped
+it.  Units: lengths d, time 1/gammadot, S over S_INF.
 """
 import math
 import os
@@ -14,8 +14,8 @@ import time
 
 import numpy as np
 
+from chainslit.figures import style as st
 from chainslit.figures.plotting import pyplot as _plt
-from chainslit.figures.plotting import write_csv as _write_csv
 
 BUILD_RESOLUTION = "coarse"
 THETAS = (30.0, 60.0, 80.0, 85.0, 89.0, 90.0)
@@ -71,7 +71,25 @@ class SceneSources:
         self.budget = float(env) if budget_s is None and env else (budget_s or 120.0)
         self.resolution = resolution
         self.notes = []
+        self.touched = {}
         self._cache = {}
+        self._what = {}
+
+    def begin(self):
+        """Start a new figure: :meth:`used` lists only the tables it asks for from now on."""
+        self.touched = {}
+
+    def used(self):
+        """One line per table the current figure used (or could not get)."""
+        return list(self.touched.values())
+
+    def orbit(self, n, h, x, theta, periods=1.0):
+        """The replay of (n, h) from x_par, theta_par (phi = 90 deg), computed once; or None."""
+        key = ("orbit", n, float(h), float(x), float(theta), float(periods))
+        src = self.get(n, h)
+        if key not in self._cache:
+            self._cache[key] = None if src is None else _replay(src, x, theta, periods)
+        return self._cache[key]
 
     def get(self, n, h):
         """Table of (n, h) or None (with a note saying why)."""
@@ -79,6 +97,7 @@ class SceneSources:
 
         key = (n, float(h))
         if key in self._cache:
+            self.touched[key] = self._what[key]
             return self._cache[key]
         for d in self.dirs:
             if d is not None and not os.path.isdir(d):
@@ -88,11 +107,16 @@ class SceneSources:
             except (TableNotFoundError, FileNotFoundError, ValueError):
                 continue
             g = table.grid
-            self.notes.append(f"used N={n}, H={h:g}: {table.path} ({g.n_gap}x{g.n_tilt}, "
-                              f"eps_min {g.eps_min:g})")
+            where = "built earlier into OUT/tables" if d == self.cache else "lookup order"
+            self._what[key] = (f"N={n}, H={h:g}: table {table.path.name} ({where}; "
+                               f"{g.n_gap}x{g.n_tilt} nodes, eps_min {g.eps_min:g})")
+            self.notes.append(self._what[key])
             self._cache[key] = table
+            self.touched[key] = self._what[key]
             return table
         self._cache[key] = self._build(n, h)
+        self._what[key] = self.notes[-1]
+        self.touched[key] = self._what[key]
         return self._cache[key]
 
     def _build(self, n, h):
@@ -119,8 +143,9 @@ class SceneSources:
         res = build_table(n, h, resolution=self.resolution, out=self.cache, scheduler="serial",
                           check_samples=64, progress=False)
         table = open_table(n, h, path=res["path"])
-        self.notes.append(f"built N={n}, H={h:g} ({self.resolution}, {table.grid.n_gap}x"
-                          f"{table.grid.n_tilt}) in {res['seconds']:.1f} s into {self.cache}")
+        self.notes.append(f"N={n}, H={h:g}: table {table.path.name} built ({self.resolution}, "
+                          f"{table.grid.n_gap}x{table.grid.n_tilt} nodes, interpolation error "
+                          f"measured on 64 samples) in {res['seconds']:.1f} s into OUT/tables")
         return table
 
 
@@ -133,200 +158,156 @@ def _replay(src, x, theta, periods=1.0, phi=90.0, t_end=5000.0):
 
 
 # --------------------------------------------------------------------------
-# scenes
+# figures
 # --------------------------------------------------------------------------
-def scene_fig4(srcs, out):
-    """Fig. 4: dumbbells (N = 2), phi(t) and theta(t) for several theta_par."""
-    panels = [(4.0, 2.0), (4.0, 1.0), (2.5, 1.25)]
-    thetas = (15.0, 30.0, 45.0, 60.0, 75.0, 89.0)
-    rows, notes, done = [], [], []
-    plt = _plt()
-    fig, ax = plt.subplots(len(panels), 2, figsize=(10, 8), squeeze=False)
+def source_lines(srcs):
+    """The caption lines naming the tables the current figure used (and any skipped)."""
+    return srcs.used() or ["no tables"]
+
+
+def fig04(srcs, out, tiny=False):
+    """Fig. 4: dumbbells (N = 2), phi(t) and theta(t) for several theta_par (phi_par = 90 deg)."""
+    panels = [(4.0, 2.0), (4.0, 1.0), (2.5, 1.25)][: 1 if tiny else 3]
+    thetas = (30.0, 75.0) if tiny else (15.0, 30.0, 45.0, 60.0, 75.0, 89.0)
+    rows, done = [], []
+    p = st.plt()
+    fig, ax = p.subplots(len(panels), 2, figsize=(7.5, 2.2 * len(panels) + 0.6), squeeze=False,
+                         sharex="row")
     for k, (h, x) in enumerate(panels):
         src = srcs.get(2, h)
         if src is None:
             continue
         periods = []
-        for th in thetas:
+        for j, th in enumerate(thetas):
             o = _replay(src, x, th)
             periods.append(o.period)
             rows += [(h, x, th, t, math.degrees(a), math.degrees(b))
                      for t, a, b in zip(o.t, o.phi, o.theta)]
-            ax[k, 0].plot(o.t, np.degrees(o.phi), label=f"{th:g}")
-            ax[k, 1].plot(o.t, np.degrees(o.theta))
-        ax[k, 0].set_ylabel(f"phi (deg)  H={h:g}, x_par={x:g}")
-        ax[k, 1].set_ylabel("theta (deg)")
-        spread = (max(periods) - min(periods)) / min(periods)
-        done.append((h, x, min(periods), max(periods), spread))
-    ax[0, 0].legend(title="theta_par", fontsize=7)
+            ax[k, 0].plot(o.t, np.degrees(o.phi), color=st.CYCLE[j], label=f"{th:g}°")
+            ax[k, 1].plot(o.t, np.degrees(o.theta), color=st.CYCLE[j])
+        ax[k, 0].set_ylabel(st.LABELS["phi"])
+        ax[k, 1].set_ylabel(st.LABELS["theta"])
+        ax[k, 0].set_title(f"$H/d = {h:g}$, $x_\\parallel/d = {x:g}$", loc="left")
+        done.append((h, x, min(periods), max(periods), (max(periods) - min(periods))
+                     / min(periods)))
     for a in ax[-1]:
-        a.set_xlabel("gammadot t")
-    fig.tight_layout()
-    fig.savefig(os.path.join(out, "fig4_dumbbell_angles.png"), dpi=110)
-    plt.close(fig)
-    _write_csv(os.path.join(out, "fig4_dumbbell_angles.csv"),
-               ("H", "x_par", "theta_par_deg", "t", "phi_deg", "theta_deg"), rows)
-    for h, x, lo, hi, spread in done:
-        notes.append(f"Fig. 4, N=2, H={h:g}, x_par={x:g}: T from {lo:.4f} to {hi:.4f} over "
-                     f"theta_par {thetas[0]:g}-{thetas[-1]:g} deg (spread {100 * spread:.2f}%).")
-    if len(done) >= 2:
-        notes.append("Paper: at the centre of H=4 all periods are about equal; near a wall or "
-                     "in a narrower slit they are longer and depend weakly on theta_par. Ours: "
-                     + ("agrees" if done[0][4] < done[1][4] and done[1][2] > done[0][2]
-                        else "does not agree") + " (compare the spreads and periods above).")
-    return notes
+        a.set_xlabel(st.LABELS["t"])
+    st.legend_outside(ax[0, 1], handles=ax[0, 0].get_lines(), title=st.LABELS["theta_par"])
+    paper = [f"N=2, H={h:g}, x_par={x:g}: T from {lo:.3f} to {hi:.3f} over theta_par "
+             f"{thetas[0]:g}–{thetas[-1]:g}° (spread {100 * s:.2f}%)" for h, x, lo, hi, s in done]
+    paper.append("Paper: in the middle of the H = 4 channel the periods hardly depend on "
+                 "theta_par; near a wall and in the narrower slit they are longer and vary more.")
+    text = st.caption(4, "dumbbell orientation angles", "φ(t) (left) and θ(t) (right) of "
+                      "dumbbells starting in the flow–vorticity plane (φ = 90°), one line per "
+                      "initial θ∥, one row per (H, x∥), over one period.",
+                      [("N", 2), ("(H/d, x∥/d)", ", ".join(f"({h:g}, {x:g})" for h, x in panels)),
+                       ("θ∥", ", ".join(f"{t:g}°" for t in thetas)), ("model", "slit-fts table"),
+                       ("integrator", "rtol 1e-8")], source_lines(srcs), paper)
+    return st.save(fig, out, "fig04_dumbbell_angles",
+                   ("H", "x_par", "theta_par_deg", "t", "phi_deg", "theta_deg"), rows, text)
 
 
-def scene_fig5(srcs, out):
-    """Fig. 5: period vs x_par for N = 2..5 at H = 6 (chains aligned with the flow, theta = 90)."""
+def fig05(srcs, out, tiny=False):
+    """Fig. 5: period vs x_par for N = 2..5 at H = 6 (aligned with the flow, theta = 90 deg)."""
     h = 6.0
-    xs = (0.55, 0.6, 0.7, 0.8, 1.0, 1.25, 1.5, 2.0, 2.5, 3.0)
-    rows, notes, mid = [], [], {}
-    plt = _plt()
-    fig, ax = plt.subplots(1, 2, figsize=(10, 4))
-    for n in (2, 3, 4, 5):
+    xs = (0.6, 1.5, 3.0) if tiny else (0.55, 0.6, 0.7, 0.8, 1.0, 1.25, 1.5, 2.0, 2.5, 3.0)
+    ns = (2, 3) if tiny else (2, 3, 4, 5)
+    rows, mid, paper = [], {}, []
+    p = st.plt()
+    fig, ax = p.subplots(1, 2, figsize=(8, 3.2))
+    for n in ns:
         src = srcs.get(n, h)
         if src is None:
             continue
         ts = []
         for x in xs:
+            if x - 0.5 <= 1e-9:
+                continue
             o = _replay(src, x, 90.0)
-            ts.append(o.period)
+            ts.append((x, o.period))
             rows.append((n, x, o.period, o.eps_min, o.status))
-            if x == 3.0:
+            if x == xs[-1]:
                 mid[n] = o.period
-                ax[1].plot(o.t, np.degrees(o.phi), label=f"N={n}")
-        ax[0].plot(xs, ts, "o-", ms=3, label=f"N={n}")
-    ax[0].set_xlabel("x_par / d")
-    ax[0].set_ylabel("gammadot T")
-    ax[0].legend(fontsize=8)
-    ax[1].set_xlabel("gammadot t (x_par = H/2)")
-    ax[1].set_ylabel("phi (deg)")
-    ax[1].legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(os.path.join(out, "fig5_period_vs_position.png"), dpi=110)
-    plt.close(fig)
-    _write_csv(os.path.join(out, "fig5_period_vs_position.csv"),
-               ("N", "x_par", "period", "eps_min", "status"), rows)
+                ax[1].plot(o.t, np.degrees(o.phi), color=st.colour(n), label=f"N = {n}")
+        ax[0].plot(*zip(*ts), "o-", ms=3, color=st.colour(n), label=f"N = {n}")
+    ax[0].set_xlabel(st.LABELS["x_par"])
+    ax[0].set_ylabel(st.LABELS["T"])
+    ax[1].set_xlabel(st.LABELS["t"] + r"  ($x_\parallel = H/2$)")
+    ax[1].set_ylabel(st.LABELS["phi"])
+    st.legend_outside(ax[1])
     if len(mid) >= 2:
-        ns = np.array(sorted(mid))
-        ts = np.array([mid[k] for k in ns])
-        fit = np.polyfit(ns, ts, 1)
-        dev = np.abs(np.polyval(fit, ns) - ts).max() / ts.max()
-        notes.append(f"Fig. 5, H=6, midplane: T(N) = {', '.join(f'{t:.2f}' for t in ts)} for "
-                     f"N = {', '.join(str(k) for k in ns)}; linear fit slope {fit[0]:.2f} per "
-                     f"sphere, largest deviation {100 * dev:.1f}% (paper: T grows about linearly "
-                     f"with N).")
+        nn = np.array(sorted(mid))
+        tt = np.array([mid[k] for k in nn])
+        fit = np.polyfit(nn, tt, 1)
+        paper.append(f"midplane T(N) = {', '.join(f'{v:.2f}' for v in tt)} for N = "
+                     f"{', '.join(map(str, nn))}: about linear, slope {fit[0]:.2f} per sphere "
+                     "(paper: T grows roughly linearly with N).")
         near = {r[0]: r[2] for r in rows if r[1] == xs[0]}
-        ratio = ", ".join(f"N={k}: {near[k] / mid[k]:.2f}" for k in ns if k in near)
-        notes.append(f"Fig. 5: T(x_par={xs[0]})/T(H/2) = {ratio} (paper: the period grows near "
-                     f"a wall).")
-        floor = [(r[0], r[1]) for r in rows if r[4] == "gap_floor"]
-        if floor:
-            notes.append("Fig. 5: no period where the gap reached the floor 1e-10 (N, x_par): "
-                         + ", ".join(f"({k}, {v:g})" for k, v in floor) + ".")
-    return notes
+        paper.append("T(x_par = {:g})/T(H/2): ".format(xs[0]) + ", ".join(
+            f"N={k}: {near[k] / mid[k]:.2f}" for k in nn if k in near)
+            + " (paper: the period grows as the chain starts closer to a wall).")
+    text = st.caption(5, "period against start height", "Left: period γ̇T against the start "
+                      "height x∥ of chains aligned with the flow (θ = 90°, φ = 90°); right: φ(t) "
+                      "of the chains started in the midplane.",
+                      [("H/d", h), ("N", ", ".join(map(str, ns))),
+                       ("x∥/d", ", ".join(f"{x:g}" for x in xs)), ("model", "slit-fts tables")],
+                      source_lines(srcs), paper)
+    return st.save(fig, out, "fig05_period_vs_position",
+                   ("N", "x_par", "period", "eps_min", "status"), rows, text)
 
 
-def scene_fig7_12(srcs, out, n, h, x, name, label):
-    """Figs. 7 and 12: x, y', z, theta, phi, gap and stresslets over half a period."""
-    from chainslit.chain.geometry import S_INF
-
-    src = srcs.get(n, h)
-    if src is None:
-        return []
-    rows, notes = [], []
-    plt = _plt()
-    fig, ax = plt.subplots(3, 3, figsize=(12, 8))
-    for th in THETAS:
-        o = _replay(src, x, th)
-        half = o.crossings[1] if len(o.crossings) >= 2 else o.t[-1]
-        drift = (o.r[-1, 1] - o.r[0, 1]) / (o.t[-1] - o.t[0])  # mean velocity (over T if closed)
-        sel = o.t <= half + 1e-12
-        t = o.t[sel]
-        yp = o.r[sel, 1] - o.r[0, 1] - drift * t
-        s = o.S[sel] / S_INF
-        cols = (o.r[sel, 0], yp, o.r[sel, 2], np.degrees(o.theta[sel]), np.degrees(o.phi[sel]),
-                o.gap[sel], s[:, 0, 1], s[:, 1, 1] - s[:, 0, 0], s[:, 0, 0] - s[:, 2, 2])
-        for a, c in zip(ax.ravel(), cols):
-            a.plot(t, c, label=f"{th:g}")
-        rows += [(th, *vals) for vals in zip(t, *cols)]
-        below = np.flatnonzero(o.gap < 1e-8)
-        tiny = (f"; gap < 1e-8 from t={o.t[below[0]]:.3f} (phi {math.degrees(o.phi[below[0]]):.1f}"
-                f" deg)" if below.size else "")
-        sxy = o.S[:, 0, 1] / S_INF
-        mean = (f", <S_xy>/S_INF over T {np.trapezoid(sxy, o.t) / (o.t[-1] - o.t[0]):.2f}"
-                if o.status == "periods" else "")
-        notes.append(f"{label}, theta_par={th:g}: status {o.status}, eps_min {o.eps_min:.3g} at "
-                     f"t={o.t_eps_min:.3f}, phi there {_phi_at(o, o.t_eps_min):.1f} deg, "
-                     f"T={o.period:.4f}{mean}{tiny}")
-    names = ("x/d", "y'/d", "z/d", "theta (deg)", "phi (deg)", "gap eps/d", "S_xy/S_INF",
-             "S1/S_INF", "S2/S_INF")
-    for a, lab in zip(ax.ravel(), names):
-        a.set_ylabel(lab)
-        a.set_xlabel("gammadot t")
-    ax[1, 2].set_yscale("log")
-    ax[0, 0].legend(title="theta_par", fontsize=7)
-    fig.suptitle(f"{label}: N={n}, H={h:g}, x_par={x:g}, half period (ends at the gap floor "
-                 f"when the gap closes)", fontsize=9)
-    fig.tight_layout()
-    fig.savefig(os.path.join(out, f"{name}.png"), dpi=110)
-    plt.close(fig)
-    _write_csv(os.path.join(out, f"{name}.csv"),
-               ("theta_par_deg", "t", "x", "y_prime", "z", "theta_deg", "phi_deg", "gap",
-                "Sxy/S_INF", "S1/S_INF", "S2/S_INF"), rows)
-    return notes
-
-
-def _phi_at(orbit, t):
-    i = int(np.argmin(np.abs(orbit.t - t)))
-    return math.degrees(orbit.phi[i])
-
-
-def scene_fig8(srcs, out):
+def fig08(srcs, out, tiny=False):
     """Fig. 8: eps_min vs theta_par at H = 6 (N = 4, several x_par; x_par = 1.2, N = 2..5)."""
-    thetas = np.concatenate([np.arange(0.0, 90.0, 10.0), [85.0, 88.0, 89.0, 90.0]])
-    thetas.sort()
-    rows, notes = [], []
-    plt = _plt()
-    fig, ax = plt.subplots(1, 2, figsize=(10, 4))
-    sets = [(0, 4, x) for x in (1.0, 1.2, 1.5, 2.0, 3.0)] + [(1, n, 1.2) for n in (2, 3, 4, 5)]
-    at90 = []
-    for panel, n, x in sets:
+    thetas = np.array((10.0, 60.0, 89.0)) if tiny else np.sort(np.concatenate(
+        [np.arange(0.0, 90.0, 10.0), [85.0, 88.0, 89.0, 90.0]]))
+    left = (1.2,) if tiny else (1.0, 1.2, 1.5, 2.0, 3.0)
+    right = (2, 4) if tiny else (2, 3, 4, 5)
+    rows, paper, at90 = [], [], []
+    p = st.plt()
+    fig, ax = p.subplots(1, 2, figsize=(8.5, 3.2), sharey=True)
+    sets = [(0, 4, x) for x in left] + [(1, n, 1.2) for n in right]
+    for j, (panel, n, x) in enumerate(sets):
         src = srcs.get(n, 6.0)
         if src is None:
             continue
         em = [_replay(src, x, th, periods=0.5).eps_min for th in thetas]
         rows += [(panel, n, x, th, e) for th, e in zip(thetas, em)]
-        ax[panel].semilogy(thetas, em, "o-", ms=3, label=f"N={n}, x_par={x:g}")
-        if panel == 1 and n == 4:
-            notes.append(f"Fig. 8, N=4, x_par=1.2: eps_min {em[0]:.3g} at theta_par=0, "
-                         f"{em[-1]:.3g} at 90 deg (paper: of the order of the initial gap "
-                         f"({1.2 - 0.5:.2g}) near 0, very small near 90 deg).")
+        col = st.CYCLE[j % len(st.CYCLE)] if panel == 0 else st.colour(n)
+        lab = f"$x_\\parallel/d = {x:g}$" if panel == 0 else f"N = {n}"
+        ax[panel].semilogy(thetas, em, "o-", ms=3, color=col, label=lab)
         if panel == 1:
-            at90.append((n, em[-1]))
+            at90.append((n, em[-1], em[0]))
+    ax[0].set_title("N = 4", loc="left")
+    ax[1].set_title(r"$x_\parallel/d = 1.2$", loc="left")
     for a in ax:
-        a.set_xlabel("theta_par (deg)")
-        a.set_ylabel("eps_min / d")
-        a.legend(fontsize=7)
-    fig.tight_layout()
+        a.set_xlabel(st.LABELS["theta_par"])
+        a.legend(loc="lower left")
+    ax[0].set_ylabel(st.LABELS["eps_min"])
     if at90:
-        notes.append("Fig. 8, x_par=1.2, theta_par=90: eps_min " + ", ".join(
-            f"N={n}: {e:.3g}" for n, e in at90) + " (paper: smaller for longer chains).")
-    fig.savefig(os.path.join(out, "fig8_eps_min_vs_theta.png"), dpi=110)
-    plt.close(fig)
-    _write_csv(os.path.join(out, "fig8_eps_min_vs_theta.csv"),
-               ("panel", "N", "x_par", "theta_par_deg", "eps_min"), rows)
-    return notes
+        paper.append("x_par = 1.2: eps_min at theta_par = {:g}° ".format(thetas[-1]) + ", ".join(
+            f"N={n}: {e:.2g}" for n, e, _ in at90) + f"; at {thetas[0]:g}°: " + ", ".join(
+            f"{e0:.2g}" for _, _, e0 in at90) + " (paper: of the order of the initial gap "
+            "for small theta_par, very small near 90°, smaller for longer chains).")
+    text = st.caption(8, "smallest gap against initial orientation", "ε_min over half a "
+                      "period (log scale) against θ∥ for chains starting parallel to the walls "
+                      "(φ = 90°) in H = 6d: N = 4 at several heights (left), several N at "
+                      "x∥ = 1.2d (right).",
+                      [("H/d", 6), ("θ∥", ", ".join(f"{t:g}°" for t in thetas)),
+                       ("model", "slit-fts tables")], source_lines(srcs), paper)
+    return st.save(fig, out, "fig08_eps_min_vs_theta",
+                   ("panel", "N", "x_par", "theta_par_deg", "eps_min"), rows, text)
 
 
-def scene_fig9(srcs, out, h=100.0, ns=(2, 3, 4, 5, 6, 7, 8)):
+def fig09(srcs, out, tiny=False, h=100.0):
     """Fig. 9: eps_min vs N^2 at H = 100 for x_par = 1..5, aligned and 15 deg off."""
-    rows, notes = [], []
-    plt = _plt()
-    fig, ax = plt.subplots(1, 2, figsize=(10, 4))
+    ns = (2, 3, 4) if tiny else (2, 3, 4, 5, 6, 7, 8)
+    xs = (1.0, 2.0) if tiny else (5.0, 4.0, 3.0, 2.0, 1.0)
+    rows, paper = [], []
+    p = st.plt()
+    fig, ax = p.subplots(1, 2, figsize=(8.5, 3.2), sharey=True)
+    floor = 1e-10
     for panel, th in enumerate((90.0, 75.0)):
-        for x in (1.0, 2.0, 3.0, 4.0, 5.0):
+        for j, x in enumerate(xs):
             pts = []
             for n in ns:
                 src = srcs.get(n, h)
@@ -337,46 +318,32 @@ def scene_fig9(srcs, out, h=100.0, ns=(2, 3, 4, 5, 6, 7, 8)):
                 rows.append((th, x, n, n * n, o.eps_min, o.status))
             if not pts:
                 continue
-            nn = np.array([p[0] for p in pts])
-            em = np.array([p[1] for p in pts])
-            ax[panel].semilogy(nn ** 2, em, "o-", ms=3, label=f"x_par={x:g}")
-            # asymptotic regime: chains long enough to reach the wall (N > 2 x_par), closed orbits
-            ok = np.array([p[2] == "periods" for p in pts]) & (nn > 2 * x)
+            nn = np.array([q[0] for q in pts])
+            em = np.array([q[1] for q in pts])
+            at_floor = np.array([q[2] == "gap_floor" for q in pts])
+            ax[panel].semilogy(nn[~at_floor] ** 2, em[~at_floor], "o-", ms=3, color=st.CYCLE[j],
+                               label=f"$x_\\parallel/d = {x:g}$")
+            if at_floor.any():
+                ax[panel].semilogy(nn[at_floor] ** 2, np.full(at_floor.sum(), floor), "v",
+                                   mfc="none", color=st.CYCLE[j])
+            ok = (~at_floor) & (nn > 2 * x)
             if ok.sum() >= 2:
-                n2, le = nn[ok] ** 2, np.log(em[ok])
-                alpha = -np.polyfit(n2, le, 1)[0]
-                local = -np.diff(le) / np.diff(n2)
-                notes.append(f"Fig. 9, theta_par={th:g}, x_par={x:g}: alpha = {alpha:.3f} "
-                             f"(fit of -ln eps_min vs N^2 over N = {', '.join(map(str, nn[ok]))}; "
-                             f"local slopes {', '.join(f'{v:.3f}' for v in local)})")
-        ax[panel].set_title(f"theta_par = {th:g} deg", fontsize=9)
-        ax[panel].set_xlabel("N^2")
-        ax[panel].set_ylabel("eps_min / d")
-        ax[panel].legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(os.path.join(out, "fig9_eps_min_vs_N2.png"), dpi=110)
-    plt.close(fig)
-    _write_csv(os.path.join(out, "fig9_eps_min_vs_N2.csv"),
-               ("theta_par_deg", "x_par", "N", "N2", "eps_min", "status"), rows)
-    return notes
-
-
-def figure_orbits(out_dir, table_dir=None, budget_s=None):
-    """Write every orbit scene into out_dir (PNG, CSV, orbits_note.md); returns the note text."""
-    os.makedirs(out_dir, exist_ok=True)
-    srcs = SceneSources(out_dir, table_dir, budget_s)
-    start = time.perf_counter()
-    notes = []
-    notes += scene_fig4(srcs, out_dir)
-    notes += scene_fig5(srcs, out_dir)
-    notes += scene_fig7_12(srcs, out_dir, 4, 6.0, 1.2, "fig7_near_wall_N4_H6", "Fig. 7")
-    notes += scene_fig8(srcs, out_dir)
-    notes += scene_fig9(srcs, out_dir)
-    notes += scene_fig7_12(srcs, out_dir, 4, 3.0, 1.5, "fig12_confined_N4_H3", "Fig. 12")
-    text = "\n".join(["# Orbit scenes (generated by `chainslit figures orbits`)", "",
-                      "Tables:"] + [f"- {s}" for s in srcs.notes] + ["", "Results:"]
-                     + [f"- {s}" for s in notes]
-                     + ["", f"Total {time.perf_counter() - start:.0f} s."])
-    with open(os.path.join(out_dir, "orbits_note.md"), "w") as fh:
-        fh.write(text + "\n")
-    return text
+                alpha = -np.polyfit(nn[ok] ** 2, np.log(em[ok]), 1)[0]
+                paper.append(f"theta_par = {th:g}°, x_par = {x:g}: ln eps_min falls by alpha = "
+                             f"{alpha:.3f} per unit N² (fit over N = {', '.join(map(str, nn[ok]))})")
+        ax[panel].set_title(f"$\\theta_\\parallel = {th:g}°$", loc="left")
+        ax[panel].set_xlabel("$N^2$")
+    ax[0].set_ylabel(st.LABELS["eps_min"])
+    st.legend_outside(ax[1])
+    paper.append("Paper (Eq. 12): ln eps_min decreases linearly in N² for long chains, with a "
+                 "sharp maximum of the slope alpha at theta_par = 90° and a much smaller slope "
+                 "15° off; open triangles mark orbits that reached the integration floor "
+                 "eps = 1e-10 (not data).")
+    text = st.caption(9, "smallest gap against chain length", "ε_min over half a period "
+                      "against N² in a wide channel (H = 100d) for chains starting at heights "
+                      "x∥ (top to bottom 5 … 1 d), aligned with the flow (left) and 15° out of "
+                      "the flow–gradient plane (right).",
+                      [("H/d", h), ("N", ", ".join(map(str, ns))), ("model", "slit-fts tables; "
+                       "missing ones built coarse when cheap")], source_lines(srcs), paper)
+    return st.save(fig, out, "fig09_eps_min_vs_n2",
+                   ("theta_par_deg", "x_par", "N", "N2", "eps_min", "status"), rows, text)

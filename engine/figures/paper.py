@@ -1,117 +1,27 @@
-"""Paper scenes as figures (PNG) with their data beside them (CSV).
+"""Every paper figure and Table I: the registry behind ``chainslit figures NAME``.
 
-``sphere``: paper Figs. 2 and 3 (one sphere between walls), one curve per model.
-``table1``: paper Table I side by side with our models.
+``chainslit figures figNN`` writes one paper figure as ``figNN_<slug>.{png,svg,csv,md}``,
+``figures all`` writes Figs. 1–19 and Table I (``table1.csv``, ``table1.md``), ``--gallery
+DIR`` also writes small PNGs and ``DIR/figures.md`` (the gallery).  The groups ``sphere``,
+``orbits`` and ``rheology`` run their figures; ``freechains`` prints the free-chain constants.
 """
 import os
+import time
 
-import numpy as np
 from tqdm import tqdm
 
-from chainslit.figures.plotting import pyplot as _plt
-from chainslit.figures.plotting import write_csv as _write_csv
-
-FIG_H = (1.2, 1.6, 2.4, 3.5, 10.0)
-SPHERE_MODELS = ("free", "superposition", "slit-fts", "slit-multipole")
-
+from chainslit.figures import orbits as orbit_figs
+from chainslit.figures import schematic, sphere, startup_figs, style, trajectories
+from chainslit.figures.sphere import SPHERE_MODELS
+from chainslit.figures.style import write_csv as _write_csv
 
 
-
-
-
-def sphere_profiles(models=SPHERE_MODELS, heights=FIG_H, points=41):
-    """Rows (model, H, x, scaled gap, U'_y, Omega_z, S_xy/S_INF) across the channel."""
-    from chainslit.chain.sphere import sphere_state
-
-    rows = []
-    jobs = [(m, h) for m in models for h in heights]
-    for m, h in tqdm(jobs, desc="sphere profiles", unit="curve", leave=False):
-        # log-graded gaps toward the wall, up to the midplane
-        g = (h - 1.0) / 2 * np.concatenate(([0.0], np.geomspace(1e-5, 1.0, points - 1)))
-        g[0] = 1e-8
-        xs = np.concatenate((0.5 + g, (h - 0.5 - g[::-1])[1:]))  # both walls, graded
-        for x in xs:
-            u, om, s = sphere_state(h, x, m)
-            rows.append((m, h, x, (x - 0.5) / (h - 1.0), u, om, s))
-    return rows
-
-
-def mean_stress_curve(models=SPHERE_MODELS, h_minus_1=None):
-    """Rows (model, H, <S>/S_INF) for paper Fig. 3 (right)."""
-    from chainslit.chain.sphere import mean_stresslet
-
-    if h_minus_1 is None:
-        h_minus_1 = np.geomspace(0.01, 10.0, 13)
-    rows = []
-    jobs = [(m, 1.0 + e) for m in models for e in h_minus_1]
-    for m, h in tqdm(jobs, desc="<S>(H)", unit="H", leave=False):
-        rows.append((m, h, mean_stresslet(h, m)))
-    return rows
-
-
-def figure_sphere(out_dir, models=SPHERE_MODELS, points=41):
-    """Write fig2_sphere_velocities.png, fig3_sphere_stresslet.png and their CSVs."""
-    from chainslit.chain.sphere import TABLE1
-
-    os.makedirs(out_dir, exist_ok=True)
-    prof = sphere_profiles(models, FIG_H, points)
-    means = mean_stress_curve(models)
-    _write_csv(os.path.join(out_dir, "fig2_fig3_profiles.csv"),
-               ("model", "H", "x", "gap_over_H_minus_1", "Uprime_y", "Omega_z", "Sxy_over_SINF"),
-               prof)
-    _write_csv(os.path.join(out_dir, "fig3_mean_stresslet.csv"),
-               ("model", "H", "mean_Sxy_over_SINF"), means)
-    plt = _plt()
-    styles = {"free": ":", "superposition": "--", "slit-fts": "-", "slit-multipole": "-."}
-    colours = dict(zip(FIG_H, plt.cm.viridis(np.linspace(0, 0.9, len(FIG_H)))))
-    fig, ax = plt.subplots(1, 2, figsize=(10, 4))
-    for m in models:
-        for h in FIG_H:
-            sel = [r for r in prof if r[0] == m and r[1] == h]
-            gx = [r[3] for r in sel]
-            ax[0].plot(gx, [r[4] for r in sel], styles.get(m, "-"),
-                       color=colours[h], label=f"H={h:g} {m}" if m == models[-1] else None)
-            ax[1].plot(gx, [r[5] for r in sel], styles.get(m, "-"), color=colours[h])
-    ax[0].set_xlabel("(x - d/2)/(H - d)")
-    ax[0].set_ylabel("U'_y / (gammadot d),  U' = U - gammadot x")
-    ax[1].set_xlabel("(x - d/2)/(H - d)")
-    ax[1].set_ylabel("Omega / gammadot")
-    ax[0].legend(fontsize=7)
-    ax[1].set_title("line style: " + ", ".join(f"{m} {styles.get(m, '-')}" for m in models),
-                    fontsize=8)
-    fig.tight_layout()
-    fig.savefig(os.path.join(out_dir, "fig2_sphere_velocities.png"), dpi=120)
-    plt.close(fig)
-    fig, ax = plt.subplots(1, 2, figsize=(10, 4))
-    for m in models:
-        for h in FIG_H:
-            sel = [r for r in prof if r[0] == m and r[1] == h]
-            ax[0].plot([r[3] for r in sel], [r[6] for r in sel], styles.get(m, "-"),
-                       color=colours[h], label=f"H={h:g}" if m == models[-1] else None)
-        sel = [r for r in means if r[0] == m]
-        ax[1].loglog([r[1] - 1 for r in sel], [r[2] for r in sel], styles.get(m, "-"),
-                     marker="o", ms=3, label=m)
-    for h, vals in TABLE1.items():
-        ax[1].plot([h - 1], [vals[-1]], "k*", ms=7,
-                   label="paper Table I, highest L" if h == 1.01 else None)
-    ax[0].set_xlabel("(x - d/2)/(H - d)")
-    ax[0].set_ylabel("S_xy / S_INF")
-    ax[0].legend(fontsize=7)
-    ax[1].set_xlabel("H/d - 1")
-    ax[1].set_ylabel("<S_xy> / S_INF (uniform centres)")
-    ax[1].legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(os.path.join(out_dir, "fig3_sphere_stresslet.png"), dpi=120)
-    plt.close(fig)
-    return sorted(os.listdir(out_dir))
-
-
-def table1_rows(models=SPHERE_MODELS):
-    """Rows (H, L=2, highest-L value, highest L, {model: <S>/S_INF})."""
+def table1_rows(models=SPHERE_MODELS, heights=None):
+    """Rows (H, L=2, highest-L value, highest L, {model: <S>/S_INF}) for ``heights`` of Table I."""
     from chainslit.chain.sphere import TABLE1, TABLE1_L, mean_stresslet
 
     rows = []
-    for h in tqdm(sorted(TABLE1), desc="Table I", unit="H", leave=False):
+    for h in tqdm(sorted(heights or TABLE1), desc="Table I", unit="H", leave=False):
         vals = TABLE1[h]
         ours = {m: mean_stresslet(h, m) for m in models}
         rows.append((h, vals[0], vals[-1], TABLE1_L[len(vals) - 1], ours))
@@ -136,11 +46,12 @@ def write_table1(rows, path, models=SPHERE_MODELS):
                [(h, l2, b, lb) + tuple(o[m] for m in models) for h, l2, b, lb, o in rows])
 
 
-def table1_multipole_rows():
+def table1_multipole_rows(heights=None, max_order=None):
     """Rows (H, L, paper value, slit-multipole value at that L): Table I column by column."""
     from chainslit.chain.sphere import TABLE1, TABLE1_L, mean_stresslet
 
-    cells = [(h, L, ref) for h in sorted(TABLE1) for L, ref in zip(TABLE1_L, TABLE1[h])]
+    cells = [(h, L, ref) for h in sorted(heights or TABLE1) for L, ref in zip(TABLE1_L, TABLE1[h])
+             if max_order is None or L <= max_order]
     return [(h, L, ref, mean_stresslet(h, "slit-multipole", L=L))
             for h, L, ref in tqdm(cells, desc="Table I, slit-multipole", unit="cell",
                                   leave=False)]
@@ -160,39 +71,90 @@ def format_table1_multipole(rows):
     return "\n".join(lines)
 
 
-FIGURES = {"sphere": "paper Figs. 2-3: sphere velocities and stresslet vs gap, <S> vs H",
+
+def format_table1_markdown(rows, mrows, models=SPHERE_MODELS):
+    """Table I as Markdown: the paper's values and ours per model, then slit-multipole by L."""
+    lines = ["# Table I: mean sphere stresslet between two walls", "",
+             "⟨S^H_sphere⟩/S_INF for centres uniform across the channel (paper Table I). "
+             "Deviation from the paper's highest-L value in brackets.", "",
+             "| H/d | paper L=2 | paper (highest L) | " + " | ".join(models) + " |",
+             "|---|---:|---:|" + "---:|" * len(models)]
+    for h, l2, best, lbest, ours in rows:
+        cells = " | ".join(f"{ours[m]:.4f} ({(ours[m] / best - 1) * 100:+.2f}%)" for m in models)
+        lines.append(f"| {h:g} | {l2:.4f} | {best:.4f} (L={lbest}) | {cells} |")
+    orders = sorted({r[1] for r in mrows})
+    lines += ["", "slit-multipole at the paper's orders L (paper's value in brackets):", "",
+              "| H/d | " + " | ".join(f"L={L}" for L in orders) + " |",
+              "|---|" + "---:|" * len(orders)]
+    for h in sorted({r[0] for r in mrows}):
+        got = {r[1]: r for r in mrows if r[0] == h}
+        lines.append(f"| {h:g} | " + " | ".join(
+            f"{got[L][3]:.4f} ({got[L][2]:.4f})" if L in got else "" for L in orders) + " |")
+    lines += ["", "**Command**: `chainslit figures table1 --out DIR`"]
+    return "\n".join(lines) + "\n"
+
+
+# name -> (title, kind, function); kind: "plain" f(out, tiny), "orbit" f(srcs, out, tiny),
+# "ensemble" f(ens, out, tiny)
+PAPER_FIGURES = {
+    "fig01": ("geometry", "plain", schematic.fig01),
+    "fig02": ("sphere velocities", "plain", sphere.fig02),
+    "fig03": ("sphere stresslet", "plain", sphere.fig03),
+    "fig04": ("dumbbell angles", "orbit", orbit_figs.fig04),
+    "fig05": ("period vs start height", "orbit", orbit_figs.fig05),
+    "fig06": ("period distributions", "ensemble", startup_figs.fig06),
+    "fig07": ("trajectories near a wall", "orbit", trajectories.fig07),
+    "fig08": ("eps_min vs theta_par", "orbit", orbit_figs.fig08),
+    "fig09": ("eps_min vs N^2", "orbit", orbit_figs.fig09),
+    "fig10": ("stresslet over half a period", "orbit", trajectories.fig10),
+    "fig11": ("near-contact fraction", "ensemble", startup_figs.fig11),
+    "fig12": ("trajectories in a narrow channel", "orbit", trajectories.fig12),
+    "fig13": ("off-diagonal stresslets", "ensemble", startup_figs.fig13),
+    "fig14": ("start-up, free space", "ensemble", startup_figs.fig14),
+    "fig15": ("start-up, dumbbells", "ensemble", startup_figs.fig15),
+    "fig16": ("start-up, chains", "ensemble", startup_figs.fig16),
+    "fig17": ("start-up, normal stresses", "ensemble", startup_figs.fig17),
+    "fig18": ("shear stress vs confinement", "ensemble", startup_figs.fig18),
+    "fig19": ("normal-stress amplitudes vs confinement", "ensemble", startup_figs.fig19),
+}
+GROUPS = {"sphere": ("fig02", "fig03"),
+          "orbits": ("fig04", "fig05", "fig07", "fig08", "fig09", "fig10", "fig12"),
+          "rheology": ("fig06", "fig11", "fig13", "fig14", "fig15", "fig16", "fig17", "fig18",
+                       "fig19"),
+          "all": tuple(PAPER_FIGURES) + ("table1",)}
+FIGURES = {**{k: f"paper Fig. {int(k[3:])}: {v[0]}" for k, v in PAPER_FIGURES.items()},
            "table1": "paper Table I: <S_sphere^H>/S_INF, ours vs the paper, column by column "
                      "for slit-multipole",
            "freechains": "free-space chains N=1..8: Bretherton B_N, r_e, Jeffery period",
-           "orbits": "paper Figs. 4, 5, 7, 8, 9, 12: chain orbits from tables (built if cheap)",
-           "rheology": "paper Figs. 6, 11, 14-19: start-up ensembles (--trajectories each, "
-                       "default 10^4)"}
+           "sphere": "paper Figs. 2-3", "orbits": "paper Figs. 4, 5, 7-10, 12",
+           "rheology": "paper Figs. 6, 11, 13-19 (--trajectories each, default 10^4)",
+           "all": "paper Figs. 1-19 and Table I"}
 
 
-def run_figure(name, out_dir, trajectories=10000, threads=None):
-    """Produce one named figure set; returns the text to print.
+def _table1(out_dir, tiny=False):
+    heights = (2.4, 10.0) if tiny else None
+    rows = table1_rows(heights=heights)
+    mrows = table1_multipole_rows(heights, 3 if tiny else None)
+    text = format_table1(rows) + "\n\n" + format_table1_multipole(mrows)
+    if out_dir:
+        os.makedirs(out_dir, exist_ok=True)
+        write_table1(rows, os.path.join(out_dir, "table1.csv"))
+        _write_csv(os.path.join(out_dir, "table1_multipole.csv"),
+                   ("H", "L", "paper", "slit_multipole"), mrows)
+        with open(os.path.join(out_dir, "table1.md"), "w") as fh:
+            fh.write(format_table1_markdown(rows, mrows))
+        text += (f"\nwrote {os.path.join(out_dir, 'table1.csv')}, table1_multipole.csv, "
+                 "table1.md")
+    return text
 
-    ``trajectories`` and ``threads`` are those of the rheology ensembles.
+
+def run_figure(name, out_dir, trajectories=10000, threads=None, tiny=False, table_dir=None,
+               gallery=None):
+    """Produce one named figure or group; returns the text to print.
+
+    ``trajectories`` and ``threads`` are those of the start-up ensembles; ``tiny`` shrinks
+    every scene (tests); ``gallery`` (a directory) also writes the gallery there.
     """
-    if name == "orbits":
-        from chainslit.figures.orbits import figure_orbits
-
-        return figure_orbits(out_dir)
-    if name == "sphere":
-        files = figure_sphere(out_dir)
-        return "wrote " + ", ".join(os.path.join(out_dir, f) for f in files)
-    if name == "table1":
-        rows = table1_rows()
-        mrows = table1_multipole_rows()
-        text = format_table1(rows) + "\n\n" + format_table1_multipole(mrows)
-        if out_dir:
-            os.makedirs(out_dir, exist_ok=True)
-            write_table1(rows, os.path.join(out_dir, "table1.csv"))
-            _write_csv(os.path.join(out_dir, "table1_multipole.csv"),
-                       ("H", "L", "paper", "slit_multipole"), mrows)
-            text += (f"\nwrote {os.path.join(out_dir, 'table1.csv')}, "
-                     f"{os.path.join(out_dir, 'table1_multipole.csv')}")
-        return text
     if name == "freechains":
         from chainslit.chain.freechains import format_rows, freechain_evidence
 
@@ -205,11 +167,73 @@ def run_figure(name, out_dir, trajectories=10000, threads=None):
                         "max_abs_Uprime"), rows)
             text += f"\nwrote {os.path.join(out_dir, 'freechains.csv')}"
         return text
-    if name == "rheology":
-        from chainslit.figures.rheology import figure_rheology
+    if name == "table1":
+        return _table1(out_dir, tiny)
+    names = GROUPS.get(name, (name,))
+    unknown = [k for k in names if k not in PAPER_FIGURES and k != "table1"]
+    if unknown:
+        raise ValueError(f"name: unknown figure {name!r}; available: {', '.join(FIGURES)}")
+    out_dir = out_dir or "figures-out"
+    os.makedirs(out_dir, exist_ok=True)
+    srcs = orbit_figs.SceneSources(out_dir, table_dir)
+    ens = startup_figs.Ensembles(srcs, trajectories, threads)
+    lines, start = [], time.perf_counter()
+    for key in tqdm(names, desc="figures", unit="figure", disable=len(names) < 2):
+        t0 = time.perf_counter()
+        if key == "table1":
+            lines.append(_table1(out_dir, tiny).splitlines()[-1])
+            continue
+        _, kind, func = PAPER_FIGURES[key]
+        srcs.begin()
+        ctx = {"plain": (), "orbit": (srcs,), "ensemble": (ens,)}[kind]
+        with style.style_context():
+            files = func(*ctx, out_dir, tiny=tiny)
+        lines.append(f"{key}: {', '.join(files)} ({time.perf_counter() - t0:.1f} s)")
+    if gallery:
+        lines.append(write_gallery(out_dir, gallery, list(PAPER_FIGURES)))
+    lines.append(f"wrote into {out_dir} in {time.perf_counter() - start:.0f} s")
+    return "\n".join(lines)
 
-        files = figure_rheology(out_dir, trajectories=trajectories, threads=threads)
-        return "wrote " + ", ".join(os.path.join(out_dir, f) for f in files)
-    raise ValueError(f"unknown figure {name!r}; available: {', '.join(FIGURES)}")
 
+def write_gallery(out_dir, gallery_dir, names, width=900):
+    """Small PNGs (``width`` px) of the figures in ``out_dir`` under ``gallery_dir/figures`` and
+    ``gallery_dir/figures.md`` with each figure and its caption; returns a summary line.
 
+    Every figure of ``names`` found in ``out_dir`` is included, so regenerating one figure
+    into the same directory refreshes it without dropping the others."""
+    from PIL import Image
+
+    img_dir = os.path.join(gallery_dir, "figures")
+    os.makedirs(img_dir, exist_ok=True)
+    parts = ["# Figure gallery", "",
+             "Every figure of the paper as this project reproduces it "
+             "(`chainslit figures all --out DIR --gallery docs`); full-size PNG, SVG, CSV and "
+             "captions are written to DIR. Thumbnails below.", ""]
+    total = 0
+    for key in names:
+        stem = next((f[:-4] for f in sorted(os.listdir(out_dir))
+                     if f.startswith(key + "_") and f.endswith(".png")), None)
+        if stem is None:
+            continue
+        with Image.open(os.path.join(out_dir, stem + ".png")) as im:
+            im = im.convert("RGB")
+            im.thumbnail((width, width * 2))
+            path = os.path.join(img_dir, stem + ".png")
+            im.save(path, optimize=True)
+        total += os.path.getsize(path)
+        with open(os.path.join(out_dir, stem + ".md")) as fh:
+            cap = fh.read().split("\n")
+        parts += [f"## {cap[0].lstrip('# ')}", "", f"![{stem}](figures/{stem}.png)", ""]
+        parts += cap[1:] + [""]
+    keep = {f"{line.split('](figures/')[1][:-1]}" for line in parts if "](figures/" in line}
+    for name in os.listdir(img_dir):      # thumbnails of figures no longer produced
+        if name.endswith(".png") and name not in keep:
+            os.remove(os.path.join(img_dir, name))
+    table1 = os.path.join(out_dir, "table1.md")
+    if os.path.isfile(table1):
+        with open(table1) as fh:
+            parts += ["#" + fh.read()]
+    with open(os.path.join(gallery_dir, "figures.md"), "w") as fh:
+        fh.write("\n".join(parts))
+    count = sum(1 for line in parts if line.startswith("## "))
+    return f"gallery: {gallery_dir}/figures.md, {count} figures, {total / 1e6:.2f} MB"

@@ -1,0 +1,140 @@
+"""Paper Figs. 2 and 3: one sphere between two walls, every model of the ladder.
+
+Fig. 2: U'_y and Ω_z against the scaled gap (x − d/2)/(H − d); Fig. 3: S_xy against the
+scaled gap (left) and the channel average ⟨S_xy⟩ against H/d − 1 (right), with the paper's
+Table I.  Colour: the wall separation H; line style: the model (legend).  Units: velocities
+γ̇d, angular velocities γ̇, stresslets S_INF.
+"""
+import numpy as np
+from tqdm import tqdm
+
+from chainslit.figures import style as st
+
+FIG_H = (1.2, 1.6, 2.4, 3.5, 10.0)
+SPHERE_MODELS = ("free", "superposition", "slit-fts", "slit-multipole")
+STYLES = {"free": ":", "superposition": "--", "slit-fts": "-", "slit-multipole": "-."}
+
+
+def sphere_profiles(models=SPHERE_MODELS, heights=FIG_H, points=41):
+    """Rows (model, H, x, scaled gap, U'_y, Omega_z, S_xy/S_INF) across the channel."""
+    from chainslit.chain.sphere import sphere_state
+
+    rows = []
+    jobs = [(m, h) for m in models for h in heights]
+    for m, h in tqdm(jobs, desc="sphere profiles", unit="curve", leave=False):
+        g = (h - 1.0) / 2 * np.concatenate(([0.0], np.geomspace(1e-5, 1.0, points - 1)))
+        g[0] = 1e-8
+        xs = np.concatenate((0.5 + g, (h - 0.5 - g[::-1])[1:]))  # both walls, graded
+        for x in xs:
+            u, om, s = sphere_state(h, x, m)
+            rows.append((m, h, x, (x - 0.5) / (h - 1.0), u, om, s))
+    return rows
+
+
+def mean_stress_curve(models=SPHERE_MODELS, h_minus_1=None):
+    """Rows (model, H, <S>/S_INF) for paper Fig. 3 (right)."""
+    from chainslit.chain.sphere import mean_stresslet
+
+    if h_minus_1 is None:
+        h_minus_1 = np.geomspace(0.01, 10.0, 13)
+    jobs = [(m, 1.0 + e) for m in models for e in h_minus_1]
+    return [(m, h, mean_stresslet(h, m)) for m, h in tqdm(jobs, desc="<S>(H)", unit="H",
+                                                          leave=False)]
+
+
+def _colours(heights):
+    return dict(zip(heights, st.CYCLE))
+
+
+def _style_legend(ax, models):
+    from matplotlib.lines import Line2D
+
+    handles = [Line2D([], [], color="0.3", ls=STYLES.get(m, "-"), label=m) for m in models]
+    return handles
+
+
+def fig02(out, tiny=False):
+    """Fig. 2: sphere velocities U'_y and Omega_z across the channel."""
+    models = ("free", "slit-fts") if tiny else SPHERE_MODELS
+    heights = FIG_H[:2] if tiny else FIG_H
+    prof = sphere_profiles(models, heights, 9 if tiny else 41)
+    cols = _colours(heights)
+    p = st.plt()
+    fig, ax = p.subplots(1, 2, figsize=(8.5, 3.3))
+    for m in models:
+        for h in heights:
+            sel = [r for r in prof if r[0] == m and r[1] == h]
+            gx = [r[3] for r in sel]
+            ax[0].plot(gx, [r[4] for r in sel], STYLES[m], color=cols[h],
+                       label=f"$H/d = {h:g}$" if m == models[-1] else None)
+            ax[1].plot(gx, [r[5] for r in sel], STYLES[m], color=cols[h])
+    for a in ax:
+        a.set_xlabel(r"$(x - d/2)/(H - d)$")
+    ax[0].set_ylabel(r"$U'_y / \dot\gamma d$,  $U' = U - \dot\gamma x$")
+    ax[1].set_ylabel(r"$\Omega_z / \dot\gamma$")
+    leg = st.legend_outside(ax[1], handles=ax[0].get_lines()[-len(heights):], title="colour")
+    ax[1].add_artist(leg)
+    ax[1].legend(handles=_style_legend(ax[1], models), title="line: model", loc="lower left",
+                 bbox_to_anchor=(1.02, 0.0))
+    mid = {h: r[4] for r in prof if r[0] == "slit-fts" for h in [r[1]] if abs(r[3] - 0.5) < 1e-9}
+    paper = ["slit-fts, midplane U'_y/(gammadot d): " + ", ".join(
+        f"H={h:g}: {v:.4f}" for h, v in sorted(mid.items())) + " (paper: zero by symmetry in "
+        "the midplane; the sphere lags the fluid near a wall and U' → −x γ̇ at contact)."]
+    text = st.caption(2, "sphere velocities between two walls", "Left: the sphere's velocity "
+                      "relative to the fluid at its centre, U'_y; right: its angular velocity Ω_z; "
+                      "against the scaled gap, for several H (colour) and every model "
+                      "(line style).",
+                      [("H/d", ", ".join(f"{h:g}" for h in heights)), ("models", ", ".join(models)),
+                       ("points per curve", 9 if tiny else 41)], ["direct engine (no tables)"],
+                      paper)
+    return st.save(fig, out, "fig02_sphere_velocities",
+                   ("model", "H", "x", "gap_over_H_minus_1", "Uprime_y", "Omega_z",
+                    "Sxy_over_SINF"), prof, text)
+
+
+def fig03(out, tiny=False):
+    """Fig. 3: sphere stresslet across the channel and its channel average against H."""
+    from chainslit.chain.sphere import TABLE1
+
+    models = ("free", "slit-fts") if tiny else SPHERE_MODELS
+    heights = FIG_H[:2] if tiny else FIG_H
+    prof = sphere_profiles(models, heights, 9 if tiny else 41)
+    means = mean_stress_curve(models, np.geomspace(0.05, 10.0, 4) if tiny else None)
+    cols = _colours(heights)
+    p = st.plt()
+    fig, ax = p.subplots(1, 2, figsize=(8.5, 3.3))
+    for m in models:
+        for h in heights:
+            sel = [r for r in prof if r[0] == m and r[1] == h]
+            ax[0].plot([r[3] for r in sel], [r[6] for r in sel], STYLES[m], color=cols[h],
+                       label=f"$H/d = {h:g}$" if m == models[-1] else None)
+        sel = [r for r in means if r[0] == m]
+        ax[1].loglog([r[1] - 1 for r in sel], [r[2] for r in sel], STYLES[m], marker="o",
+                     ms=2.5, color="0.3", label=m)
+    ax[1].plot([h - 1 for h in TABLE1], [v[-1] for v in TABLE1.values()], "k*", ms=6,
+               label="paper, Table I")
+    ax[0].set_xlabel(r"$(x - d/2)/(H - d)$")
+    ax[0].set_ylabel(r"$S_{xy} / S_\infty$")
+    ax[0].legend(loc="upper center")
+    ax[1].set_xlabel(r"$H/d - 1$")
+    ax[1].set_ylabel(r"$\langle S^H_{sphere}\rangle / S_\infty$")
+    st.legend_outside(ax[1])
+    paper = []
+    for h, vals in sorted(TABLE1.items()):
+        ours = [r[2] for r in means if r[0] == "slit-fts" and abs(r[1] - h) < 1e-9]
+        if ours:
+            paper.append(f"H={h:g}: ours {ours[0]:.4f}, paper {vals[-1]:.4f}")
+    paper.append("Paper: the stresslet grows without bound as the gap closes (lubrication) and "
+                 "the channel average rises steeply as H → d; Table I (stars) lists the "
+                 "average; `chainslit figures table1` compares every cell.")
+    rows = [("profile", *r) for r in prof] + [("mean", m, h, np.nan, np.nan, np.nan, np.nan, s)
+                                              for m, h, s in means]
+    text = st.caption(3, "sphere stresslet", "Left: S_xy of a sphere against the scaled gap "
+                      "for several H (colour) and models (line style); right: its average over "
+                      "uniformly distributed centres against H/d − 1 (log–log), with the "
+                      "paper's Table I (highest L).",
+                      [("H/d", ", ".join(f"{h:g}" for h in heights)),
+                       ("models", ", ".join(models))], ["direct engine (no tables)"], paper)
+    return st.save(fig, out, "fig03_sphere_stresslet",
+                   ("kind", "model", "H", "x", "gap_over_H_minus_1", "Uprime_y", "Omega_z",
+                    "Sxy_over_SINF"), rows, text)

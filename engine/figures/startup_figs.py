@@ -1,0 +1,467 @@
+"""The paper's Sec. V figures (6, 11, 13–19) from compiled start-up ensembles.
+
+:class:`Ensembles` computes each system's :func:`chainslit.startup` once (tables from the
+lookup order or built coarse when cheap, :class:`chainslit.figures.orbits.SceneSources`);
+``figNN(ens, out, tiny)`` draws one figure and writes its file set.  Stresslets over S_INF,
+the confinement normalisation of paper Eqs. 20–22, times in 1/γ̇.
+"""
+import math
+
+import numpy as np
+from tqdm import tqdm
+
+from chainslit.figures import style as st
+
+RATIOS = (1.2, 1.5, 2.0, 3.0, 4.0)
+"""H/(N d) of the shipped tables."""
+RATIOS_11 = (1.1,) + RATIOS
+"""H/(N d) of Fig. 11: also 1.1 (chains longer than the gap; tables built coarse when cheap)."""
+RATIO_16 = 1.4
+SAMPLE_GREYS = ("0.25", "0.5", "0.7")
+"""Line colours of single trajectories (broken lines), distinct from the colours of N."""
+"""H/(N d) of Fig. 16: the paper's N = 5 chains in H = 7 d."""
+
+
+class Ensembles:
+    """Start-up ensembles per (n, h, eps_cut), computed on first use (h = inf: free space)."""
+
+    def __init__(self, srcs, trajectories=10000, threads=None, t_max=1000.0, seed=0):
+        self.srcs, self.trajectories, self.threads = srcs, int(trajectories), threads
+        self.t_max, self.seed = float(t_max), int(seed)
+        self._cache = {}
+
+    def get(self, n, h, eps_cut=1e-5, t_max=None):
+        """The Startup of (n, h) or None when no table is available."""
+        from chainslit.dynamics.ensembles import startup
+        from chainslit.dynamics.orbits import FreeChain
+
+        key = (n, float(h), eps_cut, t_max)
+        src = None if math.isinf(h) else self.srcs.get(n, h)   # marks the table as used
+        if key not in self._cache:
+            src = FreeChain(n) if math.isinf(h) else src
+            self._cache[key] = None if src is None else startup(
+                src, self.trajectories, t_max or self.t_max, self.seed, eps_cut=eps_cut,
+                threads=self.threads)
+        return self._cache[key]
+
+    def sources(self):
+        return st_sources(self)
+
+
+def st_sources(ens):
+    from chainslit.figures.orbits import source_lines
+
+    return source_lines(ens.srcs) + [f"{ens.trajectories} trajectories per ensemble (seed "
+                                     f"{ens.seed}), compiled startup, rtol 1e-7"]
+
+
+def _band(ax, t, mean, se, colour, label=None, ls="-"):
+    ax.fill_between(t, mean - se, mean + se, color=colour, alpha=0.25, lw=0)
+    ax.plot(t, mean, ls, color=colour, label=label)
+
+
+def _series_rows(tag, r):
+    return [(tag, *v) for v in zip(r.t, r.Sxy, r.Sxy_se, r.S1, r.S1_se, r.S2, r.S2_se,
+                                   r.Sxz, r.Sxz_se, r.Syz, r.Syz_se)]
+
+
+SERIES = ("system", "t", "Sxy", "Sxy_se", "S1", "S1_se", "S2", "S2_se", "Sxz", "Sxz_se",
+          "Syz", "Syz_se")
+
+
+def fig06(ens, out, tiny=False):
+    """Fig. 6: period distributions p(T)/p_max (left: dumbbells vs H, log T - T_inf;
+    right: N = 2..5 at H/(N d) = 1.5)."""
+    from chainslit.chain.freechains import bretherton_constant, jeffery_from_b
+
+    left = ((2, 4.0),) if tiny else ((2, 2.5), (2, 4.0), (2, 7.0))
+    right = ((2, 3.0),) if tiny else tuple((n, 1.5 * n) for n in (2, 3, 4, 5))
+    p = st.plt()
+    fig, ax = p.subplots(1, 2, figsize=(8.5, 3.3))
+    rows, paper = [], []
+    t_inf = jeffery_from_b(bretherton_constant(2, "free"))[1]
+    for j, (n, h) in enumerate(left):
+        r = ens.get(n, h)
+        if r is None or not r.periods.size:
+            continue
+        d = np.log10(np.maximum(r.periods - t_inf, 1e-6))
+        counts, edges = np.histogram(d, bins=60 if not tiny else 10)
+        mid = 0.5 * (edges[1:] + edges[:-1])
+        ax[0].plot(mid, counts / counts.max(), drawstyle="steps-mid", color=st.CYCLE[j],
+                   label=f"$H/d = {h:g}$")
+        rows += [("left", n, h, m, c / counts.max()) for m, c in zip(mid, counts)]
+        paper.append(f"N=2, H={h:g}: median T − T∞ = {np.median(r.periods) - t_inf:.3g}, "
+                     f"{100 * np.mean(r.periods - t_inf < 10 ** (mid[np.argmax(counts)] + 0.3)):.0f}"
+                     "% within 0.3 decades of the mode")
+    for n, h in right:
+        r = ens.get(n, h)
+        if r is None or not r.periods.size:
+            continue
+        counts, edges = np.histogram(r.periods, bins=80 if not tiny else 10)
+        mid = 0.5 * (edges[1:] + edges[:-1])
+        ax[1].plot(mid, counts / counts.max(), drawstyle="steps-mid", color=st.colour(n),
+                   label=f"N = {n}, $H/d = {h:g}$")
+        rows += [("right", n, h, m, c / counts.max()) for m, c in zip(mid, counts)]
+        paper.append(f"N={n}, H={h:g}: T from {r.periods.min():.2f} (sharp onset) to "
+                     f"{np.quantile(r.periods, 0.99):.1f} (99th percentile), mode "
+                     f"{mid[np.argmax(counts)]:.2f}")
+    ax[0].set_xlabel(r"$\log_{10}[\dot\gamma (T - T^\infty)]$")
+    ax[1].set_xlabel(st.LABELS["T"])
+    for a in ax:
+        a.set_ylabel(r"$p(T)/p_{\max}$")
+        a.legend(loc="upper right")
+    paper.append(f"T∞ = {t_inf:.4f} (free dumbbell). Paper: a sharp peak just above the "
+                 "shortest period with a long tail; narrower (and closer to T∞) in the wider "
+                 "slit; longer chains have longer periods with similar widths.")
+    text = st.caption(6, "period distributions", "Distribution of orbit periods of chains "
+                      "with the equilibrium initial distribution ρ_eq, normalised by its "
+                      "maximum: dumbbells at several H against log10(T − T∞) (left), chains of "
+                      "several N at H/(Nd) = 1.5 against T (right).",
+                      [("systems", ", ".join(f"N={n} H={h:g}" for n, h in left + right)),
+                       ("bins", "60 (left, log), 80 (right, linear)")], ens.sources(), paper)
+    return st.save(fig, out, "fig06_period_distributions",
+                   ("panel", "N", "H", "bin_centre", "p_over_pmax"), rows, text)
+
+
+def _confinement(ens, tiny, ratios=RATIOS):
+    ns = (2,) if tiny else (2, 3, 4, 5)
+    ratios = ratios[:2] if tiny else ratios
+    out = []
+    for n in ns:
+        for q in ratios:
+            r = ens.get(n, round(q * n, 6))
+            if r is not None:
+                out.append((n, q, r))
+    return out
+
+
+def fig11(ens, out, tiny=False):
+    """Fig. 11: percentage of trajectories with eps_min < 1e-3 against H/(N d)."""
+    p = st.plt()
+    fig, ax = p.subplots(figsize=(4.8, 3.3))
+    rows, paper = [], []
+    data = _confinement(ens, tiny, RATIOS if tiny else RATIOS_11)   # tiny: no table builds
+    for n in sorted({d[0] for d in data}):
+        pts = [(q, 100 * r.near_contact_fraction(1e-3), r.eps_min.size) for m, q, r in data
+               if m == n]
+        q, f, k = (np.array(v) for v in zip(*pts))
+        err = 100 * np.sqrt(np.maximum(f / 100 * (1 - f / 100), 1e-12) / k)
+        ax.errorbar(q, f, err, fmt="o-", ms=3, capsize=2, color=st.colour(n), label=f"N = {n}")
+        rows += list(zip([n] * len(q), q, f, err))
+        paper.append(f"N={n}: " + ", ".join(f"{a:g}: {b:.2f}%" for a, b in zip(q, f)))
+    ax.set_xlabel(st.LABELS["confinement"])
+    ax.set_ylabel(r"trajectories with $\epsilon_{\min} < 10^{-3}$ (%)")
+    st.legend_outside(ax)
+    paper.append("Paper: a few percent at strong confinement, falling with H/(Nd), larger for "
+                 "longer chains. H/(Nd) = 1.1 uses tables built coarse for this figure (see "
+                 "Sources; a system whose build would exceed the budget is skipped and listed "
+                 "there). Error bars: binomial standard error.")
+    text = st.caption(11, "near-contact fraction", "Percentage of closed trajectories whose "
+                      "smallest gap falls below 1e-3 d, against the confinement H/(Nd), one "
+                      "curve per N.",
+                      [("H/(Nd)", ", ".join(f"{q:g}" for q in (RATIOS[:2] if tiny
+                                                                else RATIOS_11))),
+                       ("N", "2, 3, 4, 5" if not tiny else "2")], ens.sources(), paper)
+    return st.save(fig, out, "fig11_near_contact_fraction",
+                   ("N", "H_over_Nd", "percent_eps_min_lt_1e-3", "binomial_se"), rows, text)
+
+
+def fig13(ens, out, tiny=False):
+    """Fig. 13: S_xz, S_yz of three trajectories (broken) and the ensemble means (solid)."""
+    n, h = (2, 4.0) if tiny else (5, 7.0)
+    r = ens.get(n, h)
+    p = st.plt()
+    fig, ax = p.subplots(1, 2, figsize=(8.5, 3.2), sharex=True)
+    rows, paper = _series_rows(f"N={n} H={h:g}", r) if r is not None else [], []
+    if r is not None:
+        sel = r.t <= 100.0
+        for k, (name, col) in enumerate((("Sxz", 3), ("Syz", 4))):
+            for j, (lab, s) in enumerate(r.samples.items()):
+                ax[k].plot(r.t[sel], s[sel, col], "--", lw=0.9, color=SAMPLE_GREYS[j % 3],
+                           label=lab)
+            _band(ax[k], r.t[sel], getattr(r, name)[sel], getattr(r, name + "_se")[sel],
+                  "black", "ensemble mean")
+            ax[k].set_ylabel(rf"$S_{{{name[1:]}}} / S_\infty$")
+            ax[k].set_xlabel(st.LABELS["t"])
+            z = np.abs(getattr(r, name)) / np.maximum(getattr(r, name + "_se"), 1e-300)
+            paper.append(f"<{name}>/S_INF: |mean| ≤ {np.abs(getattr(r, name)).max():.3g}, "
+                         f"largest |mean|/s.e. {z.max():.2f} over {len(r.t)} times (zero "
+                         "within statistics)")
+        st.legend_outside(ax[1])
+        paper.append(f"single-trajectory time averages of S1, S2, S_xz, S_yz vanish to "
+                     f"{r.time_average_residual:.1e} (symmetry S3; spline error only)")
+    paper.append("Paper: individual S_xz, S_yz are non-zero; their ensemble averages and each "
+                 "trajectory's time average vanish by symmetry.")
+    text = st.caption(13, "off-diagonal stresslets", "S_xz and S_yz (over S_INF) of three "
+                      "individual trajectories (broken) and their ensemble means ± one standard "
+                      "error (solid, band), first 100 γ̇⁻¹.",
+                      [("N", n), ("H/d", h)], ens.sources(), paper)
+    return st.save(fig, out, "fig13_off_diagonal_stresslets", SERIES, rows, text)
+
+
+def fig14(ens, out, tiny=False):
+    """Fig. 14: <S_xy>/S_INF after onset in free space, N = 1..5 (exactly periodic)."""
+    ns = (1, 2) if tiny else (1, 2, 3, 4, 5)
+    p = st.plt()
+    fig, ax = p.subplots(figsize=(6, 3.3))
+    rows, paper = [], []
+    for n in ns:
+        r = ens.get(n, math.inf, t_max=150.0)
+        _band(ax, r.t, r.Sxy, r.Sxy_se, st.colour(n), f"N = {n}")
+        rows += _series_rows(f"N={n} free", r)
+        paper.append(f"N={n}: T = {r.periods[0]:.3f}, time average {r.sxy_long[0]:.3f}, t = 0 "
+                     f"{r.sxy_t0[0]:.3f}")
+    ax.set_xlabel(st.LABELS["t"])
+    ax.set_ylabel(st.LABELS["sxy"])
+    st.legend_outside(ax)
+    paper.append("Paper: undamped oscillations with period T/2 (the Jeffery half period), "
+                 "'dimpled', larger in amplitude, mean and period for longer chains.")
+    text = st.caption(14, "start-up in free space", "⟨S_xy⟩/S_INF after the onset of shear "
+                      "in an unbounded suspension (no walls), one curve per N; bands: one "
+                      "standard error.", [("N", ", ".join(map(str, ns))), ("γ̇t", "0–150")],
+                      ens.sources(), paper)
+    return st.save(fig, out, "fig14_startup_free_space", SERIES, rows, text)
+
+
+def _zoom(ins, r, colour, window, samples=False):
+    """A companion panel ``ins``: <S_xy> over ``window`` (and the single-trajectory samples)."""
+    sel = (r.t >= window[0]) & (r.t <= window[1])
+    if samples:
+        for j, s in enumerate(r.samples.values()):
+            ins.plot(r.t[sel], s[sel, 0], "--", lw=0.7, color=SAMPLE_GREYS[j % 3])
+    ins.plot(r.t[sel], r.Sxy[sel], color=colour, lw=1)
+    ins.set_xlabel(st.LABELS["t"])
+    return ins
+
+
+def fig15(ens, out, tiny=False):
+    """Fig. 15: dumbbells in H = 2.5 and H = 7, insets at the onset and at long times."""
+    systems = ((2, 4.0),) if tiny else ((2, 2.5), (2, 7.0))
+    p = st.plt()
+    mosaic = [[f"M{k}", f"M{k}"] for k in range(len(systems))]
+    mosaic = [sum(mosaic, []), sum(([f"o{k}", f"l{k}"] for k in range(len(systems))), [])]
+    fig, ax = p.subplot_mosaic(mosaic, figsize=(4.3 * len(systems), 4.6),
+                               height_ratios=[2, 1])
+    rows, paper = [], []
+    for k, (n, h) in enumerate(systems):
+        r = ens.get(n, h)
+        a = ax[f"M{k}"]
+        _band(a, r.t, r.Sxy, r.Sxy_se, st.colour(n))
+        a.set_title(f"N = {n}, $H/d = {h:g}$", loc="left")
+        a.set_xlabel(st.LABELS["t"])
+        a.set_ylabel(st.LABELS["sxy"])
+        _zoom(ax[f"o{k}"], r, st.colour(n), (0, 30)).set_title("onset", loc="left")
+        _zoom(ax[f"l{k}"], r, st.colour(n), (r.t[-1] - 100, r.t[-1])).set_title("late",
+                                                                                loc="left")
+        late = r.t > r.t[-1] - 100
+        rows += _series_rows(f"N={n} H={h:g}", r)
+        paper.append(f"H={h:g}: <S_xy>(0) = {r.sxy_t0[0]:.3f} ± {r.sxy_t0[1]:.3f}, long-time "
+                     f"{r.sxy_long[0]:.3f} ± {r.sxy_long[1]:.3f}; peak-to-peak over the last 100 "
+                     f"γ̇⁻¹ {np.ptp(r.Sxy[late]):.3f} (s.e. {r.Sxy_se[late].mean():.3f})")
+    paper.append("Paper: the oscillations decay by dephasing, much more slowly in the wider "
+                 "slit (still visible at γ̇t ≈ 10³ for H = 7, only noise for H = 2.5).")
+    text = st.caption(15, "start-up of dumbbell suspensions", "⟨S_xy⟩/S_INF after the onset "
+                      "of shear (band: one standard error); below (the paper's insets): the "
+                      "onset (γ̇t < 30) and the last 100 γ̇⁻¹.", [("systems", ", ".join(f"N={n} H={h:g}"
+                                                                   for n, h in systems))],
+                      ens.sources(), paper)
+    return st.save(fig, out, "fig15_startup_dumbbells", SERIES, rows, text)
+
+
+def fig16(ens, out, tiny=False):
+    """Fig. 16: chains N = 2..5 at H/(N d) = 1.4 (N = 5: H = 7); inset N = 5 onset + samples."""
+    systems = ((2, 4.0),) if tiny else tuple((n, round(RATIO_16 * n, 6)) for n in (2, 3, 4, 5))
+    p = st.plt()
+    fig, axd = p.subplot_mosaic([["M", "M", "I"]], figsize=(8.5, 3.4))
+    ax = axd["M"]
+    rows, paper, last = [], [], None
+    for n, h in systems:
+        r = ens.get(n, h)
+        if r is None:
+            continue
+        _band(ax, r.t, r.Sxy, r.Sxy_se, st.colour(n), f"N = {n}, $H/d = {h:g}$")
+        rows += _series_rows(f"N={n} H={h:g}", r)
+        paper.append(f"N={n}, H={h:g}: <S_xy>(0) = {r.sxy_t0[0]:.3f}, long-time "
+                     f"{r.sxy_long[0]:.3f} ± {r.sxy_long[1]:.3f}, median T "
+                     f"{np.median(r.periods):.2f}")
+        last = (n, r)
+    if last is not None:
+        _zoom(axd["I"], last[1], st.colour(last[0]), (0, 40), samples=True).set_title(
+            f"onset, N = {last[0]}: mean and 3 trajectories", loc="left")
+    ax.set_xlabel(st.LABELS["t"])
+    ax.set_ylabel(st.LABELS["sxy"])
+    ax.legend(loc="upper right")
+    paper.append("Paper: at similar confinement, longer chains start higher and oscillate with "
+                 "longer periods; the decay is slower for longer chains.")
+    text = st.caption(16, "start-up of chains at similar confinement", "⟨S_xy⟩/S_INF for "
+                      f"N = 2 … 5 at H/(Nd) = {RATIO_16:g} (the paper's N = 5, H = 7d); right "
+                      "(the paper's inset): "
+                      "the onset for the longest chain with three individual trajectories "
+                      "(broken).", [("systems", ", ".join(f"N={n} H={h:g}" for n, h in systems)),
+                                    ("H/(Nd)", f"{RATIO_16:g} (tables for N = 2–4 built coarse "
+                                               "when not found)")], ens.sources(), paper)
+    return st.save(fig, out, "fig16_startup_chains", SERIES, rows, text)
+
+
+def fig17(ens, out, tiny=False):
+    """Fig. 17: <S1>, <S2> for N = 5, H = 7, insets: onset with three trajectories."""
+    n, h = (2, 4.0) if tiny else (5, 7.0)
+    r = ens.get(n, h)
+    p = st.plt()
+    fig, axd = p.subplot_mosaic([["S1", "S2"], ["i1", "i2"]], figsize=(8.5, 4.6),
+                                height_ratios=[2, 1])
+    paper = []
+    for k, (name, col, lab) in enumerate((("S1", 1, "s1"), ("S2", 2, "s2"))):
+        a = axd[name]
+        _band(a, r.t, getattr(r, name), getattr(r, name + "_se"), st.colour(n))
+        a.set_ylabel(st.LABELS[lab])
+        a.set_xlabel(st.LABELS["t"])
+        ins = axd[f"i{k + 1}"]
+        ins.set_title("onset: mean and 3 trajectories (broken)", loc="left")
+        ins.set_xlabel(st.LABELS["t"])
+        sel = r.t <= 40
+        for j, s in enumerate(r.samples.values()):
+            ins.plot(r.t[sel], s[sel, col], "--", lw=0.7, color=SAMPLE_GREYS[j % 3])
+        ins.plot(r.t[sel], getattr(r, name)[sel], color=st.colour(n), lw=1)
+    paper.append(f"N1 and N2 amplitudes (max − min over the first two median periods): "
+                 f"{r.s1_amplitude:.3f}, {r.s2_amplitude:.3f}; both start at zero "
+                 f"(<S1>(0) = {r.S1[0]:.3f} ± {r.S1_se[0]:.3f}) and decay to zero")
+    paper.append("Paper: the normal stress differences oscillate about zero and decay like the "
+                 "shear stress; the first is much larger than the second.")
+    text = st.caption(17, "normal stress differences after the onset", "⟨S1⟩/S_INF (left) and "
+                      "⟨S2⟩/S_INF (right) with one-standard-error bands; below (the paper's "
+                      "insets): the onset with "
+                      "three individual trajectories (broken).", [("N", n), ("H/d", h)],
+                      ens.sources(), paper)
+    return st.save(fig, out, "fig17_startup_normal_stress", SERIES, _series_rows(
+        f"N={n} H={h:g}", r), text)
+
+
+def _summary(ens, r, n, h):
+    from chainslit.dynamics.ensembles import confinement_summary
+
+    return confinement_summary(r)
+
+
+def fig18(ens, out, tiny=False):
+    """Fig. 18: short (dashed) and long-time (solid) shear stress vs H/(N d); dotted: N = 5 with
+    eps_min < 1e-3 excluded; inset: the free-space limits against N."""
+    p = st.plt()
+    fig, axd = p.subplot_mosaic([["M", "M", "I"]], figsize=(8.8, 3.6))
+    ax, ins = axd["M"], axd["I"]
+    rows, paper = [], []
+    data = _confinement(ens, tiny)
+    for n in sorted({d[0] for d in data}):
+        pts = []
+        for m, q, r in data:
+            if m == n:
+                c = _summary(ens, r, n, q * n)
+                pts.append((q, *c["short"], *c["long"]))
+        q, s, ss, lo, ls = (np.array(v) for v in zip(*pts))
+        ax.errorbar(q, s, ss, fmt="o--", ms=3, capsize=2, color=st.colour(n))
+        ax.errorbar(q, lo, ls, fmt="s-", ms=3, capsize=2, color=st.colour(n), label=f"N = {n}")
+        rows += [(n, "all", a, b, c, d, e) for a, b, c, d, e in zip(q, s, ss, lo, ls)]
+        paper.append(f"N={n}: short " + ", ".join(f"{a:g}: {b:.3f}" for a, b in zip(q, s))
+                     + "; long " + ", ".join(f"{a:g}: {b:.3f}" for a, b in zip(q, lo)))
+    nmax = max({d[0] for d in data})
+    dots = []
+    for q in (RATIOS[:2] if tiny else RATIOS):
+        r = ens.get(nmax, round(q * nmax, 6), eps_cut=1e-3)
+        if r is not None:
+            c = _summary(ens, r, nmax, q * nmax)
+            dots.append((q, *c["long"]))
+    if dots:
+        q, lo, ls = (np.array(v) for v in zip(*dots))
+        ax.plot(q, lo, ":", color=st.colour(nmax), lw=1.6,
+                label=rf"N = {nmax}, $\epsilon_{{\min}} < 10^{{-3}}$ excluded")
+        rows += [(nmax, "eps_min>=1e-3", a, np.nan, np.nan, b, c) for a, b, c in dots]
+        paper.append(f"N={nmax}, long-time without eps_min < 1e-3: " + ", ".join(
+            f"{a:g}: {b:.3f}" for a, b in zip(q, lo)) + " (paper: nearly on the solid line)")
+    free = []
+    for n in ((1, 2) if tiny else (1, 2, 3, 4, 5)):
+        r = ens.get(n, math.inf, t_max=150.0)
+        c = _summary(ens, r, n, math.inf)
+        free.append((n, c["short"][0], c["long"][0]))
+    fn, fs, fl = (np.array(v) for v in zip(*free))
+    ins.plot(fn, fs, "o--", ms=2.5, color="0.3", lw=0.8)
+    ins.plot(fn, fl, "s-", ms=2.5, color="0.3", lw=0.8)
+    ins.set_xlabel("N")
+    ins.set_title(r"free space, $H/(Nd) \to \infty$", loc="left")
+    rows += [(n, "free", math.inf, a, np.nan, b, np.nan) for n, a, b in free]
+    ax.set_xlabel(st.LABELS["confinement"])
+    ax.set_ylabel(r"$\langle S_{xy}\rangle / (N \langle S^H_{sphere}\rangle)$")
+    ax.legend(title="dashed: t = 0, solid: long time", loc="best")
+    paper.append("free-space limits (inset, N = 1…): short " + ", ".join(f"{v:.3f}" for v in fs)
+                 + "; long " + ", ".join(f"{v:.3f}" for v in fl))
+    paper.append("Paper: the initial response grows as the channel narrows; the long-time "
+                 "response grows for dumbbells but falls for longer chains.")
+    text = st.caption(18, "shear stress against confinement", "Short-time (t = 0, dashed) and "
+                      "long-time (solid) ⟨S_xy⟩ per sphere, normalised by the mean sphere "
+                      "stresslet in the same slit (paper Eq. 20), against H/(Nd); dotted: the "
+                      "longest chain's long-time value without the trajectories with "
+                      "ε_min < 1e-3; right (the paper's inset): the limits H/(Nd) → ∞ (free "
+                      "space) against N. "
+                      "Error bars: one standard error.",
+                      [("H/(Nd)", ", ".join(f"{q:g}" for q in (RATIOS[:2] if tiny else RATIOS))),
+                       ("exclusion", "ε_min ≤ 1e-5 (all), ε_min < 1e-3 (dotted)")],
+                      ens.sources(), paper)
+    return st.save(fig, out, "fig18_shear_stress_confinement",
+                   ("N", "set", "H_over_Nd", "short", "short_se", "long", "long_se"), rows, text)
+
+
+def _amplitude_se(r, comp):
+    """Standard error of max - min of a mean curve over the first two median periods."""
+    mean, se = getattr(r, comp), getattr(r, comp + "_se")
+    window = r.t <= 2 * np.median(r.periods) if r.periods.size else r.t < 0
+    if not window.any():
+        return math.nan
+    m, s = mean[window], se[window]
+    return float(math.hypot(s[np.argmax(m)], s[np.argmin(m)]))
+
+
+def fig19(ens, out, tiny=False):
+    """Fig. 19: initial oscillation amplitudes of N1 and N2 against H/(N d), with error bars."""
+    p = st.plt()
+    fig, ax = p.subplots(1, 2, figsize=(8.5, 3.3))
+    rows, paper = [], []
+    data = _confinement(ens, tiny)
+    for n in sorted({d[0] for d in data}):
+        pts = []
+        for m, q, r in data:
+            if m == n:
+                c = _summary(ens, r, n, q * n)
+                scale = c["N1_amplitude"] / r.s1_amplitude if r.s1_amplitude else math.nan
+                pts.append((q, c["N1_amplitude"], _amplitude_se(r, "S1") * scale,
+                            c["N2_amplitude"], _amplitude_se(r, "S2") * scale))
+        q, a1, e1, a2, e2 = (np.array(v) for v in zip(*pts))
+        ax[0].errorbar(q, a1, e1, fmt="o-", ms=3, capsize=2, color=st.colour(n), label=f"N = {n}")
+        ax[1].errorbar(q, a2, e2, fmt="o-", ms=3, capsize=2, color=st.colour(n))
+        rows += list(zip([n] * len(q), q, a1, e1, a2, e2))
+        paper.append(f"N={n}: N1 amplitude " + ", ".join(f"{a:g}: {b:.3f}" for a, b in
+                                                         zip(q, a1))
+                     + "; N2 " + ", ".join(f"{b:.3f}±{c:.3f}" for b, c in zip(a2, e2)))
+    for a, lab in zip(ax, (r"$\Delta N_1$", r"$\Delta N_2$")):
+        a.set_xlabel(st.LABELS["confinement"])
+        a.set_ylabel(lab + r" $/ (N \langle S^H_{sphere}\rangle)$")
+    st.legend_outside(ax[1], handles=ax[0].get_legend_handles_labels()[0],
+                      labels=ax[0].get_legend_handles_labels()[1])
+    paper.append("Paper: both amplitudes are reduced by confinement; error bars (one standard "
+                 "deviation) matter for N2 only.")
+    text = st.caption(19, "normal-stress amplitudes against confinement", "Initial oscillation "
+                      "amplitudes (max − min over the first two median periods) of the first "
+                      "and second normal stress differences, per sphere and normalised as in "
+                      "paper Eq. 21, against H/(Nd); error bars: one standard error (from the "
+                      "ensemble standard errors at the extremes).",
+                      [("H/(Nd)", ", ".join(f"{q:g}" for q in (RATIOS[:2] if tiny else RATIOS)))],
+                      ens.sources(), paper)
+    return st.save(fig, out, "fig19_normal_stress_amplitudes",
+                   ("N", "H_over_Nd", "N1_amplitude", "N1_se", "N2_amplitude", "N2_se"), rows,
+                   text)
+
+
+def warm(ens, tiny=False):
+    """Compute every ensemble the figures need, with one progress bar."""
+    keys = [(n, round(q * n, 6)) for n in ((2,) if tiny else (2, 3, 4, 5))
+            for q in (RATIOS[:2] if tiny else RATIOS)]
+    for n, h in tqdm(keys, desc="ensembles", unit="system", leave=False):
+        ens.get(n, h)

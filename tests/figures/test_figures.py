@@ -1,0 +1,75 @@
+"""Every paper figure runs (on a tiny configuration) and writes its complete file set."""
+import csv
+import re
+
+import pytest
+
+from chainslit.cli import main as cli
+from chainslit.figures import paper, style
+
+
+@pytest.fixture(scope="module")
+def tiny_all(tmp_path_factory):
+    out = tmp_path_factory.mktemp("figures")
+    gallery = tmp_path_factory.mktemp("gallery")
+    text = paper.run_figure("all", str(out), trajectories=300, tiny=True, gallery=str(gallery))
+    return out, gallery, text
+
+
+@pytest.mark.parametrize("key", sorted(paper.PAPER_FIGURES))
+def test_each_figure_writes_png_svg_csv_and_caption(tiny_all, key):
+    out, _, _ = tiny_all
+    stems = {p.stem for p in out.glob(f"{key}_*.png")}
+    assert len(stems) == 1, stems
+    stem = stems.pop()
+    assert re.fullmatch(rf"{key}_[a-z0-9_]+", stem)
+    from PIL import Image
+
+    with Image.open(out / f"{stem}.png") as im:
+        dpi = im.info.get("dpi", (0, 0))
+    assert min(dpi) >= style.DPI - 1
+    assert (out / f"{stem}.svg").read_text().lstrip().startswith("<?xml")
+    with open(out / f"{stem}.csv") as fh:
+        rows = list(csv.reader(fh))
+    assert len(rows) >= 2 and all(len(r) == len(rows[0]) for r in rows)
+    cap = (out / f"{stem}.md").read_text()
+    number = int(key[3:])
+    assert cap.startswith(f"# Fig. {number}:")
+    for section in ("**Parameters**", "**Command**", f"chainslit figures {key}", "**Sources**",
+                    "**The paper and ours**"):
+        assert section in cap
+
+
+def test_table1_and_gallery(tiny_all):
+    out, gallery, text = tiny_all
+    assert (out / "table1.csv").is_file()
+    md = (out / "table1.md").read_text()
+    assert "| H/d |" in md and "slit-multipole at the paper's orders" in md
+    index = (gallery / "figures.md").read_text()
+    for key in paper.PAPER_FIGURES:
+        assert f"](figures/{key}_" in index
+    sizes = sum(p.stat().st_size for p in (gallery / "figures").glob("*.png"))
+    assert 0 < sizes < 5e6
+    assert "wrote into" in text
+
+
+def test_captions_state_the_comparison_in_numbers(tiny_all):
+    out, _, _ = tiny_all
+    for key in ("fig05", "fig06", "fig13", "fig18", "fig19"):
+        cap = next(out.glob(f"{key}_*.md")).read_text()
+        comparison = cap.split("**The paper and ours**", 1)[1]
+        assert re.search(r"\d\.\d", comparison), key
+
+
+def test_fixed_colour_per_chain_length():
+    assert len(set(style.N_COLOURS.values())) == len(style.N_COLOURS)
+    assert style.colour(5) == style.N_COLOURS[5]
+
+
+def test_cli_names_and_bad_input(tmp_path, capsys):
+    assert cli.main(["figures", "fig01", "--out", str(tmp_path)]) == 0
+    assert (tmp_path / "fig01_geometry.svg").is_file()
+    assert cli.main(["figures", "fig99"]) == 2
+    assert "invalid choice" in capsys.readouterr().err
+    assert cli.main(["figures", "rheology", "--trajectories", "1"]) == 2
+    assert "--trajectories must be >= 2" in capsys.readouterr().err
