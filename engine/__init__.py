@@ -16,7 +16,8 @@ from importlib import metadata as _metadata
 from chainslit.chain.direct import Direct
 from chainslit.chain.geometry import S_INF, angles, orientation
 from chainslit.chain.registry import Response, chain_response, models
-from chainslit.tables.table import Table, open_table
+from chainslit.tables.ondemand import open_table
+from chainslit.tables.table import Table
 
 __all__ = ["S_INF", "angles", "orientation", "models", "chain_response", "Response", "Direct",
            "Table", "open_table", "replay", "Orbit", "startup", "Startup"]

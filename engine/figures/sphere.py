@@ -116,6 +116,11 @@ def fig03(out, tiny=False):
     ax[0].set_xlabel(r"$(x - d/2)/(H - d)$")
     ax[0].set_ylabel(r"$S_{xy} / S_\infty$")
     ax[0].legend(loc="upper center")
+    from matplotlib.ticker import FormatStrFormatter, LogLocator
+
+    ax[1].yaxis.set_major_locator(LogLocator(subs=(1.0, 2.0, 5.0)))
+    ax[1].yaxis.set_major_formatter(FormatStrFormatter("%g"))
+    ax[1].yaxis.set_minor_formatter(FormatStrFormatter(""))
     ax[1].set_xlabel(r"$H/d - 1$")
     ax[1].set_ylabel(r"$\langle S^H_{sphere}\rangle / S_\infty$")
     st.legend_outside(ax[1])

@@ -408,13 +408,27 @@ def open_table(n: int, h: float, path: str | os.PathLike | None = None, model: s
         if (entry["n"] == n and math.isclose(float(entry["h"]), h, rel_tol=1e-9)
                 and entry["model"] == model and entry["resolved_options"] == want):
             return Table(entry["path"], order=order)
-    listing = "; ".join(f"(n={e['n']}, h={float(e['h']):g}) {e['model']}"
-                        + (f" {e['options']}" if e["options"] else "")
-                        for e in found) or "none"
-    raise TableNotFoundError(f"no table for n = {n}, h = {h:g}, model {model!r}, options "
-                             f"{options or '(defaults)'} in "
-                             f"{', '.join(str(d) for d in tablestore.search_dirs(path))}; "
-                             f"available: {listing}")
+    raise TableNotFoundError(_not_found(n, h, model, options, found, path))
+
+
+def _not_found(n, h, model, options, found, path):
+    """One short line: what is missing, the nearest tables, and the two ways out."""
+    same = [e for e in found if e["model"] == model] or found
+
+    def distance(e):
+        eh = float(e["h"])
+        dh = abs(math.log(eh / h)) if math.isfinite(eh) and math.isfinite(h) else (
+            0.0 if eh == h else 10.0)
+        return (e["n"] != n, abs(e["n"] - n), dh)
+
+    near = sorted(same, key=distance)[:3]
+    listing = ", ".join(f"(n={e['n']}, h={float(e['h']):g})" for e in near) or "none"
+    opts = "".join(f" --option {k}={v}" for k, v in options.items())
+    where = "" if path is None else f" in {path}"
+    return (f"no table for n = {n}, h = {h:g}, model {model!r}{where}; nearest available: "
+            f"{listing}; build one with 'chainslit tabulate --n {n} --h {h:g} --model {model}"
+            f"{opts}' (or open_table(..., build='coarse')), or use the direct engine "
+            f"('--source direct')")
 
 
 __all__ = ["Table", "TableEvaluation", "TableKernel", "TableNotFoundError", "open_table",

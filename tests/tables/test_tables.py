@@ -462,3 +462,24 @@ def test_bad_order_names_order(tiny, bad):
         open_table(2, 3.0, path=tiny, order=bad, **NOLUB)
     with pytest.raises(ValueError, match="order must be one of 1"):
         TableGrid.create(2, 3.0, 6, 6).kernel_geometry(False, bad)
+
+
+def test_open_table_builds_a_missing_table_on_demand(tmp_path, monkeypatch):
+    monkeypatch.setenv("CHAINSLIT_TABLES", str(tmp_path))
+    with pytest.raises(TableNotFoundError) as info:
+        chainslit.open_table(1, 3.3)
+    msg = str(info.value)
+    assert "\n" not in msg and "nearest available: (n=1, h=3.5)" in msg
+    assert "chainslit tabulate --n 1 --h 3.3" in msg and "build='coarse'" in msg
+    table = chainslit.open_table(1, 3.3, build="coarse", progress=False)
+    assert (table.n, table.h) == (1, 3.3) and table.path.parent == tmp_path
+    coarse = tablebuild.make_grid(1, 3.3, "coarse", table.lubricated)
+    assert (table.grid.n_gap, table.grid.n_tilt) == (coarse.n_gap, coarse.n_tilt)
+    stamp = (table.path / "zarr.json").stat().st_mtime_ns
+    again = chainslit.open_table(1, 3.3, build="default", progress=False)   # exists: as it is
+    assert again.path == table.path and (table.path / "zarr.json").stat().st_mtime_ns == stamp
+    u, om, s = table.response([1.0], [[0.0, 1.0, 0.0]])
+    d = chainslit.chain_response(1, 3.3, 1.0, [0.0, 1.0, 0.0])
+    assert abs(s[0, 0, 1] - d.S[0, 1]) < 1e-3 * abs(d.S[0, 1])
+    with pytest.raises(ValueError, match="build must be None, 'coarse' or 'default'"):
+        chainslit.open_table(1, 3.3, build="fine")

@@ -1,0 +1,55 @@
+"""``chainslit.open_table``: open a table, or build a missing one on demand.
+
+The lookup is that of :func:`chainslit.tables.table.open_table` (an explicit ``path``, then
+``$CHAINSLIT_TABLES``, the user table directory, the shipped set).  With ``build="coarse"``
+or ``"default"`` a missing table is built (resumably, with a progress bar) into ``path`` when
+that is a directory, else into ``$CHAINSLIT_TABLES`` or the user table directory, and
+returned; an existing table is returned as it is, whatever its resolution.
+"""
+import os
+from pathlib import Path
+
+from chainslit.tables import store
+from chainslit.tables.build import build_table
+from chainslit.tables.table import Table, TableNotFoundError
+from chainslit.tables.table import open_table as _lookup
+
+BUILDS = ("coarse", "default")
+"""Resolutions ``open_table(..., build=...)`` accepts (presets of chainslit.tables.build)."""
+
+
+def open_table(n: int, h: float, path: str | os.PathLike | None = None, build: str | None = None,
+               model: str = "slit-fts", order: int = 3, progress: bool = True,
+               scheduler: str | None = "serial", **options) -> Table:
+    """Open the table of a chain of n spheres in a slit h; build it when missing and asked to.
+
+    Parameters
+    ----------
+    n, h : spheres in the chain, wall separation (d).
+    path : directory of stores or the path of one store (default: the lookup order).
+    build : None (a missing table raises :class:`TableNotFoundError` naming the nearest
+        ones), "coarse" (32x40 nodes: seconds for a dumbbell, about a minute for N = 8) or
+        "default" (the shipped tables' resolution).
+    model, order, **options : as for :func:`chainslit.tables.table.open_table`.
+    progress : show the build's progress bar; scheduler : the build's executor ("serial",
+        None for a local Dask cluster, or a scheduler address).
+
+    Returns
+    -------
+    Table
+    """
+    if build is not None and build not in BUILDS:
+        raise ValueError(f"build must be None, {' or '.join(map(repr, BUILDS))}, got {build!r}")
+    try:
+        return _lookup(n, h, path=path, model=model, order=order, **options)
+    except TableNotFoundError:
+        if build is None:
+            raise
+    if path is not None and not (Path(path) / "zarr.json").is_file():
+        out = Path(path)
+    else:
+        out = store.build_dir()
+    rep = build_table(n, h, model=model, options=options, resolution=build, out=out,
+                      scheduler=scheduler, progress=progress, check_samples=200,
+                      command=f"chainslit.open_table({n}, {h}, build={build!r}, model={model!r})")
+    return _lookup(n, h, path=rep["path"], model=model, order=order, **options)
