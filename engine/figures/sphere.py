@@ -5,6 +5,8 @@ scaled gap (left) and the channel average ⟨S_xy⟩ against H/d − 1 (right), 
 Table I.  Colour: the wall separation H; line style: the model (legend).  Units: velocities
 γ̇d, angular velocities γ̇, stresslets S_INF.
 """
+import functools
+
 import numpy as np
 from tqdm import tqdm
 
@@ -15,8 +17,11 @@ SPHERE_MODELS = ("free", "superposition", "slit-fts", "slit-multipole")
 STYLES = {"free": ":", "superposition": "--", "slit-fts": "-", "slit-multipole": "-."}
 
 
+@functools.lru_cache(maxsize=4)
 def sphere_profiles(models=SPHERE_MODELS, heights=FIG_H, points=41):
-    """Rows (model, H, x, scaled gap, U'_y, Omega_z, S_xy/S_INF) across the channel."""
+    """Rows (model, H, x, scaled gap, U'_y, Omega_z, S_xy/S_INF) across the channel.
+
+    Cached: Figs. 2 and 3 draw the same profiles (``models``, ``heights`` tuples)."""
     from chainslit.chain.sphere import sphere_state
 
     rows = []

@@ -10,6 +10,7 @@ import math
 import numpy as np
 from tqdm import tqdm
 
+from chainslit.dynamics.ensembles import confinement_summary
 from chainslit.figures import style as st
 
 RATIOS = (1.2, 1.5, 2.0, 3.0, 4.0)
@@ -337,12 +338,6 @@ def fig17(ens, out, tiny=False):
         f"N={n} H={h:g}", r), text)
 
 
-def _summary(ens, r, n, h):
-    from chainslit.dynamics.ensembles import confinement_summary
-
-    return confinement_summary(r)
-
-
 def fig18(ens, out, tiny=False):
     """Fig. 18: short (dashed) and long-time (solid) shear stress vs H/(N d); dotted: N = 5 with
     eps_min < 1e-3 excluded; inset: the free-space limits against N."""
@@ -355,7 +350,7 @@ def fig18(ens, out, tiny=False):
         pts = []
         for m, q, r in data:
             if m == n:
-                c = _summary(ens, r, n, q * n)
+                c = confinement_summary(r)
                 pts.append((q, *c["short"], *c["long"]))
         q, s, ss, lo, ls = (np.array(v) for v in zip(*pts))
         ax.errorbar(q, s, ss, fmt="o--", ms=3, capsize=2, color=st.colour(n))
@@ -368,7 +363,7 @@ def fig18(ens, out, tiny=False):
     for q in (RATIOS[:2] if tiny else RATIOS):
         r = ens.get(nmax, round(q * nmax, 6), eps_cut=1e-3)
         if r is not None:
-            c = _summary(ens, r, nmax, q * nmax)
+            c = confinement_summary(r)
             dots.append((q, *c["long"]))
     if dots:
         q, lo, ls = (np.array(v) for v in zip(*dots))
@@ -380,7 +375,7 @@ def fig18(ens, out, tiny=False):
     free = []
     for n in ((1, 2) if tiny else (1, 2, 3, 4, 5)):
         r = ens.get(n, math.inf, t_max=150.0)
-        c = _summary(ens, r, n, math.inf)
+        c = confinement_summary(r)
         free.append((n, c["short"][0], c["long"][0]))
     fn, fs, fl = (np.array(v) for v in zip(*free))
     ins.plot(fn, fs, "o--", ms=2.5, color="0.3", lw=0.8)
@@ -429,7 +424,7 @@ def fig19(ens, out, tiny=False):
         pts = []
         for m, q, r in data:
             if m == n:
-                c = _summary(ens, r, n, q * n)
+                c = confinement_summary(r)
                 scale = c["N1_amplitude"] / r.s1_amplitude if r.s1_amplitude else math.nan
                 pts.append((q, c["N1_amplitude"], _amplitude_se(r, "S1") * scale,
                             c["N2_amplitude"], _amplitude_se(r, "S2") * scale))
