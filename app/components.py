@@ -318,7 +318,7 @@ class PeriodDistribution(AsyncRefresh, param.Parameterized):
     """Period distributions p(T) of one or several systems overlaid (paper Fig. 6)."""
 
     chosen = param.ListSelector(default=[], objects=[], label="systems")
-    size = param.Selector(objects=list(data.ENSEMBLE_SIZES), default=200,
+    size = param.Selector(objects=list(data.ENSEMBLE_SIZES), default=2000,
                           label="trajectories per system")
     seed = param.Integer(0, bounds=(0, None), label="seed")
     relative = param.Boolean(False, label="histogram log10 γ̇(T − T_∞)")
@@ -365,7 +365,7 @@ class PeriodDistribution(AsyncRefresh, param.Parameterized):
 class StressDecay(AsyncRefresh, SystemView):
     """Ensemble stress after the onset of shear, with early and late zooms (Figs. 15–17)."""
 
-    size = param.Selector(objects=list(data.ENSEMBLE_SIZES), default=200, label="trajectories")
+    size = param.Selector(objects=list(data.ENSEMBLE_SIZES), default=2000, label="trajectories")
     seed = param.Integer(0, bounds=(0, None), label="seed")
 
     def __init__(self, systems, **params):
@@ -430,7 +430,7 @@ class ConfinementSummary(AsyncRefresh, param.Parameterized):
     plot grows as they finish.
     """
 
-    size = param.Selector(objects=list(data.ENSEMBLE_SIZES), default=200,
+    size = param.Selector(objects=list(data.ENSEMBLE_SIZES), default=2000,
                           label="trajectories per system")
     seed = param.Integer(0, bounds=(0, None), label="seed")
 

@@ -36,7 +36,7 @@ T_MAX = 1000.0
 N_TIMES = 2001
 """Samples of the ensemble means on [0, T_MAX]."""
 
-ENSEMBLE_SIZES = (200, 1000, 10000)
+ENSEMBLE_SIZES = (1000, 2000, 10000)
 """Ensemble sizes offered by the views (200 is the default: about a second)."""
 
 BENCH_ENV = "CHAINSLIT_BENCH_CSV"
@@ -369,23 +369,26 @@ def function_frame(tab, name):
 # speed–accuracy chart
 # --------------------------------------------------------------------------
 def bench_path():
-    """Where the benchmark CSV is read.
+    """Where the speed–accuracy data are read.
 
-    ``$CHAINSLIT_BENCH_CSV`` if set, else bench-out/bench.csv in the working
-    directory (where ``make bench`` writes it) if it exists, else the one
-    beside the repository's tables/.
+    ``$CHAINSLIT_BENCH_CSV`` if set, else bench-out/bench.csv in the working directory (where
+    ``make bench`` writes it) if it exists, else the measurements shipped with the package
+    (:data:`chainslit.measure.speeddata.DATA_FILE`, the file ``--tolerance`` reads).
     """
+    from chainslit.measure.speeddata import DATA_FILE
+
     env = os.environ.get(BENCH_ENV)
     if env:
         return Path(env)
     here = Path("bench-out") / "bench.csv"
     if here.is_file():
         return here
-    return Path(__file__).resolve().parents[1] / "bench-out" / "bench.csv"
+    return DATA_FILE
 
 
 def bench_frame(path=None):
-    """Rows of ``chainslit bench`` (scene, model, ms_per_call, max_error_vs_reference).
+    """Rows of ``chainslit bench`` (scene, model, ms_per_call, max_error_vs_reference), from a
+    bench.csv or from the speed–accuracy CSV (its model rows).
 
     Returns
     -------
@@ -396,6 +399,14 @@ def bench_frame(path=None):
     if not path.is_file():
         return None
     frame = pd.read_csv(path)
+    if {"method", "setting", "cost_s", "error", "kind"} <= set(frame.columns):
+        # the speed–accuracy CSV: its model rows, one series per model (orders in the label)
+        rows = frame[frame["kind"] == "model"]
+        frame = pd.DataFrame({
+            "scene": rows["scene"], "ms_per_call": 1e3 * rows["cost_s"].astype(float),
+            "model": [m if s == "defaults" else f"{m} {s}" for m, s in
+                      zip(rows["method"], rows["setting"])],
+            "max_error_vs_reference": rows["error"].astype(float)})
     need = {"scene", "model", "ms_per_call", "max_error_vs_reference"}
     if not need <= set(frame.columns) or frame.empty:
         return None

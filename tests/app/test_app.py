@@ -246,7 +246,7 @@ def test_tolerance_picks_the_ensemble_size(system, app_speed_data):
                                            "(measured error 0.05, cost 100 ms): ")
         assert pick["reason"] in link.line.object
     assert views[0].result.info["trajectories"] == 40  # the ensemble shown is the picked one
-    views[0].size = 200
+    views[0].size = data.ENSEMBLE_SIZES[0]   # a size chosen by hand
     assert "by hand" in links[0].line.object and links[0].line.alert_type == "warning"
     control.text = "1e-30"
     for view, link in zip(views, links):
