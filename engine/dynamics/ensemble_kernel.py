@@ -32,7 +32,9 @@ from chainslit.dynamics.stepper import (
     POINT_TYPE,
     STOP_BUFFER,
     STOP_CROSSINGS,
+    chart_from_x,
     dp45,
+    wall_gaps,
 )
 
 BATCH = 256
@@ -69,18 +71,8 @@ def start_state(x0, p0, n, h, log_gap, state):
     state[3] = p0[0]
     state[4] = p0[1]
     state[5] = p0[2]
-    if not math.isfinite(h):
-        return 0
-    ext = 0.5 + 0.5 * (n - 1.0) * abs(p0[0])
-    lo = x0 - ext
-    up = h - x0 - ext
-    if min(lo, up) < log_gap:
-        if lo <= up:
-            state[0] = math.log(lo)
-            return 1
-        state[0] = math.log(up)
-        return 2
-    return 0
+    lo, up = wall_gaps(0, x0, x0, p0[0], n, h)
+    return chart_from_x(lo, up, log_gap, state) if math.isfinite(h) else 0
 
 
 @njit(cache=True)

@@ -206,6 +206,19 @@ def _stop_code(fail):
     return STOP_NONFINITE
 
 
+@njit(cache=True, inline="always")
+def chart_from_x(lo, up, log_gap, y):
+    """Chart for a state now in the x chart with wall gaps (lo, up): the log chart of the nearer
+    wall when its gap is below log_gap (y[0] becomes ln gap), else 0 (y unchanged)."""
+    if min(lo, up) < log_gap:
+        if lo <= up:
+            y[0] = math.log(lo)
+            return 1
+        y[0] = math.log(up)
+        return 2
+    return 0
+
+
 @njit(cache=True)
 def _switch_chart(chart, y, x, n, h, log_gap):
     """Chart for the next step; updates y[0].
@@ -216,13 +229,7 @@ def _switch_chart(chart, y, x, n, h, log_gap):
     px = y[3]
     lo, up = wall_gaps(chart, y[0], x, px, n, h)
     if chart == 0:
-        if min(lo, up) < log_gap:
-            if lo <= up:
-                y[0] = math.log(lo)
-                return 1
-            y[0] = math.log(up)
-            return 2
-        return 0
+        return chart_from_x(lo, up, log_gap, y)
     own, other = (lo, up) if chart == 1 else (up, lo)
     if other < 0.5 * own:
         y[0] = math.log(other)

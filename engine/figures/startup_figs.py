@@ -136,6 +136,11 @@ def _confinement(ens, tiny, ratios=RATIOS):
     return out
 
 
+def _by_n(data):
+    """(n, [(q, result), ...]) per chain length of a :func:`_confinement` list, N ascending."""
+    return [(n, [(q, r) for m, q, r in data if m == n]) for n in sorted({d[0] for d in data})]
+
+
 def fig11(ens, out, tiny=False):
     """Fig. 11: percentage of trajectories with eps_min < 1e-3 against H/(N d)."""
     p = st.plt()
@@ -346,12 +351,11 @@ def fig18(ens, out, tiny=False):
     ax, ins = axd["M"], axd["I"]
     rows, paper = [], []
     data = _confinement(ens, tiny)
-    for n in sorted({d[0] for d in data}):
+    for n, runs in _by_n(data):
         pts = []
-        for m, q, r in data:
-            if m == n:
-                c = confinement_summary(r)
-                pts.append((q, *c["short"], *c["long"]))
+        for q, r in runs:
+            c = confinement_summary(r)
+            pts.append((q, *c["short"], *c["long"]))
         q, s, ss, lo, ls = (np.array(v) for v in zip(*pts))
         ax.errorbar(q, s, ss, fmt="o--", ms=3, capsize=2, color=st.colour(n))
         ax.errorbar(q, lo, ls, fmt="s-", ms=3, capsize=2, color=st.colour(n), label=f"N = {n}")
@@ -420,14 +424,13 @@ def fig19(ens, out, tiny=False):
     fig, ax = p.subplots(1, 2, figsize=(8.5, 3.3))
     rows, paper = [], []
     data = _confinement(ens, tiny)
-    for n in sorted({d[0] for d in data}):
+    for n, runs in _by_n(data):
         pts = []
-        for m, q, r in data:
-            if m == n:
-                c = confinement_summary(r)
-                scale = c["N1_amplitude"] / r.s1_amplitude if r.s1_amplitude else math.nan
-                pts.append((q, c["N1_amplitude"], _amplitude_se(r, "S1") * scale,
-                            c["N2_amplitude"], _amplitude_se(r, "S2") * scale))
+        for q, r in runs:
+            c = confinement_summary(r)
+            scale = c["N1_amplitude"] / r.s1_amplitude if r.s1_amplitude else math.nan
+            pts.append((q, c["N1_amplitude"], _amplitude_se(r, "S1") * scale,
+                        c["N2_amplitude"], _amplitude_se(r, "S2") * scale))
         q, a1, e1, a2, e2 = (np.array(v) for v in zip(*pts))
         ax[0].errorbar(q, a1, e1, fmt="o-", ms=3, capsize=2, color=st.colour(n), label=f"N = {n}")
         ax[1].errorbar(q, a2, e2, fmt="o-", ms=3, capsize=2, color=st.colour(n))
