@@ -26,13 +26,10 @@ import functools
 import math
 
 import numpy as np
-from scipy.special import jv
 
 from chainslit.hydro import multipole as mp
 from chainslit.hydro.fts import A_RADIUS
-
-K_CHUNK = 64
-"""k nodes per batch of wall kernels (memory ~ K_CHUNK nb^2 complex numbers)."""
+from chainslit.hydro.wallsum import wall_blocks
 
 
 def axis_frame(p):
@@ -70,43 +67,6 @@ def free_pair_local(deg, dist, tol_scale=1.0, a=A_RADIUS):
     k, wk = mp.k_rule(dist, math.inf, deg, 0.0, tol_scale)
     blk = np.einsum("k,kab->ab", wk * k / (2.0 * math.pi), mp.free_pair_kernel(sd, k, dist, a))
     return blk * (sd["sector"][:, None] == sd["sector"][None, :])
-
-
-def wall_blocks(deg, centres, h, pairs, a=A_RADIUS, tol_scale=1.0):
-    """Wall-reflection Galerkin blocks {(t, s): (nb, nb)} for sphere pairs of one chain.
-
-    One k grid serves every pair (the smallest image distance and the largest
-    lateral offset set it), so each sphere's reflected field (wall_source)
-    and projection (wall_target) are computed once per k batch; a pair then
-    costs one batched product and the Bessel-weighted sum.  h finite: two
-    walls; h = inf: the lower wall only.
-    """
-    sd = mp.basis_data(deg)
-    x = centres[:, 0]
-    s_min = 2.0 * (min(x.min(), h - x.max()) if math.isfinite(h) else x.min())
-    lateral = {(t, s): centres[t, 1:] - centres[s, 1:] for t, s in pairs}
-    rho_max = max(float(np.hypot(*v)) for v in lateral.values())
-    k, wk = mp.k_rule(s_min, h, deg, rho_max, tol_scale)
-    weight = wk * k / (2.0 * math.pi)
-    n = sd["sector"][:, None] - sd["sector"][None, :]
-    orders = np.arange(int(n.min()), int(n.max()) + 1)
-    out = {pair: np.zeros(n.shape, dtype=complex) for pair in pairs}
-    used = sorted({i for pair in pairs for i in pair})
-    for lo in range(0, len(k), K_CHUNK):                 # bounded memory at large L
-        kc, wc = k[lo:lo + K_CHUNK], weight[lo:lo + K_CHUNK]
-        src = {i: mp.wall_source(sd, kc, x[i], h, a) for i in used}
-        tgt = {i: mp.wall_target(sd, kc, x[i], h, a) for i in used}
-        for (t, s), blk in out.items():
-            kern = tgt[t] @ src[s]
-            rv = lateral[(t, s)]
-            rho = float(np.hypot(*rv))
-            if rho == 0.0:
-                blk += np.einsum("k,kab->ab", wc, kern) * (n == 0)
-                continue
-            fac = (1j ** orders) * np.exp(-1j * orders * math.atan2(rv[1], rv[0]))
-            bes = jv(orders[None, :], kc[:, None] * rho) * fac[None, :] * wc[:, None]
-            blk += np.einsum("kab,kab->ab", bes[:, n - orders[0]], kern)
-    return out
 
 
 def wall_pair(deg, xt, xs, rho_vec, h, a=A_RADIUS, tol_scale=1.0):
@@ -159,6 +119,14 @@ def chain_resistance(L, centres, p, h, walls="slit", a=A_RADIUS, tol_scale=1.0):
     return 0.5 * (res + res.T)
 
 
+@functools.lru_cache(maxsize=4096)
+def single_wall_resistance(L, height, tol_scale=1.0, a=A_RADIUS):
+    """R^sw_L (11, 11) of one sphere at ``height`` above one wall, by the fast wall sums
+    (the per-sector reference is multipole.single_wall_resistance)."""
+    return chain_resistance(L, np.array([[height, 0.0, 0.0]]), [1.0, 0.0, 0.0], math.inf,
+                            "lower", a, tol_scale)
+
+
 def lubricated_resistance(L, centres, p, h, lubrication=True, a=A_RADIUS, tol_scale=1.0):
     """(R0, squeeze) for the registry: R_L plus the per-sphere wall corrections.
 
@@ -169,14 +137,11 @@ def lubricated_resistance(L, centres, p, h, lubrication=True, a=A_RADIUS, tol_sc
     n = len(centres)
     if not math.isfinite(h):
         return chain_resistance(L, centres, p, h, "none", a, tol_scale), []
-    if n == 1:
-        res = mp.resistance(L, centres[0, 0], h, "slit", a, tol_scale)
-    else:
-        res = chain_resistance(L, centres, p, h, "slit", a, tol_scale)
+    res = chain_resistance(L, centres, p, h, "slit", a, tol_scale)
     squeeze = []
     if lubrication:
         for k in range(n):
-            d, sq = mp.wall_lubrication(L, centres[k, 0], h, a, tol_scale)
+            d, sq = mp.wall_lubrication(L, centres[k, 0], h, a, tol_scale, single_wall_resistance)
             res[11 * k:11 * k + 11, 11 * k:11 * k + 11] += d
             for kappa, g, (_, wall) in sq:
                 gg = np.zeros(11 * n)

@@ -152,11 +152,15 @@ def k_rule(s_min, h, deg, rho=0.0, tol_scale=1.0, order=16):
 
     The integrands grow like k^{2 deg + 3} and decay like exp(-k s_min)
     (s_min: x + x' or 2H - x - x' for the walls, the centre distance for a free
-    pair): k_max = (2 deg + 60)/s_min.  Panel width min(max(k, 0.5/H, 0.5/s_min),
-    4/s_min, 2 pi/rho)/tol_scale grades from the Hele-Shaw scale 1/H up and
-    keeps one Bessel J_n(k rho) oscillation per 16-point panel.
+    pair): k_max = (2 deg + 60)/s_min.  Panel width min(max(k, 0.5/H, f/s_min),
+    4/s_min, 2 pi/rho)/tol_scale with f = min(0.5, 8 s_min/H) grades from the
+    Hele-Shaw scale 1/H up and keeps one Bessel J_n(k rho) oscillation per
+    16-point panel.  (f = 0.5 alone left the Hele-Shaw structure of wide slits
+    unresolved: 2e-9 relative error in S at H = 100, 3e-14 with f; below
+    H = 16 s_min nothing changes.)
     """
-    return graded_panels((2.0 * deg + 60.0) / s_min, s_min, rho, h, order, tol_scale, 0.5, 4.0)
+    floor = min(0.5, 8.0 * s_min / h) if math.isfinite(h) else 0.5
+    return graded_panels((2.0 * deg + 60.0) / s_min, s_min, rho, h, order, tol_scale, floor, 4.0)
 
 
 def _moments(sd, k, xc, h, s, a):
@@ -315,8 +319,11 @@ def single_wall_resistance(L, height, tol_scale=1.0, a=A_RADIUS):
     return resistance(L, height, math.inf, "lower", a, tol_scale)
 
 
-def wall_lubrication(L, xc, h, a=A_RADIUS, tol_scale=1.0):
+def wall_lubrication(L, xc, h, a=A_RADIUS, tol_scale=1.0, single_wall=None):
     """Pair-superposition corrections of both walls: (D (11, 11), squeeze list).
+
+    ``single_wall(L, height, tol_scale, a)`` gives R^sw_L (default
+    :func:`single_wall_resistance`; chains pass the fast one of multichain).
 
     R^sw_exact - R^sw_L = D_wall + kappa g g^T per wall, with D_wall =
     D_FTS (chainslit.hydro.walllub) + R^sw_FTS - R^sw_L; dropped above walllub.EPS_MAX
@@ -325,6 +332,7 @@ def wall_lubrication(L, xc, h, a=A_RADIUS, tol_scale=1.0):
     from chainslit.hydro.mobility import single_wall_fts_resistance
     from chainslit.hydro.walllub import EPS_MAX, wall_correction
 
+    single_wall = single_wall_resistance if single_wall is None else single_wall
     total = np.zeros((11, 11))
     squeeze = []
     for eps, wall in ((xc / a - 1.0, "lower"), ((h - xc) / a - 1.0, "upper")):
@@ -333,7 +341,7 @@ def wall_lubrication(L, xc, h, a=A_RADIUS, tol_scale=1.0):
         d, kappa, g = wall_correction(eps, wall, a)
         height = a * (1.0 + eps)
         extra = single_wall_fts_resistance(height, tol_scale, a) - \
-            single_wall_resistance(L, height, tol_scale, a)
+            single_wall(L, height, tol_scale, a)
         if wall == "upper":
             extra = MIRROR11[:, None] * extra * MIRROR11[None, :]
         total += d + extra

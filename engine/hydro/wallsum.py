@@ -1,0 +1,353 @@
+"""Fast assembly of the multipole wall blocks: scalar k integrals, then a sparse sum.
+
+The wall part of the Galerkin matrix between target sphere t and source
+sphere s (:mod:`chainslit.hydro.multipole`, docs/multipole.md) is
+
+    G_ts[a, b] = sum_k W_k B_n(k) sum_{c, beta} conj(tau_c(k, a)) Omega_{c beta}(k) sigma_beta(k, b),
+    W_k = w_k k / (2 pi),   B_n = i^n J_n(k rho_ts) e^{-i n phi_ts},   n = M_a - M_b.
+
+Here sigma_beta (10 "source primitives": E e_x, E q, E t, X e_x, X q for each
+wall, E and X the moments of multipole._moments, e_x, q, t the frame
+components of the basis vector e_mu) feed the wall solve, Omega (nc x 10,
+nc = 10 wall terms for two walls, 5 for one) is that solve, which depends on
+k and H only, and tau_c are the target moments the wall terms are projected
+on (multipole.wall_source / wall_target written in these primitives).
+
+Every primitive of a basis function of degree l is a height factor times
+k^{l + j}, j in {-1, 0, 1} (transformation (ii): (a k)^l / l!, and the x moment
+adds degrees l +- 1), times a constant of the basis function.  So
+
+    G_ts[a, b] = sum conj(C^t_{c j}[a]) C^s_{beta j'}[b] I_{c beta}(n, l_a + l_b + j + j'),
+    I_{c beta}(n, m) = phase_n sum_k W_k J_n(k rho) k^m p_c(k, x_t) p_beta(k, x_s) Omega_{c beta}(k),
+
+p the factors e^{-k x} (lower wall) or e^{k (x - H)} (upper wall).  The k sums
+I are one real matrix product per pair over a few hundred scalar
+integrands, and the sum over (a, b) runs over the handful of non-zero
+constants of each basis function (compiled).  It is the same sum as the per-k
+reference, reordered; tests/hydro/test_wallsum.py checks it to 1e-10.
+
+Units: d = 1 (a = 0.5), eta = 1.  Results are (nb, nb) complex blocks keyed
+by the pair (t, s).
+"""
+import functools
+import math
+
+import numpy as np
+from numba import njit
+from scipy.special import j0, j1, jv
+
+from chainslit.hydro import multipole as mp
+from chainslit.hydro.fts import A_RADIUS
+
+TARGET_TERMS = (("lo", "E", 0), ("lo", "X", 0), ("hi", "E", 0), ("hi", "X", 0),
+                ("lo", "E", 1), ("lo", "X", 1), ("hi", "E", 1), ("hi", "X", 1),
+                ("lo", "E", 2), ("hi", "E", 2))
+"""Wall terms c (two walls): (wall of the height factor, moment, frame component 0 e_x, 1 q, 2 t)."""
+TARGET_TERMS_LOWER = (("lo", "E", 0), ("lo", "X", 0), ("lo", "E", 1), ("lo", "X", 1), ("lo", "E", 2))
+SMALL_KH = 0.3
+"""Below k H = SMALL_KH the two-wall poloidal system is nearly singular (determinant
+~ (kH)^4 / 3): the responses to single primitives, summed afterwards, then lose accuracy
+(8e-12 relative in S measured, against 3e-14 when those nodes use the per-k kernel of the
+combined moments with a pivoted solve, as here; a few nodes per call)."""
+SOURCE_PRIMS = (("lo", "E", 0), ("lo", "E", 1), ("lo", "E", 2), ("lo", "X", 0), ("lo", "X", 1),
+                ("hi", "E", 0), ("hi", "E", 1), ("hi", "E", 2), ("hi", "X", 0), ("hi", "X", 1))
+"""Source primitives beta; the lower-wall problem uses the first five."""
+
+
+@njit(cache=True)
+def _reflect(k, h, two_walls, inv, p, out):
+    """Wall terms of one source from its primitives p (10,) at wave number k (into out).
+
+    inv: the inverse of multipole.wall_source's 4 x 4 poloidal system at this k
+    (two walls; unused for one).
+
+    multipole.wall_source with em e_x = p[0], em q = p[1], em t = p[2],
+    xm e_x = p[3], xm q = p[4] (lower wall) and p[5:] the same for the upper.
+    """
+    q4 = 0.25 / k
+    un0 = q4 * (p[0] + k * (p[3] + 1j * p[4]))
+    ul0 = q4 * (p[1] + k * (-p[4] + 1j * p[3]))
+    ut0 = q4 * 2.0 * p[2]
+    if not two_walls:
+        c_ = -un0
+        d_ = c_ + 1j * ul0
+        out[0], out[1], out[2], out[3], out[4] = c_, k * d_, 1j * (d_ - c_), -1j * k * d_, -ut0
+        return
+    b1x, b1q = h * p[5] - p[8], h * p[6] - p[9]
+    unh = q4 * (p[5] + k * (b1x - 1j * b1q))
+    ulh = q4 * (p[6] + k * (-b1q - 1j * b1x))
+    uth = q4 * 2.0 * p[7]
+    e = math.exp(-k * h)
+    r = (-un0, 1j * ul0, -unh, 1j * ulh)
+    a_ = inv[0, 0] * r[0] + inv[0, 1] * r[1] + inv[0, 2] * r[2] + inv[0, 3] * r[3]
+    b_ = inv[1, 0] * r[0] + inv[1, 1] * r[1] + inv[1, 2] * r[2] + inv[1, 3] * r[3]
+    c_ = inv[2, 0] * r[0] + inv[2, 1] * r[1] + inv[2, 2] * r[2] + inv[2, 3] * r[3]
+    d_ = inv[3, 0] * r[0] + inv[3, 1] * r[1] + inv[3, 2] * r[2] + inv[3, 3] * r[3]
+    den = 1.0 - e * e
+    out[0], out[1], out[2], out[3] = c_, k * d_, a_, k * b_
+    out[4], out[5], out[6], out[7] = 1j * (d_ - c_), -1j * k * d_, 1j * (a_ + b_), 1j * k * b_
+    out[8], out[9] = -(ut0 - e * uth) / den, -(uth - e * ut0) / den
+
+
+@njit(cache=True)
+def wall_response(k, h, two_walls):
+    """Omega (nk, nc, 10): the wall solve per k, column beta the response to primitive beta."""
+    nc = 10 if two_walls else 5
+    npr = 10 if two_walls else 5
+    om = np.zeros((k.size, nc, 10), dtype=np.complex128)
+    p = np.zeros(10, dtype=np.complex128)
+    out = np.zeros(nc, dtype=np.complex128)
+    inv = np.zeros((k.size, 4, 4))
+    if two_walls:
+        for j in range(k.size):
+            e, kh = math.exp(-k[j] * h), k[j] * h
+            inv[j] = np.linalg.inv(np.array([[e, 0.0, 1.0, 0.0], [e, e, -1.0, 1.0],
+                                             [1.0, kh, e, kh * e],
+                                             [1.0, 1.0 + kh, -e, e * (1.0 - kh)]]))
+    for j in range(k.size):
+        for b in range(npr):
+            p[:] = 0.0
+            p[b] = 1.0
+            _reflect(k[j], h, two_walls, inv[j], p, out)
+            om[j, :, b] = out
+    return om
+
+
+@njit(cache=True)
+def bessel_table(nmax, z, j0z, j1z):
+    """J_0..J_nmax at z >= 0: (nmax + 1, nz).  Forward recurrence from J_0, J_1 (given)
+    where z > nmax (stable there), Miller's backward recurrence normalised by
+    J_0 + 2 sum J_2k = 1 below (Abramowitz & Stegun 9.1.27, 9.1.46)."""
+    out = np.zeros((nmax + 1, z.size))
+    start = 2 * ((nmax + 12 + int(math.sqrt(40.0 * (nmax + 1)))) // 2)
+    for i in range(z.size):
+        zi = z[i]
+        if zi == 0.0:
+            out[0, i] = 1.0
+            continue
+        if zi > nmax:
+            out[0, i] = j0z[i]
+            if nmax >= 1:
+                out[1, i] = j1z[i]
+            for n in range(1, nmax):
+                out[n + 1, i] = (2.0 * n / zi) * out[n, i] - out[n - 1, i]
+            continue
+        fp, f = 0.0, 1e-280
+        norm = 0.0
+        for n in range(start, 0, -1):
+            fm = (2.0 * n / zi) * f - fp
+            fp, f = f, fm
+            if n - 1 <= nmax:
+                out[n - 1, i] = f
+            if (n - 1) % 2 == 0:
+                norm += 2.0 * f if n - 1 > 0 else f
+            if abs(f) > 1e250:
+                f *= 1e-250
+                fp *= 1e-250
+                norm *= 1e-250
+                for m in range(n - 1, nmax + 1):
+                    out[m, i] *= 1e-250
+        for n in range(nmax + 1):
+            out[n, i] /= norm
+    return out
+
+
+@functools.lru_cache(maxsize=64)
+def basis_tables(deg):
+    """Sphere-independent constants of the all-sector basis of degree ``deg``:
+    labels' sector and degree, frame components (e_x, q, t) at q-angle 0 and
+    the wall moments' constants c, d_plus, d_minus of multipole.basis_data."""
+    sd = mp.basis_data(deg)
+    return {"sd": sd, "sector": sd["sector"].astype(np.int64),
+            "lvals": sd["lvals"].astype(np.int64),
+            "frame": np.stack([np.asarray(v, dtype=complex) for v in mp._frame(sd)])}
+
+
+def coefficients(bt, x, terms, a=A_RADIUS):
+    """C[b, i, j + 1] (nb, len(terms), 3): the primitive ``terms[i]`` of basis function b
+    of a sphere at height x is p(k, x) sum_j k^{l_b + j} C[b, i, j + 1]."""
+    sd, lv, frame = bt["sd"], bt["lvals"], bt["frame"]
+    fact = np.array([math.factorial(j) for j in range(int(lv.max()) + 2)], dtype=float)
+    e0 = a ** (2 + lv) / fact[lv]
+    ep1 = a ** (4 + lv) / fact[lv + 1]
+    em1 = np.where(lv > 0, a ** (2 + lv) / fact[np.maximum(lv - 1, 0)], 0.0)
+    out = np.zeros((len(lv), len(terms), 3), dtype=complex)
+    for i, (wall, kind, comp) in enumerate(terms):
+        s = -1 if wall == "lo" else 1
+        f = frame[comp]
+        if kind == "E":
+            out[:, i, 1] = e0 * sd["c"][s] * f
+        else:
+            out[:, i, 1] = x * e0 * sd["c"][s] * f
+            out[:, i, 2] = ep1 * sd["d_plus"][s] * f
+            out[:, i, 0] = em1 * sd["d_minus"][s] * f
+    return out
+
+
+@functools.lru_cache(maxsize=64)
+def _pattern(deg, terms, a):
+    """Structural non-zeros of :func:`coefficients` per basis function (height 1):
+    flat indices (nb, width) padded with -1, in the order _assemble expects."""
+    flat = np.abs(coefficients(basis_tables(deg), 1.0, terms, a)).reshape(len(basis_tables(deg)
+                                                                                ["lvals"]), -1)
+    nz = flat > 1e-15 * flat.max()
+    width = max(1, int(nz.sum(1).max()))
+    idx = np.full((flat.shape[0], width), -1, dtype=np.int64)
+    for b in range(flat.shape[0]):
+        where = np.flatnonzero(nz[b])
+        idx[b, :where.size] = where
+    return idx
+
+
+def _sparse(deg, x, terms, a):
+    """(index (nb, nz), value (nb, nz)) of the non-zero constants at height x, padded
+    with value 0 (the x-weighted moments scale with x, so the pattern holds for x > 0)."""
+    idx = _pattern(deg, terms, a)
+    flat = coefficients(basis_tables(deg), x, terms, a).reshape(idx.shape[0], -1)
+    val = np.where(idx >= 0, np.take_along_axis(flat, np.maximum(idx, 0), 1), 0.0)
+    return np.maximum(idx, 0), val
+
+
+@njit(cache=True)
+def _assemble(integrals, phase, n0, sec, lv, t_idx, t_val, s_idx, s_val, nsrc, out):
+    """out[a, b] += phase[n] sum conj(Ct) Cs I[n, m, c, beta] over the non-zero constants.
+
+    integrals (n_orders, n_m, nc, nsrc) for the orders n0, n0 + 1, ... (outside
+    them the Bessel factor vanishes), m offset by 2 (m = -2 first); the flattened
+    constant index is 3 i + (j + 1)."""
+    nb = sec.size
+    for a in range(nb):
+        for b in range(nb):
+            n = sec[a] - sec[b] - n0
+            if n < 0 or n >= phase.size:
+                continue
+            ph = phase[n]
+            lab = lv[a] + lv[b]
+            acc = 0.0 + 0.0j
+            for u in range(t_idx.shape[1]):
+                tv = t_val[a, u]
+                if tv == 0.0:
+                    break
+                c, jt = t_idx[a, u] // 3, t_idx[a, u] % 3
+                inner = 0.0 + 0.0j
+                for v in range(s_idx.shape[1]):
+                    sv = s_val[b, v]
+                    if sv == 0.0:
+                        break
+                    be, js = s_idx[b, v] // 3, s_idx[b, v] % 3
+                    inner += sv * integrals[n, lab + jt + js, c, be]
+                acc += np.conj(tv) * inner
+            out[a, b] += ph * acc
+
+
+def _height_factors(k, x, h, terms):
+    """p(k, x) per term: (nk, len(terms)), e^{-k x} (lower) or e^{k (x - h)} (upper)."""
+    lo = np.exp(-k * x)
+    hi = np.exp(k * (x - h)) if math.isfinite(h) else np.zeros_like(k)
+    return np.stack([lo if wall == "lo" else hi for wall, _, _ in terms], 1)
+
+
+def _direct_part(sd, k, wk, x, h, group, centres, a):
+    """Blocks from the k nodes with kH < SMALL_KH by the per-k reference kernel
+    (multipole.wall_source / wall_target, Bessel weight per entry): {(t, s): (nb, nb)}."""
+    nb = len(sd["labels"])
+    out = {pair: np.zeros((nb, nb), dtype=complex) for pair in group}
+    if k.size == 0:
+        return out
+    wt = wk * k / (2.0 * math.pi)
+    used = sorted({i for pair in group for i in pair})
+    src = {i: mp.wall_source(sd, k, x[i], h, a) for i in used}
+    tgt = {i: mp.wall_target(sd, k, x[i], h, a) for i in used}
+    n = sd["sector"][:, None] - sd["sector"][None, :]
+    for t, s in group:
+        kern = tgt[t] @ src[s]                                              # (nk, nb, nb)
+        rv = centres[t, 1:] - centres[s, 1:]
+        rho = float(np.hypot(*rv))
+        if rho == 0.0:
+            out[(t, s)] += np.einsum("k,kab->ab", wt, kern) * (n == 0)
+            continue
+        orders = np.arange(int(n.min()), int(n.max()) + 1)
+        fac = (1j ** orders) * np.exp(-1j * orders * math.atan2(rv[1], rv[0]))
+        bes = jv(orders[None, :], k[:, None] * rho) * fac[None, :] * wt[:, None]
+        out[(t, s)] += np.einsum("kab,kab->ab", bes[:, n - orders[0]], kern)
+    return out
+
+
+def _pair_groups(centres, h, pairs):
+    """Pairs grouped by lateral distance (rounded to 1e-12): {rho: ([pairs], s_min)}, s_min
+    the group's slowest wall-term decay length (the k rule of the group)."""
+    groups = {}
+    for t, s in pairs:
+        rv = centres[t, 1:] - centres[s, 1:]
+        rho = round(float(np.hypot(*rv)), 12)
+        xs = centres[t, 0] + centres[s, 0]
+        # slowest decay of the pair's wall terms: e^{-k(x_t + x_s)}, e^{-k(2h - x_t - x_s)}
+        # and the cross terms e^{-k(h -+ (x_t - x_s))}
+        img = min(xs, 2.0 * h - xs, h - abs(centres[t, 0] - centres[s, 0])) \
+            if math.isfinite(h) else xs
+        pr, smin = groups.get(rho, ([], math.inf))
+        groups[rho] = (pr + [(t, s)], min(smin, img))
+    return groups
+
+
+def wall_blocks(deg, centres, h, pairs, a=A_RADIUS, tol_scale=1.0):
+    """Wall-reflection Galerkin blocks {(t, s): (nb, nb)} for sphere pairs of one chain.
+
+    The per-k reference is multipole.wall_kernel summed with the Bessel
+    angular factor over multipole.k_rule.  Here each group of pairs at one
+    lateral distance rho gets its own k rule (multipole.k_rule with the group's
+    smallest image distance and rho), which is how the k integrand of those
+    pairs decays and oscillates.  h finite: two walls at 0 and h; h = inf:
+    the lower wall only.
+    """
+    bt = basis_tables(deg)
+    sec, lv = bt["sector"], bt["lvals"]
+    centres = np.asarray(centres, dtype=float)
+    x = centres[:, 0]
+    two = math.isfinite(h)
+    tterms = TARGET_TERMS if two else TARGET_TERMS_LOWER
+    sprims = SOURCE_PRIMS if two else SOURCE_PRIMS[:5]
+    nmax = int(sec.max() - sec.min())
+    mpow = np.arange(-2, 2 * deg + 3)
+    used = sorted({i for pair in pairs for i in pair})
+    consts = {i: (_sparse(deg, x[i], tterms, a), _sparse(deg, x[i], sprims, a)) for i in used}
+    out = {}
+    sd = bt["sd"]
+    for rho, (group, s_min) in _pair_groups(centres, h, pairs).items():
+        k, wk = mp.k_rule(s_min, h, deg, rho, tol_scale)
+        direct = k * h < SMALL_KH if two else np.zeros(k.size, dtype=bool)
+        near = _direct_part(sd, k[direct], wk[direct], x, h, group, centres, a)
+        k, wk = k[~direct], wk[~direct]
+        if k.size == 0:
+            out.update(near)
+            continue
+        kpow = k[None, :] ** mpow[:, None] * (wk * k / (2.0 * math.pi))[None, :]   # (n_m, nk)
+        omega = wall_response(k, float(h) if two else 0.0, two)[:, :, :len(sprims)]
+        if rho == 0.0:                                   # J_n(0) = delta_n0
+            orders = np.zeros(1, dtype=np.int64)
+            bes = np.ones((1, len(k)))
+        else:
+            orders = np.arange(-nmax, nmax + 1)
+            z = k * rho
+            jt = bessel_table(nmax, z, j0(z), j1(z))
+            bes = jt[np.abs(orders)] * np.where(orders < 0, (-1.0) ** np.abs(orders), 1.0)[:, None]
+        v = (bes[:, None, :] * kpow[None, :, :]).reshape(-1, len(k))          # (n n_m, nk)
+        heights = {i: _height_factors(k, x[i], h, tterms) for i in used}
+        heights_s = {i: _height_factors(k, x[i], h, sprims) for i in used}
+        for t, s in group:
+            (t_idx, t_val), _ = consts[t]
+            _, (s_idx, s_val) = consts[s]
+            q = (heights[t][:, :, None] * heights_s[s][:, None, :]) * omega    # (nk, nc, ns)
+            qr = q.reshape(len(k), -1)
+            integrals = (v @ qr.real + 1j * (v @ qr.imag)).reshape(
+                len(orders), len(mpow), q.shape[1], q.shape[2])
+            if rho == 0.0:
+                phase = np.ones(1, dtype=complex)
+            else:
+                rv = centres[t, 1:] - centres[s, 1:]
+                phase = (1j ** orders) * np.exp(-1j * orders * math.atan2(rv[1], rv[0]))
+            blk = near[(t, s)]
+            _assemble(integrals, phase, int(orders[0]), sec, lv, t_idx, t_val, s_idx, s_val,
+                      q.shape[2], blk)
+            out[(t, s)] = blk
+    return out

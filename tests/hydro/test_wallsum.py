@@ -1,0 +1,99 @@
+"""The fast wall sums (chainslit.hydro.wallsum) against the per-k multipole reference.
+
+Independent truth: the per-k kernel of chainslit.hydro.multipole (wall_source /
+wall_target, multiplied per k node and weighted per entry by the Bessel
+angular factor, which test_multichain checks against brute-force angular
+quadrature), summed on one global k rule; the per-sector single-sphere
+resistance of multipole; scipy's Bessel functions.
+"""
+import math
+
+import numpy as np
+import pytest
+from scipy.special import j0, j1, jv
+
+import chainslit
+from chainslit.chain.geometry import orientation, sphere_centres
+from chainslit.hydro import multichain as mc
+from chainslit.hydro import multipole as mp
+from chainslit.hydro import wallsum as ws
+
+
+def reference_wall_blocks(deg, centres, h, pairs, a=0.5, tol_scale=1.0):
+    """Per-k reference: one k grid for all pairs, kernel per node, Bessel weight per entry."""
+    sd = mp.basis_data(deg)
+    x = centres[:, 0]
+    s_min = 2.0 * (min(x.min(), h - x.max()) if math.isfinite(h) else x.min())
+    rho_max = max(float(np.hypot(*(centres[t, 1:] - centres[s, 1:]))) for t, s in pairs)
+    k, wk = mp.k_rule(s_min, h, deg, rho_max, tol_scale)
+    wt = wk * k / (2.0 * math.pi)
+    n = sd["sector"][:, None] - sd["sector"][None, :]
+    orders = np.arange(int(n.min()), int(n.max()) + 1)
+    out = {}
+    for t, s in pairs:
+        kern = mp.wall_kernel(sd, k, x[t], x[s], h, a)
+        rv = centres[t, 1:] - centres[s, 1:]
+        fac = (1j ** orders) * np.exp(-1j * orders * math.atan2(rv[1], rv[0]))
+        bes = jv(orders[None, :], k[:, None] * float(np.hypot(*rv))) * fac[None, :] * wt[:, None]
+        out[(t, s)] = np.einsum("kab,kab->ab", bes[:, n - orders[0]], kern)
+    return out
+
+
+@pytest.mark.parametrize("nmax", [4, 8, 16])
+def test_bessel_table_matches_scipy(nmax):
+    z = np.concatenate([[0.0], np.geomspace(1e-6, 1.0, 40), np.linspace(1.0, 250.0, 400)])
+    got = ws.bessel_table(nmax, z, j0(z), j1(z))
+    ref = jv(np.arange(nmax + 1)[:, None], z[None, :])
+    assert np.abs(got - ref).max() < 5e-15        # |J_n| <= 1: absolute; measured 3.8e-15
+
+
+_CASES = [(3, 5, 7.0, 1.3, (0.3, 0.6)), (2, 3, 3.0, 1.0, (0.2, -0.5)), (3, 2, math.inf, 0.8, (0.1, 0.3)),
+          (5, 3, 4.0, 1.2, (0.5, 0.5)), (7, 2, 2.5, 0.9, (0.3, 0.0)), (3, 4, 100.0, 1.101, (0.4, 0.2)),
+          (1, 3, 1.2 * 3, 1.6, (0.9, 0.1)), (3, 3, 3.0, 1.5, (1.0, 0.0))]
+
+
+@pytest.mark.parametrize("deg, n, h, x, pxy", _CASES)
+def test_blocks_match_the_per_k_reference(deg, n, h, x, pxy):
+    """Every block of every pair (p = (p_x, p_y, p_z), p_z >= 0), a vertical chain (rho = 0) and
+    one wall included; measured <= 2e-12
+    relative to the largest entry (the two sums differ only in their k grids and order)."""
+    p = np.array([*pxy, math.sqrt(max(0.0, 1.0 - pxy[0] ** 2 - pxy[1] ** 2))])
+    centres = sphere_centres(n, x, p)
+    pairs = [(t, s) for t in range(n) for s in range(t + 1)]
+    ref = reference_wall_blocks(deg, centres, h, pairs)
+    got = ws.wall_blocks(deg, centres, h, pairs)
+    scale = max(np.abs(ref[q]).max() for q in pairs)
+    assert max(np.abs(got[q] - ref[q]).max() for q in pairs) < 1e-10 * scale
+
+
+def _response(n, h, x, p, L, reference):
+    saved = (mc.wall_blocks, mc.single_wall_resistance)
+    if reference:
+        mc.wall_blocks, mc.single_wall_resistance = reference_wall_blocks, mp.single_wall_resistance
+    try:
+        r = chainslit.chain_response(n, h, x, p, model="slit-multipole", L=L)
+    finally:
+        mc.wall_blocks, mc.single_wall_resistance = saved
+    return np.concatenate([r.U, r.Omega, r.S.ravel()])
+
+
+@pytest.mark.parametrize("n, h, x, p", [
+    (1, 1.3, 0.6, (1.0, 0.0, 0.0)), (2, 4.0, 1.3, orientation(1.0, 0.7)),
+    (5, 6.0, 2.0, orientation(0.4, 1.9)), (3, 3.5, 1.6, orientation(1.4, 0.3)),
+    (3, 5.0, 0.5 + math.sin(1.0) + 1e-8, orientation(1.0, 0.0)),
+    (4, 100.0, 1.101, (0.4, 0.2, math.sqrt(0.8))), (2, 2.5, 0.9, (0.3, 0.0, math.sqrt(0.91)))])
+@pytest.mark.parametrize("L", [3, 4, 6])
+def test_chain_response_matches_the_reference_engine(n, h, x, p, L):
+    """U, Omega, S of slit-multipole with the fast sums against the same model on the per-k
+    reference and the per-sector single-wall resistance; measured <= 4e-14 of max |S|."""
+    p = np.asarray(p, dtype=float)
+    fast, ref = _response(n, h, x, p, L, False), _response(n, h, x, p, L, True)
+    assert np.abs(fast - ref).max() < 1e-10 * np.abs(ref[6:]).max()
+
+
+def test_fast_single_wall_resistance_is_the_per_sector_one():
+    for L in (2, 4, 7):
+        for height in (0.5 + 1e-6, 0.6, 2.0):
+            fast = mc.single_wall_resistance(L, height)
+            ref = mp.single_wall_resistance(L, height)
+            assert np.abs(fast - ref).max() < 1e-10 * np.abs(ref).max()
