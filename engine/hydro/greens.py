@@ -25,6 +25,7 @@ Swan & Brady, Phys. Fluids 19:113306, 2007 for the operator forms).
 Output blocks follow chainslit.hydro.fts: 11x11 real, V = (U, Omega, -E5) per unit
 (F, T, S5) exerted on the fluid.
 """
+import functools
 import math
 
 import numpy as np
@@ -413,6 +414,11 @@ def k_nodes(s_min, rho, h, order=12, tol_scale=1.0):
     return graded_panels(50.0 / s_min, s_min, rho, h, order, tol_scale, 0.05, 6.0)
 
 
+@functools.lru_cache(maxsize=16)
+def _gauss_legendre(order):
+    return np.polynomial.legendre.leggauss(order)
+
+
 def graded_panels(kmax, s_min, rho, h, order, tol_scale, floor, cap):
     """Gauss–Legendre panels on [0, kmax] of width min(max(k, 0.5/H, floor/s_min),
     cap/s_min, 2 pi/rho) / tol_scale: (nodes, weights)."""
@@ -426,7 +432,7 @@ def graded_panels(kmax, s_min, rho, h, order, tol_scale, floor, cap):
         k = min(k + w / tol_scale, kmax)
         edges.append(k)
     edges = np.asarray(edges)
-    gx, gw = _GL12 if order == 12 else np.polynomial.legendre.leggauss(order)
+    gx, gw = _GL12 if order == 12 else _gauss_legendre(order)
     lo, hi = edges[:-1, None], edges[1:, None]
     nodes = (0.5 * (hi - lo) * gx + 0.5 * (hi + lo)).ravel()
     weights = (0.5 * (hi - lo) * gw).ravel()

@@ -44,11 +44,12 @@ TARGET_TERMS = (("lo", "E", 0), ("lo", "X", 0), ("hi", "E", 0), ("hi", "X", 0),
                 ("lo", "E", 2), ("hi", "E", 2))
 """Wall terms c (two walls): (wall of the height factor, moment, frame component 0 e_x, 1 q, 2 t)."""
 TARGET_TERMS_LOWER = (("lo", "E", 0), ("lo", "X", 0), ("lo", "E", 1), ("lo", "X", 1), ("lo", "E", 2))
-SMALL_KH = 0.3
+SMALL_KH = 0.1
 """Below k H = SMALL_KH the two-wall poloidal system is nearly singular (determinant
 ~ (kH)^4 / 3): the responses to single primitives, summed afterwards, then lose accuracy
-(8e-12 relative in S measured, against 3e-14 when those nodes use the per-k kernel of the
-combined moments with a pivoted solve, as here; a few nodes per call)."""
+(measured at H = 3.5: 8e-12 relative in S with no such nodes, 7e-13 below kH = 0.03,
+3e-14 below 0.1, where those nodes use the per-k kernel of the combined moments with a
+pivoted solve, as here; a few nodes per call)."""
 SOURCE_PRIMS = (("lo", "E", 0), ("lo", "E", 1), ("lo", "E", 2), ("lo", "X", 0), ("lo", "X", 1),
                 ("hi", "E", 0), ("hi", "E", 1), ("hi", "E", 2), ("hi", "X", 0), ("hi", "X", 1))
 """Source primitives beta; the lower-wall problem uses the first five."""
@@ -90,6 +91,29 @@ def _reflect(k, h, two_walls, inv, p, out):
 
 
 @njit(cache=True)
+def _poloidal_inverse(K, out):
+    """Inverse of multipole.wall_source's poloidal matrix at K = kH (into out (4, 4)):
+    the closed-form adjugate over the determinant (E^2 - 1 - 2EK)(E^2 - 1 + 2EK), E = e^{-K}
+    (no allocation; used for kH >= SMALL_KH, where it is well conditioned)."""
+    E = math.exp(-K)
+    E2 = E * E
+    m1 = math.expm1(-2.0 * K)
+    g = m1 + 2.0 * K
+    det = (m1 - 2.0 * E * K) * (m1 + 2.0 * E * K)
+    out[0, 0], out[0, 1] = E * (m1 - 2.0 * K * K - 2.0 * K), -2.0 * E * K * K
+    out[0, 2], out[0, 3] = K * (E2 + 1.0) - m1, K * m1
+    out[1, 0], out[1, 1] = -E * (m1 - 2.0 * K), E * g
+    out[1, 2], out[1, 3] = -2.0 * E2 * K + m1, -g - 2.0 * K * m1
+    out[2, 0], out[2, 1] = -2.0 * E2 * K * K + 2.0 * E2 * K - m1, 2.0 * E2 * K * K
+    out[2, 2], out[2, 3] = -E * (K * (E2 + 1.0) - m1), -E * K * m1
+    out[3, 0], out[3, 1] = 2.0 * E2 * K - m1, -g - 2.0 * K * m1
+    out[3, 2], out[3, 3] = E * (m1 - 2.0 * K), E * g
+    for r in range(4):
+        for c in range(4):
+            out[r, c] /= det
+
+
+@njit(cache=True)
 def wall_response(k, h, two_walls):
     """Omega (nk, nc, 10): the wall solve per k, column beta the response to primitive beta."""
     nc = 10 if two_walls else 5
@@ -100,10 +124,7 @@ def wall_response(k, h, two_walls):
     inv = np.zeros((k.size, 4, 4))
     if two_walls:
         for j in range(k.size):
-            e, kh = math.exp(-k[j] * h), k[j] * h
-            inv[j] = np.linalg.inv(np.array([[e, 0.0, 1.0, 0.0], [e, e, -1.0, 1.0],
-                                             [1.0, kh, e, kh * e],
-                                             [1.0, 1.0 + kh, -e, e * (1.0 - kh)]]))
+            _poloidal_inverse(k[j] * h, inv[j])
     for j in range(k.size):
         for b in range(npr):
             p[:] = 0.0
@@ -186,35 +207,38 @@ def coefficients(bt, x, terms, a=A_RADIUS):
 
 @functools.lru_cache(maxsize=64)
 def _pattern(deg, terms, a):
-    """Structural non-zeros of :func:`coefficients` per basis function (height 1):
-    flat indices (nb, width) padded with -1, in the order _assemble expects."""
-    flat = np.abs(coefficients(basis_tables(deg), 1.0, terms, a)).reshape(len(basis_tables(deg)
-                                                                                ["lvals"]), -1)
+    """Structural non-zeros of :func:`coefficients` per basis function: flat indices
+    (nb, width) padded with -1, in the order _assemble expects, and the values at
+    heights 0 and 1 there (the constants are affine in the height)."""
+    bt = basis_tables(deg)
+    c0, c1 = (coefficients(bt, xv, terms, a).reshape(len(bt["lvals"]), -1) for xv in (0.0, 1.0))
+    flat = np.abs(c1)
     nz = flat > 1e-15 * flat.max()
     width = max(1, int(nz.sum(1).max()))
     idx = np.full((flat.shape[0], width), -1, dtype=np.int64)
     for b in range(flat.shape[0]):
         where = np.flatnonzero(nz[b])
         idx[b, :where.size] = where
-    return idx
+    pad = idx < 0
+    v0 = np.where(pad, 0.0, np.take_along_axis(c0, np.maximum(idx, 0), 1))
+    v1 = np.where(pad, 0.0, np.take_along_axis(c1, np.maximum(idx, 0), 1))
+    return np.maximum(idx, 0), v0, v1 - v0
 
 
 def _sparse(deg, x, terms, a):
     """(index (nb, nz), value (nb, nz)) of the non-zero constants at height x, padded
-    with value 0 (the x-weighted moments scale with x, so the pattern holds for x > 0)."""
-    idx = _pattern(deg, terms, a)
-    flat = coefficients(basis_tables(deg), x, terms, a).reshape(idx.shape[0], -1)
-    val = np.where(idx >= 0, np.take_along_axis(flat, np.maximum(idx, 0), 1), 0.0)
-    return np.maximum(idx, 0), val
+    with value 0 (a real zero cannot occur: the pattern is structural)."""
+    idx, v0, slope = _pattern(deg, terms, a)
+    return idx, v0 + x * slope
 
 
 @njit(cache=True)
-def _assemble(integrals, phase, n0, sec, lv, t_idx, t_val, s_idx, s_val, nsrc, out):
-    """out[a, b] += phase[n] sum conj(Ct) Cs I[n, m, c, beta] over the non-zero constants.
+def _assemble(integrals, cb_index, phase, n0, sec, lv, t_idx, t_val, s_idx, s_val, nsrc, out):
+    """out[a, b] += phase[n] sum conj(Ct) Cs I[n, m, (c, beta)] over the non-zero constants.
 
-    integrals (n_orders, n_m, nc, nsrc) for the orders n0, n0 + 1, ... (outside
-    them the Bessel factor vanishes), m offset by 2 (m = -2 first); the flattened
-    constant index is 3 i + (j + 1)."""
+    integrals (n_orders, n_m, n_cb) for the orders n0, n0 + 1, ... (outside them
+    the Bessel factor vanishes), m = 0, 1, ...; (c, beta) -> cb_index[c nsrc + beta]
+    (-1: no coupling); the flattened constant index is 3 i + (j + 1)."""
     nb = sec.size
     for a in range(nb):
         for b in range(nb):
@@ -235,7 +259,9 @@ def _assemble(integrals, phase, n0, sec, lv, t_idx, t_val, s_idx, s_val, nsrc, o
                     if sv == 0.0:
                         break
                     be, js = s_idx[b, v] // 3, s_idx[b, v] % 3
-                    inner += sv * integrals[n, lab + jt + js, c, be]
+                    col = cb_index[c * nsrc + be]
+                    if col >= 0:
+                        inner += sv * integrals[n, lab + jt + js - 2, col]
                 acc += np.conj(tv) * inner
             out[a, b] += ph * acc
 
@@ -247,20 +273,18 @@ def _height_factors(k, x, h, terms):
     return np.stack([lo if wall == "lo" else hi for wall, _, _ in terms], 1)
 
 
-def _direct_part(sd, k, wk, x, h, group, centres, a):
+def _direct_part(sd, k, wk, fields, group, centres):
     """Blocks from the k nodes with kH < SMALL_KH by the per-k reference kernel
-    (multipole.wall_source / wall_target, Bessel weight per entry): {(t, s): (nb, nb)}."""
+    (multipole.wall_source / wall_target, Bessel weight per entry): {(t, s): (nb, nb)}.
+    fields[i] = (source, target) of sphere i on these nodes."""
     nb = len(sd["labels"])
     out = {pair: np.zeros((nb, nb), dtype=complex) for pair in group}
     if k.size == 0:
         return out
     wt = wk * k / (2.0 * math.pi)
-    used = sorted({i for pair in group for i in pair})
-    src = {i: mp.wall_source(sd, k, x[i], h, a) for i in used}
-    tgt = {i: mp.wall_target(sd, k, x[i], h, a) for i in used}
     n = sd["sector"][:, None] - sd["sector"][None, :]
     for t, s in group:
-        kern = tgt[t] @ src[s]                                              # (nk, nb, nb)
+        kern = fields[t][1] @ fields[s][0]                                  # (nk, nb, nb)
         rv = centres[t, 1:] - centres[s, 1:]
         rho = float(np.hypot(*rv))
         if rho == 0.0:
@@ -308,21 +332,35 @@ def wall_blocks(deg, centres, h, pairs, a=A_RADIUS, tol_scale=1.0):
     tterms = TARGET_TERMS if two else TARGET_TERMS_LOWER
     sprims = SOURCE_PRIMS if two else SOURCE_PRIMS[:5]
     nmax = int(sec.max() - sec.min())
-    mpow = np.arange(-2, 2 * deg + 3)
+    mpow = np.arange(0, 2 * deg + 3)        # m = l_a + l_b + j + j' >= 0 (j = -1 needs l >= 1)
     used = sorted({i for pair in pairs for i in pair})
     consts = {i: (_sparse(deg, x[i], tterms, a), _sparse(deg, x[i], sprims, a)) for i in used}
-    out = {}
     sd = bt["sd"]
+    rules = {}
     for rho, (group, s_min) in _pair_groups(centres, h, pairs).items():
         k, wk = mp.k_rule(s_min, h, deg, rho, tol_scale)
-        direct = k * h < SMALL_KH if two else np.zeros(k.size, dtype=bool)
-        near = _direct_part(sd, k[direct], wk[direct], x, h, group, centres, a)
-        k, wk = k[~direct], wk[~direct]
+        small = k * h < SMALL_KH if two else np.zeros(k.size, dtype=bool)
+        rules[rho] = (group, k, wk, small)
+    # the few small-k nodes of all groups: each sphere's per-k fields once, on their union
+    k_small = np.concatenate([r[1][r[3]] for r in rules.values()])
+    fields = {i: (mp.wall_source(sd, k_small, x[i], h, a), mp.wall_target(sd, k_small, x[i], h, a))
+              for i in used} if k_small.size else {}
+    out, lo = {}, 0
+    for rho, (group, k, wk, small) in rules.items():
+        m_small = int(small.sum())
+        part = {i: (f[0][lo:lo + m_small], f[1][lo:lo + m_small]) for i, f in fields.items()}
+        near = _direct_part(sd, k[small], wk[small], part, group, centres)
+        lo += m_small
+        k, wk = k[~small], wk[~small]
         if k.size == 0:
             out.update(near)
             continue
         kpow = k[None, :] ** mpow[:, None] * (wk * k / (2.0 * math.pi))[None, :]   # (n_m, nk)
         omega = wall_response(k, float(h) if two else 0.0, two)[:, :, :len(sprims)]
+        cb = np.flatnonzero(np.abs(omega).max(0).ravel() > 0)       # couplings (c, beta) present
+        cb_index = np.full(omega.shape[1] * omega.shape[2], -1, dtype=np.int64)
+        cb_index[cb] = np.arange(cb.size)
+        omega = omega.reshape(len(k), -1)[:, cb]
         if rho == 0.0:                                   # J_n(0) = delta_n0
             orders = np.zeros(1, dtype=np.int64)
             bes = np.ones((1, len(k)))
@@ -332,22 +370,23 @@ def wall_blocks(deg, centres, h, pairs, a=A_RADIUS, tol_scale=1.0):
             jt = bessel_table(nmax, z, j0(z), j1(z))
             bes = jt[np.abs(orders)] * np.where(orders < 0, (-1.0) ** np.abs(orders), 1.0)[:, None]
         v = (bes[:, None, :] * kpow[None, :, :]).reshape(-1, len(k))          # (n n_m, nk)
-        heights = {i: _height_factors(k, x[i], h, tterms) for i in used}
-        heights_s = {i: _height_factors(k, x[i], h, sprims) for i in used}
-        for t, s in group:
+        ht = {i: _height_factors(k, x[i], h, tterms) for i in used}
+        hs = {i: _height_factors(k, x[i], h, sprims) for i in used}
+        nsrc = len(sprims)
+        cols = [(ht[t][:, :, None] * hs[s][:, None, :]).reshape(len(k), -1)[:, cb] * omega
+                for t, s in group]
+        q = np.concatenate(cols, 1)                                          # (nk, pairs ncb)
+        ints = (v @ q.real + 1j * (v @ q.imag)).reshape(len(orders), len(mpow), len(group), cb.size)
+        for g, (t, s) in enumerate(group):
             (t_idx, t_val), _ = consts[t]
             _, (s_idx, s_val) = consts[s]
-            q = (heights[t][:, :, None] * heights_s[s][:, None, :]) * omega    # (nk, nc, ns)
-            qr = q.reshape(len(k), -1)
-            integrals = (v @ qr.real + 1j * (v @ qr.imag)).reshape(
-                len(orders), len(mpow), q.shape[1], q.shape[2])
             if rho == 0.0:
                 phase = np.ones(1, dtype=complex)
             else:
                 rv = centres[t, 1:] - centres[s, 1:]
                 phase = (1j ** orders) * np.exp(-1j * orders * math.atan2(rv[1], rv[0]))
             blk = near[(t, s)]
-            _assemble(integrals, phase, int(orders[0]), sec, lv, t_idx, t_val, s_idx, s_val,
-                      q.shape[2], blk)
+            _assemble(np.ascontiguousarray(ints[:, :, g]), cb_index, phase, int(orders[0]), sec,
+                      lv, t_idx, t_val, s_idx, s_val, nsrc, blk)
             out[(t, s)] = blk
     return out
