@@ -5,12 +5,17 @@
     python scripts/build_tables.py --only 2:4 5:6    # a subset
     python scripts/build_tables.py --demo            # only the small demonstration table
     python scripts/build_tables.py --benchmark 5:6   # one table serially and on a LocalCluster
+    python scripts/build_tables.py --converged       # also the converged (certified) tables
 
 Every table is one ``chainslit tabulate --n N --h H`` with the default model
 (slit-fts with its default options) and the default resolution (finer where
 RESOLUTION says so); this script
 holds no physics, only the list.  Builds resume: rerunning computes only the
-tiles that are missing.  One LocalCluster is shared by all tables.
+tiles that are missing.  One LocalCluster is shared by all tables.  With
+``--converged`` each slit-fts table is followed by its converged table
+(chainslit.tables.converged: the multipole correction and the certificate),
+which resumes too (coarse tiles and reference answers are kept in the user
+table directory's work/ folder).
 """
 import argparse
 import sys
@@ -19,7 +24,7 @@ import time
 from pathlib import Path
 
 from chainslit.tables import build as tablebuild
-from chainslit.tables import executors
+from chainslit.tables import converged, executors
 from chainslit.tables import store as tablestore
 
 TABLE1_H = (1.01, 1.05, 1.2, 1.6, 2.4, 3.5, 7.0, 10.0)
@@ -28,7 +33,7 @@ TABLE1_H = (1.01, 1.05, 1.2, 1.6, 2.4, 3.5, 7.0, 10.0)
 DEMO = (1, 2.4)
 """The demonstration table kept in the repository (seconds to build)."""
 
-SIZE_BUDGET_MB = 40.0
+SIZE_BUDGET_MB = 60.0
 
 RESOLUTION = {(2, 100.0): "72x88"}
 """Tables that need more than the default resolution to meet the 1e-4 target (docs/tables.md)
@@ -48,6 +53,7 @@ def shipped():
     items += [(n, _ratio_h(n, r)) for r in (1.2, 1.5, 2.0, 3.0, 4.0) for n in range(2, 6)]
     items += [(n, 100.0) for n in range(1, 6)]
     items += [(5, 7.0)]  # the paper's N = 5, H = 7 scenes (Figs. 16-17) and benchmarks
+    items += [(n, _ratio_h(n, 1.1)) for n in range(2, 6)]  # jammed slits of Fig. 11
     out = []
     for n, h in items:
         if (n, h) not in out:
@@ -101,6 +107,8 @@ def main(argv=None):
                         help="time one table serially and on a LocalCluster")
     parser.add_argument("--workers", type=int, default=None, help="LocalCluster workers")
     parser.add_argument("--check-samples", type=int, default=1000)
+    parser.add_argument("--converged", action="store_true",
+                        help="after each slit-fts table, build and certify its converged table")
     args = parser.parse_args(argv)
     if args.list:
         for n, h in shipped():
@@ -124,6 +132,15 @@ def main(argv=None):
             summary = (rep["errors"] or {}).get("summary", {})
             print(f"n={n} h={h:g}: {len(rep['computed'])}/{rep['tiles']} tiles in "
                   f"{time.perf_counter() - start:.1f} s; max error {summary}", flush=True)
+            if args.converged:
+                start = time.perf_counter()
+                rep = converged.build_converged(n, h, base=rep["path"], out=out, scheduler=client,
+                                                progress=False)
+                cert = rep["certificate"]
+                print(f"n={n} h={h:g} converged: {time.perf_counter() - start:.1f} s; "
+                      f"certificate {cert['errors']} (L_ref {cert['reference']['L']}, its change "
+                      f"{cert['reference']['change_from_L_minus_1']}), met {cert['met']}",
+                      flush=True)
     manifest = tablestore.write_manifest(out)
     size = manifest["total_bytes"] / 1e6
     print(f"{len(manifest['tables'])} tables, {size:.1f} MB (budget {SIZE_BUDGET_MB:g} MB), "

@@ -102,7 +102,13 @@ def make_grid(n, h, resolution=None, lubricated=False):
     """The :class:`TableGrid` of a table from its ``resolution`` (see :func:`parse_resolution`).
 
     Tilt grading defaults: :data:`TILT_GRADING` (by whether the squeeze is active).
+    A :class:`TableGrid` is returned as it is (its n and h must match).
     """
+    if isinstance(resolution, TableGrid):
+        if resolution.n != n or not math.isclose(resolution.h, h, rel_tol=1e-12):
+            raise ValueError(f"resolution: grid is for n = {resolution.n}, h = {resolution.h:g}, "
+                             f"not n = {n}, h = {h:g}")
+        return resolution
     kw = (parse_resolution(resolution, n, lubricated) if not isinstance(resolution, dict)
           else dict(resolution))
     grading = dict(TILT_GRADING[bool(lubricated)])

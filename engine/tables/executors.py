@@ -59,11 +59,15 @@ def executor(scheduler=None, workers=None, threads_per_worker=1):
     ----------
     scheduler : None (a LocalCluster of worker processes), "serial" (this
         process), "threads" (a LocalCluster with processes=False), an address
-        ``tcp://host:port`` of a running scheduler, or a distributed.Client.
+        ``tcp://host:port`` of a running scheduler, a distributed.Client, or an
+        executor this function yielded (reused as it is).
     workers : int, LocalCluster workers (default: the CPU count).
     """
     if scheduler == "serial":
         yield SerialExecutor()
+        return
+    if isinstance(scheduler, (SerialExecutor, DaskExecutor)):    # one that is already open
+        yield scheduler
         return
     from distributed import Client
 

@@ -314,9 +314,21 @@ def manifest_entry(path):
         "grid": {k: attrs["grid"][k] for k in ("n_gap", "n_tilt", "eps_min")},
         "sha256": checksum(path), "bytes": store_bytes(path),
         "build_seconds": attrs.get("build", {}).get("seconds"),
-        "max_error": err.get("summary"), "command": attrs.get("command"),
+        "max_error": err.get("summary"), "certificate": _certificate_summary(attrs),
+        "construction": (attrs.get("construction") or {}).get("method"),
+        "command": attrs.get("command"),
         "engine_version": attrs.get("engine_version"), "git_commit": attrs.get("git_commit"),
     })
+
+
+def _certificate_summary(attrs):
+    """The manifest's short form of a store's certificate (None when it has none)."""
+    cert = attrs.get("certificate")
+    if not cert:
+        return None
+    return {"errors": cert["errors"], "reference_L": cert["reference"]["L"],
+            "reference_change": cert["reference"]["change_from_L_minus_1"],
+            "targets": cert["targets"], "met": cert["met"]}
 
 
 def write_manifest(directory):
