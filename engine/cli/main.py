@@ -101,12 +101,18 @@ def run_response(args):
         selection = f"picked model {pick['method']}{shown}: {pick['reason']}"
     args.model = args.model or "slit-fts"
     start = time.perf_counter()
-    resp = chainslit.chain_response(args.n, args.h, args.x, p, model=args.model, **options)
+    if args.model == "converged table":
+        table = chainslit.open_table(args.n, args.h)
+        U, Omega, S = table.response(args.x, p)
+        args.model = f"converged table {table.path.name}"
+    else:
+        resp = chainslit.chain_response(args.n, args.h, args.x, p, model=args.model, **options)
+        U, Omega, S = resp.U, resp.Omega, resp.S
     seconds = time.perf_counter() - start
 
-    U = np.asarray(resp.U, dtype=float)
-    Omega = np.asarray(resp.Omega, dtype=float)
-    S = np.asarray(resp.S, dtype=float)
+    U = np.asarray(U, dtype=float)
+    Omega = np.asarray(Omega, dtype=float)
+    S = np.asarray(S, dtype=float)
     U_rel = U - np.array([0.0, args.x, 0.0])
     S_norm = S / S_INF
     sxy = S_norm[0, 1]

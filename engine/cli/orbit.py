@@ -21,8 +21,10 @@ def add_orbit_arguments(parser):
                         help="coefficient table (default) or the direct engine (slow)")
     parser.add_argument("--table-dir", default=None,
                         help="directory of tables (default: the shipped tables/)")
-    parser.add_argument("--model", default="slit-fts",
-                        help="hydrodynamic model (default %(default)s)")
+    parser.add_argument("--model", default=None,
+                        help="hydrodynamic model (default: with --source table the best table "
+                             "there is, converged where one exists, else slit-fts; with "
+                             "--source direct slit-fts)")
     parser.add_argument("--option", action="append", metavar="KEY=VALUE", default=[],
                         help="model option, repeatable")
     add_order_argument(parser)
@@ -65,7 +67,7 @@ def run_orbit(args):
     if args.source == "table":
         source = open_table(args.n, args.h, path=args.table_dir, model=args.model, **options)
     else:
-        source = Direct(args.n, args.h, model=args.model, **options)
+        source = Direct(args.n, args.h, model=args.model or "slit-fts", **options)
     p0 = start_state(args.theta, args.phi)
     orbit = replay(source, args.x, p0, args.t_end, periods=args.periods or None, rtol=args.rtol,
                    atol=args.atol, gap_floor=args.gap_floor)

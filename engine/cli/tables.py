@@ -14,9 +14,10 @@ def _options(args):
     return model_options(args)
 
 
-def _add_model_arguments(parser):
-    parser.add_argument("--model", default="slit-fts",
-                        help="hydrodynamic model (see 'chainslit models'); default %(default)s")
+def _add_model_arguments(parser, default="slit-fts"):
+    parser.add_argument("--model", default=default,
+                        help="hydrodynamic model (see 'chainslit models'); default "
+                             + (default or "the best table there is: converged, else slit-fts"))
     parser.add_argument("--option", action="append", metavar="KEY=VALUE", default=[],
                         help="model option, repeatable (e.g. --option lubrication=false); "
                              "recorded in the store")
@@ -50,6 +51,24 @@ def add_tabulate_arguments(parser):
                              "default %(default)s")
     parser.add_argument("--seed", type=int, default=0, help="seed of the check samples")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    parser.add_argument("--converged", action="store_true",
+                        help="after the slit-fts table, build its converged table: the "
+                             "slit-multipole correction on a coarse grid and the certificate "
+                             "(chainslit.tables.converged); --model must be slit-fts")
+
+
+def _print_certificate(cert):
+    if not cert:
+        print("certificate: none (not a converged table)")
+        return
+    ref = cert["reference"]
+    print(f"certificate vs slit-multipole L={ref['L']} ({cert['samples']['count']} + "
+          f"{cert['samples']['near_contact']} near-contact samples):")
+    for key, unit in cert["units"].items():
+        print(f"  {key:<6} max {cert['errors'][key]:.3g}  (target {cert['targets'][key]:g}, "
+              f"{unit}); the reference's own change from L={ref['L'] - 1}: "
+              f"{ref['change_from_L_minus_1'][key]:.3g}")
+    print(f"  targets met: {'yes' if cert['met'] else 'NO'}")
 
 
 def _print_errors(errors):
@@ -103,6 +122,17 @@ def run_tabulate(args):
               f"({'resumed' if rep['resumed'] else 'new'}) on {rep['executor']}")
         print(f"time      {rep['seconds']:.1f} s")
     _print_errors(rep["errors"])
+    if args.converged:
+        from chainslit.tables.converged import build_converged
+
+        if args.model != "slit-fts" or args.option:
+            raise ValueError("--converged corrects the default slit-fts table: give no --model "
+                             "or --option with it")
+        conv = build_converged(args.n, args.h, base=rep["path"], out=rep["path"].parent,
+                               scheduler=args.scheduler, workers=args.workers,
+                               progress=not args.no_progress)
+        print(f"converged {conv['path']} ({conv['seconds']:.1f} s)")
+        _print_certificate(conv["certificate"])
     return 0
 
 
@@ -118,7 +148,7 @@ def add_table_arguments(parser):
     parser.add_argument("--h", type=float, default=None, help="wall separation (with --n)")
     parser.add_argument("--path", default=None,
                         help="directory of stores (default: the shipped tables/)")
-    _add_model_arguments(parser)
+    _add_model_arguments(parser, default=None)
     parser.add_argument("--json", action="store_true", help="info/list: print JSON")
     parser.add_argument("--samples", type=int, default=1000, help="check: random configurations")
     parser.add_argument("--seed", type=int, default=0, help="check: seed")
@@ -144,8 +174,10 @@ def _target_store(args):
         return path
     if args.n is None or args.h is None:
         raise ValueError("give a store path or both --n and --h")
-    return tables.open_table(args.n, args.h, path=args.path, model=args.model,
-                             **_options(args)).path
+    options = _options(args)
+    if args.model is None:
+        return tables.open_table(args.n, args.h, path=args.path, **options).path
+    return tables.open_table(args.n, args.h, path=args.path, model=args.model, **options).path
 
 
 def run_table(args):
@@ -205,8 +237,16 @@ def _info(path, as_json):
         ("checksum", "not in a manifest" if not listed else ("matches the manifest" if ok
                                                              else "DIFFERS from the manifest")),
     ]
+    cons = attrs.get("construction")
+    if cons:
+        rows.append(("built as", f"{cons['method']}: base {cons['base']['name']} + slit-multipole "
+                                 f"L={cons['L']} correction on {cons['correction_grid']['n_gap']}x"
+                                 f"{cons['correction_grid']['n_tilt']} nodes"))
     for label, text in rows:
         print(f"{label:<10}{text}")
+    if cons:
+        _print_certificate(attrs.get("certificate"))
+        return 0
     _print_errors(attrs.get("interpolation_error"))
     return 0
 
@@ -223,6 +263,22 @@ def _check(path, args):
     listed, ok = tablestore.verify_checksum(path)
     if listed:
         print(f"checksum  {'matches the manifest' if ok else 'DIFFERS from the manifest'}")
+    if table.meta.get("construction"):
+        from chainslit.tables.converged import certify
+
+        stored = table.meta.get("certificate")
+        print("stored certificate:")
+        _print_certificate(stored)
+        count = max(200, args.samples if args.samples != 1000 else 200)
+        cert = certify(path, count=count, near=50, seed=args.seed, scheduler=args.scheduler,
+                       workers=args.workers, write=args.write, cache=False)
+        print("measured now:")
+        _print_certificate(cert)
+        if args.write:
+            if listed:
+                tablestore.write_manifest(path.parent)
+            print(f"written into {path}")
+        return 0 if cert["met"] else 1
     with executor(args.scheduler, args.workers) as ex:
         errors = tablecheck.measure_errors(table, count=args.samples, seed=args.seed,
                                            executor=ex, progress=True)

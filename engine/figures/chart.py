@@ -19,7 +19,7 @@ def plot(rows, path):
     """Log-log chart of cost against error, one labelled marker per method/setting."""
     plt = pyplot()
     fig, ax = plt.subplots(figsize=(10, 7))
-    markers = {"model": "o", "table": "s", "orbit": "^", "ensemble": "D"}
+    markers = {"model": "o", "table": "s", "orbit": "^", "ensemble": "D", "certified": "*"}
     floor = 1e-17  # an error of exactly 0 is drawn at the floor
     for label, group in _groups(rows):
         kind = group[0]["kind"]
@@ -39,13 +39,16 @@ def plot(rows, path):
                 text = r["scene"]
             elif kind == "table" or r["method"] in ("table replay", "ensemble"):
                 text = r["setting"]
+            elif kind == "certified":
+                text = r["scene"].replace("table ", "")
             else:
                 text = f"{r['method']} {r['setting']}"
             ax.annotate(text, (e, c), fontsize=6, xytext=(3, 2), textcoords="offset points")
     ax.set_xscale("log")
     ax.set_yscale("log")
-    ax.set_xlabel("error (models: max |d U'|, |d Omega|, |d S|/S_INF; tables: normalised; "
-                  "orbits: relative T / eps_min; ensemble: s.e. of <S_xy>(0)/S_INF)", fontsize=7)
+    ax.set_xlabel("error (models and converged tables (certified, whole domain): max |d U'|, "
+                  "|d Omega|, |d S|/S_INF; tables: normalised; orbits: relative T / eps_min; "
+                  "ensemble: s.e. of <S_xy>(0)/S_INF)", fontsize=7)
     ax.set_ylabel("cost per call / period / ensemble (s)")
     ax.set_title("chainslit: speed against accuracy (measured on this machine)")
     ax.legend()
@@ -59,6 +62,8 @@ def _series(row):
     models (one per model)."""
     if row["kind"] == "model":
         return f"model {row['method']}"
+    if row["kind"] == "certified":
+        return "converged tables (certified)"
     return row["method"] if row["kind"] == "table" else row["kind"]
 
 

@@ -74,6 +74,7 @@ class SceneSources:
         self.touched = {}
         self._cache = {}
         self._what = {}
+        self._model = {}
 
     def begin(self):
         """Start a new figure: :meth:`used` lists only the tables it asks for from now on."""
@@ -82,6 +83,11 @@ class SceneSources:
     def used(self):
         """One line per table the current figure used (or could not get)."""
         return list(self.touched.values())
+
+    def model_text(self):
+        """The models of the tables the current figure used, for its caption."""
+        names = sorted({self._model[k] for k in self.touched if k in self._model})
+        return "; ".join(names) or "no tables"
 
     def orbit(self, n, h, x, theta, periods=1.0):
         """The replay of (n, h) from x_par, theta_par (phi = 90 deg), computed once; or None."""
@@ -112,6 +118,7 @@ class SceneSources:
                                f"{g.n_gap}x{g.n_tilt} nodes, eps_min {g.eps_min:g})")
             self.notes.append(self._what[key])
             self._cache[key] = table
+            self._model[key] = _model_name(table)
             self.touched[key] = self._what[key]
             return table
         self._cache[key] = self._build(n, h)
@@ -143,12 +150,22 @@ class SceneSources:
         res = build_table(n, h, resolution=self.resolution, out=self.cache, scheduler="serial",
                           check_samples=64, progress=False)
         table = open_table(n, h, path=res["path"])
+        self._model[(n, float(h))] = _model_name(table)
         self.notes.append(f"N={n}, H={h:g}: table {table.path.name} built ({self.resolution}, "
                           f"{table.grid.n_gap}x{table.grid.n_tilt} nodes, interpolation error "
                           f"measured on 64 samples) in {res['seconds']:.1f} s into OUT/tables")
         return table
 
 
+
+
+def _model_name(table):
+    """'slit-multipole L=6 tables (converged, certified)' or 'slit-fts tables'."""
+    if table.meta.get("construction"):
+        cert = table.meta.get("certificate") or {}
+        return (f"slit-multipole L={table.options.get('L')} tables (converged"
+                f"{', certified' if cert.get('met') else ''})")
+    return f"{table.model} tables"
 
 
 def _replay(src, x, theta, periods=1.0, phi=90.0, t_end=5000.0):
@@ -201,7 +218,7 @@ def fig04(srcs, out, tiny=False):
                       "dumbbells starting in the flow–vorticity plane (φ = 90°), one line per "
                       "initial θ∥, one row per (H, x∥), over one period.",
                       [("N", 2), ("(H/d, x∥/d)", ", ".join(f"({h:g}, {x:g})" for h, x in panels)),
-                       ("θ∥", ", ".join(f"{t:g}°" for t in thetas)), ("model", "slit-fts table"),
+                       ("θ∥", ", ".join(f"{t:g}°" for t in thetas)), ("model", srcs.model_text()),
                        ("integrator", "rtol 1e-8")], source_lines(srcs), paper)
     return st.save(fig, out, "fig04_dumbbell_angles",
                    ("H", "x_par", "theta_par_deg", "t", "phi_deg", "theta_deg"), rows, text)
@@ -250,7 +267,7 @@ def fig05(srcs, out, tiny=False):
                       "height x∥ of chains aligned with the flow (θ = 90°, φ = 90°); right: φ(t) "
                       "of the chains started in the midplane.",
                       [("H/d", h), ("N", ", ".join(map(str, ns))),
-                       ("x∥/d", ", ".join(f"{x:g}" for x in xs)), ("model", "slit-fts tables")],
+                       ("x∥/d", ", ".join(f"{x:g}" for x in xs)), ("model", srcs.model_text())],
                       source_lines(srcs), paper)
     return st.save(fig, out, "fig05_period_vs_position",
                    ("N", "x_par", "period", "eps_min", "status"), rows, text)
@@ -293,7 +310,7 @@ def fig08(srcs, out, tiny=False):
                       "(φ = 90°) in H = 6d: N = 4 at several heights (left), several N at "
                       "x∥ = 1.2d (right).",
                       [("H/d", 6), ("θ∥", ", ".join(f"{t:g}°" for t in thetas)),
-                       ("model", "slit-fts tables")], source_lines(srcs), paper)
+                       ("model", srcs.model_text())], source_lines(srcs), paper)
     return st.save(fig, out, "fig08_eps_min_vs_theta",
                    ("panel", "N", "x_par", "theta_par_deg", "eps_min"), rows, text)
 
@@ -343,7 +360,7 @@ def fig09(srcs, out, tiny=False, h=100.0):
                       "against N² in a wide channel (H = 100d) for chains starting at heights "
                       "x∥ (top to bottom 5 … 1 d), aligned with the flow (left) and 15° out of "
                       "the flow–gradient plane (right).",
-                      [("H/d", h), ("N", ", ".join(map(str, ns))), ("model", "slit-fts tables; "
-                       "missing ones built coarse when cheap")], source_lines(srcs), paper)
+                      [("H/d", h), ("N", ", ".join(map(str, ns))), ("model", srcs.model_text() + "; "
+                       "missing ones built coarse (slit-fts) when cheap")], source_lines(srcs), paper)
     return st.save(fig, out, "fig09_eps_min_vs_n2",
                    ("theta_par_deg", "x_par", "N", "N2", "eps_min", "status"), rows, text)

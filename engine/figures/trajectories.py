@@ -73,7 +73,7 @@ def _trajectory_figure(srcs, out, number, stem, title, n, h, x, names, thetas, p
                       "chain's mean velocity.",
                       [("N", n), ("H/d", h), ("x∥/d", x), ("θ∥", ", ".join(f"{t:g}°" for t in
                                                                               thetas)),
-                       ("model", "slit-fts table"), ("integrator", "rtol 1e-8")],
+                       ("model", srcs.model_text()), ("integrator", "rtol 1e-8")],
                       source_lines(srcs), paper)
     return st.save(fig, out, stem, ("theta_par_deg", "t", *names), rows, text)
 
@@ -147,7 +147,7 @@ def fig10(srcs, out, tiny=False):
                       "the maxima of S1, S2, "
                       "against θ∥.",
                       [("N", 4), ("H/d", 6), ("x∥/d", 1.2),
-                       ("θ∥", ", ".join(f"{t:g}°" for t in thetas)), ("model", "slit-fts table")],
+                       ("θ∥", ", ".join(f"{t:g}°" for t in thetas)), ("model", srcs.model_text())],
                       source_lines(srcs), paper)
     return st.save(fig, out, "fig10_stresslet_half_period",
                    ("theta_par_deg", "t", "Sxy/S_INF", "S1/S_INF", "S2/S_INF"), rows, text)

@@ -119,20 +119,43 @@ def chain_resistance(L, centres, p, h, walls="slit", a=A_RADIUS, tol_scale=1.0):
     return 0.5 * (res + res.T)
 
 
+def single_wall_resistances(L, heights, tol_scale=1.0, a=A_RADIUS):
+    """R^sw_L (11, 11) of one sphere above one wall at each of ``heights``, by the fast wall
+    sums, all in one call (one k rule, set by the lowest; the per-sector reference is
+    multipole.single_wall_resistance): list of arrays."""
+    deg = mp.check_order(L) - 1
+    sd = mp.basis_data(deg)
+    heights = np.asarray(heights, dtype=float)
+    if heights.size == 0:
+        return []
+    centres = np.column_stack([heights, np.zeros(heights.size), np.zeros(heights.size)])
+    blocks = wall_blocks(deg, centres, math.inf, [(i, i) for i in range(heights.size)], a,
+                         tol_scale)
+    self_free = a ** 3 * (sd["free"] + np.outer(sd["null"], sd["null"].conj()))
+    x1 = mp.scaled_projections(sd, a)
+    out = []
+    for i in range(heights.size):
+        g = blocks[(i, i)] + self_free
+        res = (x1.conj().T @ np.linalg.solve(0.5 * (g + g.conj().T), x1)).real
+        out.append(0.5 * (res + res.T))
+    return out
+
+
 @functools.lru_cache(maxsize=4096)
 def single_wall_resistance(L, height, tol_scale=1.0, a=A_RADIUS):
-    """R^sw_L (11, 11) of one sphere at ``height`` above one wall, by the fast wall sums
-    (the per-sector reference is multipole.single_wall_resistance)."""
-    return chain_resistance(L, np.array([[height, 0.0, 0.0]]), [1.0, 0.0, 0.0], math.inf,
-                            "lower", a, tol_scale)
+    """R^sw_L (11, 11) of one sphere at ``height`` above one wall (:func:`single_wall_resistances`)."""
+    return single_wall_resistances(L, [height], tol_scale, a)[0]
 
 
 def lubricated_resistance(L, centres, p, h, lubrication=True, a=A_RADIUS, tol_scale=1.0):
     """(R0, squeeze) for the registry: R_L plus the per-sphere wall corrections.
 
     ``squeeze`` holds (kappa, g (11N,), (sphere, wall)) as chainslit.chain.registry
-    expects; h = inf means free space (no walls, no corrections).
+    expects; h = inf means free space (no walls, no corrections).  The single-wall
+    resistances R^sw_L of all spheres near a wall are computed in one call.
     """
+    from chainslit.hydro.walllub import EPS_MAX
+
     centres = np.asarray(centres, dtype=float)
     n = len(centres)
     if not math.isfinite(h):
@@ -140,8 +163,13 @@ def lubricated_resistance(L, centres, p, h, lubrication=True, a=A_RADIUS, tol_sc
     res = chain_resistance(L, centres, p, h, "slit", a, tol_scale)
     squeeze = []
     if lubrication:
+        # heights as multipole.wall_lubrication forms them, a (1 + eps), eps = v/a - 1
+        near = sorted({a * (1.0 + (v / a - 1.0)) for x in centres[:, 0] for v in (x, h - x)
+                       if v / a - 1.0 < EPS_MAX})
+        rsw = dict(zip(near, single_wall_resistances(L, near, tol_scale, a)))
         for k in range(n):
-            d, sq = mp.wall_lubrication(L, centres[k, 0], h, a, tol_scale, single_wall_resistance)
+            d, sq = mp.wall_lubrication(L, centres[k, 0], h, a, tol_scale,
+                                        lambda _L, height, _t, _a: rsw[float(height)])
             res[11 * k:11 * k + 11, 11 * k:11 * k + 11] += d
             for kappa, g, (_, wall) in sq:
                 gg = np.zeros(11 * n)

@@ -184,14 +184,20 @@ def basis_tables(deg):
             "frame": np.stack([np.asarray(v, dtype=complex) for v in mp._frame(sd)])}
 
 
-def coefficients(bt, x, terms, a=A_RADIUS):
+def coefficients(bt, x, terms, a=A_RADIUS, scaled=True):
     """C[b, i, j + 1] (nb, len(terms), 3): the primitive ``terms[i]`` of basis function b
-    of a sphere at height x is p(k, x) sum_j k^{l_b + j} C[b, i, j + 1]."""
+    of a sphere at height x is p(k, x) sum_j k^{l_b + j} C[b, i, j + 1].
+
+    ``scaled=False`` leaves out the factors a^l / l! (the unit-sphere constants only,
+    all of order one: what decides which entries vanish)."""
     sd, lv, frame = bt["sd"], bt["lvals"], bt["frame"]
-    fact = np.array([math.factorial(j) for j in range(int(lv.max()) + 2)], dtype=float)
-    e0 = a ** (2 + lv) / fact[lv]
-    ep1 = a ** (4 + lv) / fact[lv + 1]
-    em1 = np.where(lv > 0, a ** (2 + lv) / fact[np.maximum(lv - 1, 0)], 0.0)
+    if scaled:
+        fact = np.array([math.factorial(j) for j in range(int(lv.max()) + 2)], dtype=float)
+        e0 = a ** (2 + lv) / fact[lv]
+        ep1 = a ** (4 + lv) / fact[lv + 1]
+        em1 = np.where(lv > 0, a ** (2 + lv) / fact[np.maximum(lv - 1, 0)], 0.0)
+    else:
+        e0, ep1, em1 = np.ones(lv.size), np.ones(lv.size), (lv > 0).astype(float)
     out = np.zeros((len(lv), len(terms), 3), dtype=complex)
     for i, (wall, kind, comp) in enumerate(terms):
         s = -1 if wall == "lo" else 1
@@ -209,14 +215,16 @@ def coefficients(bt, x, terms, a=A_RADIUS):
 def _pattern(deg, terms, a):
     """Structural non-zeros of :func:`coefficients` per basis function: flat indices
     (nb, width) padded with -1, in the order _assemble expects, and the values at
-    heights 0 and 1 there (the constants are affine in the height)."""
+    heights 0 and 1 there (the constants are affine in the height).  Zeros are
+    decided on the unit-sphere constants (order one; quadrature zeros ~1e-16), not
+    on the scaled ones, which fall like a^l / l! with the degree."""
     bt = basis_tables(deg)
-    c0, c1 = (coefficients(bt, xv, terms, a).reshape(len(bt["lvals"]), -1) for xv in (0.0, 1.0))
-    flat = np.abs(c1)
-    nz = flat > 1e-15 * flat.max()
+    nb = len(bt["lvals"])
+    c0, c1 = (coefficients(bt, xv, terms, a).reshape(nb, -1) for xv in (0.0, 1.0))
+    nz = np.abs(coefficients(bt, 1.0, terms, a, scaled=False).reshape(nb, -1)) > 1e-12
     width = max(1, int(nz.sum(1).max()))
-    idx = np.full((flat.shape[0], width), -1, dtype=np.int64)
-    for b in range(flat.shape[0]):
+    idx = np.full((nb, width), -1, dtype=np.int64)
+    for b in range(nb):
         where = np.flatnonzero(nz[b])
         idx[b, :where.size] = where
     pad = idx < 0

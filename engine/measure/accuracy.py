@@ -96,7 +96,7 @@ def table_rows(out_dir, resolutions=RESOLUTIONS, samples=200, seed=1, scene=TABL
         path = None
         if res == "default":
             try:
-                shipped = open_table(n, h)
+                shipped = open_table(n, h, model="slit-fts")
                 want = make_grid(n, h, res, shipped.lubricated)
                 if (shipped.grid.n_gap, shipped.grid.n_tilt) == (want.n_gap, want.n_tilt):
                     path = shipped.path
@@ -140,7 +140,7 @@ def orbit_rows(rtols=RTOLS, direct=False, repeat=3, scene=ORBIT_SCENE):
     from chainslit.tables.table import open_table
 
     n, h, x, theta = scene
-    table = open_table(n, h)
+    table = open_table(n, h, model="slit-fts")
     p0 = start_state(theta)
 
     def run(src, rtol):
@@ -180,7 +180,7 @@ def ensemble_rows(sizes=ENSEMBLES, t_max=50.0, scene=TABLE_SCENE):
     from chainslit.tables.table import open_table
 
     n, h = scene
-    table = open_table(n, h)
+    table = open_table(n, h, model="slit-fts")
     startup(table, 2, 1.0)  # compile
     rows = []
     for m in sizes:
@@ -192,13 +192,47 @@ def ensemble_rows(sizes=ENSEMBLES, t_max=50.0, scene=TABLE_SCENE):
     return rows
 
 
+def certified_rows(path=None, repeat=200):
+    """One row per converged table in the lookup order (or ``path``): the cost of one lookup
+    (Table.response of one configuration, best of ``repeat``) and the certified total error
+    in the models' measure: the largest of its U' (gammadot d), Omega (gammadot) and S errors,
+    S in units of S_INF (the certificate's S error times its max |S_xy| / S_INF), against
+    slit-multipole at L_ref over the whole domain (chainslit.tables.converged)."""
+    import numpy as np
+
+    from chainslit.chain.geometry import S_INF
+    from chainslit.tables.table import Table, available_tables
+
+    rows = []
+    for entry in available_tables(path):
+        if not entry["converged"] or entry["status"] != "complete":
+            continue
+        table = Table(entry["path"])
+        cert = table.meta.get("certificate")
+        if not cert:
+            continue
+        n, h = table.n, table.h
+        p = np.array([0.3, 0.6, np.sqrt(1.0 - 0.45)]) if n > 1 else np.array([0.0, 1.0, 0.0])
+        if (n - 1) * p[0] + 1.0 >= h:
+            p = np.array([0.0, 0.6, 0.8])
+        x = 0.5 * h
+        cost = _best_time(lambda: table.response(x, p), repeat)
+        e = cert["errors"]
+        err = max(e["U'"], e["Omega"], e["S"] * cert["scale"]["max_abs_Sxy"] / S_INF)
+        rows.append(row("converged table", f"L={table.options.get('L')} vs L={cert['reference']['L']}",
+                        f"table N={n} H={h:g}", cost, err, "certified", n, h))
+    return rows
+
+
 def measure(out_dir, bench_rows, quick=True):
-    """All rows of one bench run: models, table resolutions, tolerances, ensembles."""
+    """All rows of one bench run: models, table resolutions, tolerances, ensembles and the
+    converged tables' certificates."""
     rows = model_rows(bench_rows, quick)
     rows += table_rows(out_dir, samples=100 if quick else 200)
     rows += orbit_rows(rtols=RTOLS if not quick else RTOLS[::2], direct=not quick,
                        repeat=2 if quick else 3)
     rows += ensemble_rows()
+    rows += certified_rows()
     return rows
 
 

@@ -129,7 +129,7 @@ def orbit_benchmark(n=5, h=7.0, x=2.0, theta=80.0, rtol=1e-8, atol=1e-10, table=
     from chainslit.tables.table import open_table
 
     if table is None:
-        table = open_table(n, h)
+        table = open_table(n, h, model="slit-fts")
     p0 = start_state(theta)
     replay(table, x, p0, 5000.0, periods=1, rtol=rtol, atol=atol)  # warm-up
     best, orbit = math.inf, None

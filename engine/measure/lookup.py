@@ -67,11 +67,14 @@ def nearest_scene(rows, n, h, gap):
 def pick_model(tol, n, h, x, p, path=None):
     """Cheapest registry model whose measured error on the nearest scene meets ``tol``.
 
+    A converged table of exactly (n, h) (a "certified" row) competes too:
+    ``method`` is then "converged table".
+
     Returns
     -------
-    Choice with ``method`` (the model name), ``options`` (its model options, e.g.
-    {"L": 3} for a measured multipole order), ``error``, ``cost_s``, ``scene``,
-    ``reason``.
+    Choice with ``method`` (the model name, or "converged table"), ``options`` (its
+    model options, e.g. {"L": 3} for a measured multipole order), ``error``,
+    ``cost_s``, ``scene``, ``reason``.
     """
     from chainslit.chain.geometry import sphere_gaps
 
@@ -83,8 +86,15 @@ def pick_model(tol, n, h, x, p, path=None):
     else:
         gap = math.inf
     scene = nearest_scene(rows, n, h, gap)
-    pick = _cheapest([r for r in rows if r["kind"] == "model" and r["scene"] == scene], tol,
-                     f"model for the scene class of '{scene}'")
+    cand = [r for r in rows if r["kind"] == "model" and r["scene"] == scene]
+    # a converged table of exactly this (n, h): its certificate covers every configuration
+    cand += [r for r in rows if r["kind"] == "certified" and r["n"] == n
+             and math.isclose(r["h"], h, rel_tol=1e-9)]
+    pick = _cheapest(cand, tol, f"model for the scene class of '{scene}'")
+    if pick["kind"] == "certified":
+        pick["options"] = {}
+        pick["reason"] += "; the error is the table's certificate (chainslit.tables.converged)"
+        return pick
     pick["options"] = ({"L": int(pick["setting"].split("=", 1)[1])}
                        if pick["setting"].startswith("L=") else {})
     pick["reason"] += "; errors are against slit-multipole at a high order L (chainslit.measure.bench)"

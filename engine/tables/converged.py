@@ -36,9 +36,9 @@ from chainslit.tables.executors import executor
 from chainslit.tables.table import Table
 
 METHOD = "fts+multipole-correction"
-TABLE_ORDER = {1: 6, 2: 6, 3: 6, 4: 5, 5: 5, 6: 4, 7: 4, 8: 4}
+TABLE_ORDER = {1: 10, 2: 6, 3: 6, 4: 6, 5: 6, 6: 4, 7: 4, 8: 4}
 """Multipole order L of the correction per chain length N (the table's model option)."""
-REFERENCE_ORDER = {1: 8, 2: 8, 3: 8, 4: 6, 5: 6, 6: 6, 7: 6, 8: 6}
+REFERENCE_ORDER = {1: 12, 2: 8, 3: 8, 4: 7, 5: 7, 6: 6, 7: 6, 8: 6}
 """Order L_ref of the certificate's reference per N."""
 TARGETS = {"S": 1e-3, "Omega": 1e-3, "U'": 1e-3}
 """Certificate targets for N <= 5: S in units of max |S_xy|, Omega in gammadot, U' in gammadot d."""
@@ -173,10 +173,10 @@ def sample_certificate(n, h, count, near, seed, c_end):
     return x, p, gap
 
 
-def _reference_cached(work, n, h, L, x, p, ex, progress):
+def _reference_cached(work, n, h, L, x, p, ex, progress, cache=True):
     """Reference answers of slit-multipole at order L, saved in ``work`` (resumable)."""
     f = work / f"reference_L{L}_{len(x)}.npz"
-    if f.is_file():
+    if cache and f.is_file():
         data = np.load(f)
         if data["x"].shape == x.shape and np.array_equal(data["x"], x):
             return data["U"], data["Omega"], data["S"]
@@ -187,8 +187,12 @@ def _reference_cached(work, n, h, L, x, p, ex, progress):
 
 
 def certify(path, L_ref=None, count=200, near=50, seed=0, ex=None, scheduler="serial",
-            workers=None, progress=True):
+            workers=None, progress=True, write=True, cache=True):
     """Measure a table's certificate and store it in its attributes (see the module doc).
+
+    write: store it (attributes, consolidated; the directory's manifest too when it lists
+    the store); cache: reuse reference answers saved by an
+    earlier run on the same samples (False: compute them afresh, as ``table check`` does).
 
     Returns the certificate dict: reference (model, L, its change from L - 1), samples,
     errors {U', Omega, S} (max over all samples and over the near-contact ones), targets,
@@ -205,9 +209,10 @@ def certify(path, L_ref=None, count=200, near=50, seed=0, ex=None, scheduler="se
     work = work_dir(n, h, path.parent)
     if ex is None:
         with executor(scheduler, workers) as ex2:
-            return certify(path, L_ref, count, near, seed, ex2, progress=progress)
-    ref = _reference_cached(work, n, h, L_ref, x, p, ex, progress)
-    low = _reference_cached(work, n, h, L_ref - 1, x, p, ex, progress)
+            return certify(path, L_ref, count, near, seed, ex2, progress=progress, write=write,
+                           cache=cache)
+    ref = _reference_cached(work, n, h, L_ref, x, p, ex, progress, cache)
+    low = _reference_cached(work, n, h, L_ref - 1, x, p, ex, progress, cache)
     got = table.response(x, p)
     scale = float(np.abs(ref[2][:, 0, 1]).max())
     nearby = gap < 1e-3
@@ -235,6 +240,9 @@ def certify(path, L_ref=None, count=200, near=50, seed=0, ex=None, scheduler="se
         "measured": tablestore.now_iso(),
         "seconds": round(time.perf_counter() - start, 3),
     }
-    tablestore.update_attrs(path, {"certificate": cert})
-    tablestore.consolidate(path)
+    if write:
+        tablestore.update_attrs(path, {"certificate": cert})
+        tablestore.consolidate(path)
+        if tablestore.verify_checksum(path)[0]:          # listed: keep the manifest current
+            tablestore.write_manifest(path.parent)
     return cert

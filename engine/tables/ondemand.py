@@ -19,7 +19,7 @@ BUILDS = ("coarse", "default")
 
 
 def open_table(n: int, h: float, path: str | os.PathLike | None = None, build: str | None = None,
-               model: str = "slit-fts", order: int = 3, progress: bool = True,
+               model: str | None = None, order: int = 3, progress: bool = True,
                scheduler: str | None = "serial", **options) -> Table:
     """Open the table of a chain of n spheres in a slit h; build it when missing and asked to.
 
@@ -30,7 +30,8 @@ def open_table(n: int, h: float, path: str | os.PathLike | None = None, build: s
     build : None (a missing table raises :class:`TableNotFoundError` naming the nearest
         ones), "coarse" (32x40 nodes: seconds for a dumbbell, about a minute for N = 8) or
         "default" (the shipped tables' resolution).
-    model, order, **options : as for :func:`chainslit.tables.table.open_table`.
+    model, order, **options : as for :func:`chainslit.tables.table.open_table` (None: the
+        best table there is; a build for it makes a slit-fts table, which takes seconds).
     progress : show the build's progress bar; scheduler : the build's executor ("serial",
         None for a local Dask cluster, or a scheduler address).
 
@@ -49,6 +50,7 @@ def open_table(n: int, h: float, path: str | os.PathLike | None = None, build: s
         out = Path(path)
     else:
         out = store.build_dir()
+    model = model or "slit-fts"
     rep = build_table(n, h, model=model, options=options, resolution=build, out=out,
                       scheduler=scheduler, progress=progress, check_samples=200,
                       command=f"chainslit.open_table({n}, {h}, build={build!r}, model={model!r})")

@@ -198,6 +198,7 @@ def create_store(path, grid, header):
                                 fill_value=np.nan, dimension_names=dims)
         arr[...] = data
         arr.attrs.update({"units": units, "long_name": long_name})
+    _index_coordinates(root, s, chi, names)
     attrs = dict(header)
     attrs.update({"schema_version": SCHEMA_VERSION, "kind": STORE_KIND, "grid": grid.to_attrs(),
                   "stored_functions": list(names),
@@ -205,6 +206,43 @@ def create_store(path, grid, header):
                   "units": UNITS, "status": "incomplete"})
     root.attrs.update(jsonable(attrs))
     return root
+
+
+XARRAY_COORDINATES = "s chi c x eps"
+"""Non-index coordinates of ``values`` (its ``coordinates`` attribute, read by xarray)."""
+
+
+def _index_coordinates(root, s, chi, names):
+    """Index coordinates named as the dimensions (gap = s, tilt = chi, function = the stored
+    names) and the ``coordinates`` attribute, so that ``xarray.open_zarr`` labels everything."""
+    for name, data, units, long_name in (
+            ("gap", s, "1", "gap coordinate s of the nodes (as the array s)"),
+            ("tilt", chi, "1", "tilt coordinate chi of the nodes (as the array chi)")):
+        if name not in root:
+            arr = root.create_array(name, shape=data.shape, chunks=data.shape, dtype="float64",
+                                    dimension_names=(name,))
+            arr[...] = data
+            arr.attrs.update({"units": units, "long_name": long_name})
+    if "function" not in root:
+        arr = root.create_array("function", shape=(len(names),), dtype=str,
+                                dimension_names=("function",))
+        arr[...] = np.array(list(names))
+        arr.attrs.update({"long_name": "stored function", "units_of_each":
+                          [function_units(f) for f in names]})
+    root["values"].attrs.update({"coordinates": XARRAY_COORDINATES})
+
+
+def describe_for_xarray(path):
+    """Add the index coordinates of :func:`_index_coordinates` to an existing store (metadata
+    and three small arrays; the values are untouched) and consolidate it again."""
+    root = _zarr().open_group(str(path), mode="r+", use_consolidated=False)
+    if {"gap", "tilt", "function"} <= set(root.array_keys()) and \
+            root["values"].attrs.get("coordinates") == XARRAY_COORDINATES:
+        return False
+    s, chi = np.asarray(root["s"][...]), np.asarray(root["chi"][...])
+    _index_coordinates(root, s, chi, list(root.attrs["stored_functions"]))
+    consolidate(path)
+    return True
 
 
 def read_attrs(path, consolidated=False):

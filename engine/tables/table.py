@@ -362,14 +362,36 @@ def available_tables(path=None):
             except (ValueError, FileNotFoundError):
                 continue
             seen.add(p.name)
+            cert = attrs.get("certificate") or {}
             out.append({"name": p.name, "path": p, "model": attrs.get("model"),
                         "options": attrs.get("options", {}),
                         "resolved_options": attrs.get("resolved_options", {}),
-                        "n": attrs.get("n"), "h": attrs.get("h"), "status": attrs.get("status")})
+                        "n": attrs.get("n"), "h": attrs.get("h"), "status": attrs.get("status"),
+                        "converged": bool(attrs.get("construction")),
+                        "certified": bool(cert.get("met"))})
     return out
 
 
-def open_table(n: int, h: float, path: str | os.PathLike | None = None, model: str = "slit-fts",
+DEFAULT_MODELS = ("slit-multipole", "slit-fts")
+"""What ``model=None`` looks for, in order: a converged slit-multipole table
+(chainslit.tables.converged, carrying a certificate), then a slit-fts table with
+the model's default options."""
+
+
+def _best(found, n, h):
+    """The table ``model=None`` picks among ``found`` for (n, h), or None."""
+    same = [e for e in found if e["n"] == n and math.isclose(float(e["h"]), h, rel_tol=1e-9)
+            and e["status"] == "complete"]
+    conv = sorted((e for e in same if e["model"] == DEFAULT_MODELS[0] and e["converged"]),
+                  key=lambda e: (not e["certified"], -int(e["options"].get("L", 0))))
+    if conv:
+        return conv[0]
+    fts = [e for e in same if e["model"] == "slit-fts"
+           and e["resolved_options"] == resolved_options("slit-fts", {})]
+    return fts[0] if fts else None
+
+
+def open_table(n: int, h: float, path: str | os.PathLike | None = None, model: str | None = None,
                order: int = 3, **options) -> "Table":
     """Open the table of a chain of n spheres in a slit h.
 
@@ -381,6 +403,9 @@ def open_table(n: int, h: float, path: str | os.PathLike | None = None, model: s
         (:func:`chainslit.tables.store.search_dirs`); a given path is searched alone.
     model : str, the model the table was built with; **options : its options
         (default: the model's defaults), matched against the stored ones.
+        None (default): the best table there is (:data:`DEFAULT_MODELS`): the
+        converged, certified one where it exists, else slit-fts; ``Table.model``
+        and ``Table.meta`` (construction, certificate) say which.
     order : int, interpolation order of the returned table: 3 (tensor cubic
         B-spline, default) or 1 (tensor linear); see :class:`Table`.
 
@@ -396,14 +421,22 @@ def open_table(n: int, h: float, path: str | os.PathLike | None = None, model: s
     n = geometry._check_n(n)
     h = geometry._check_h(h)
     order = check_order(order)
-    want = resolved_options(model, options)
+    if model is None and options:
+        raise ValueError(f"model: options {sorted(options)} need a model name")
+    want = resolved_options(model, options) if model is not None else None
     if path is not None and (Path(path) / "zarr.json").is_file():
         table = Table(path, order=order)
+        model = table.model if model is None else model
         if (table.n, table.model) != (n, model) or not math.isclose(table.h, h, rel_tol=1e-9):
             raise ValueError(f"path: the table at {path} is n = {table.n}, h = {table.h:g}, "
                              f"model {table.model!r}, not n = {n}, h = {h:g}, model {model!r}")
         return table
     found = available_tables(path)
+    if model is None:
+        entry = _best(found, n, h)
+        if entry is not None:
+            return Table(entry["path"], order=order)
+        raise TableNotFoundError(_not_found(n, h, None, options, found, path))
     for entry in found:
         if (entry["n"] == n and math.isclose(float(entry["h"]), h, rel_tol=1e-9)
                 and entry["model"] == model and entry["resolved_options"] == want):
@@ -413,7 +446,7 @@ def open_table(n: int, h: float, path: str | os.PathLike | None = None, model: s
 
 def _not_found(n, h, model, options, found, path):
     """One short line: what is missing, the nearest tables, and the two ways out."""
-    same = [e for e in found if e["model"] == model] or found
+    same = [e for e in found if model is None or e["model"] == model] or found
 
     def distance(e):
         eh = float(e["h"])
@@ -425,8 +458,10 @@ def _not_found(n, h, model, options, found, path):
     listing = ", ".join(f"(n={e['n']}, h={float(e['h']):g})" for e in near) or "none"
     opts = "".join(f" --option {k}={v}" for k, v in options.items())
     where = "" if path is None else f" in {path}"
-    return (f"no table for n = {n}, h = {h:g}, model {model!r}{where}; nearest available: "
-            f"{listing}; build one with 'chainslit tabulate --n {n} --h {h:g} --model {model}"
+    what = f"model {model!r}" if model is not None else "any model"
+    build = model or "slit-fts"
+    return (f"no table for n = {n}, h = {h:g}, {what}{where}; nearest available: "
+            f"{listing}; build one with 'chainslit tabulate --n {n} --h {h:g} --model {build}"
             f"{opts}' (or open_table(..., build='coarse')), or use the direct engine "
             f"('--source direct')")
 

@@ -92,8 +92,26 @@ def test_chain_response_matches_the_reference_engine(n, h, x, p, L):
 
 
 def test_fast_single_wall_resistance_is_the_per_sector_one():
-    for L in (2, 4, 7):
+    """Up to L = 14, where the scaled constants a^l / l! fall below 1e-15 of the largest
+    (they must still count; measured 1e-12)."""
+    for L in (2, 4, 7, 14):
         for height in (0.5 + 1e-6, 0.6, 2.0):
             fast = mc.single_wall_resistance(L, height)
             ref = mp.single_wall_resistance(L, height)
+            assert np.abs(fast - ref).max() < 1e-10 * np.abs(ref).max()
+
+
+def test_batched_single_wall_resistances_match_one_at_a_time():
+    heights = [0.5 + 1e-6, 0.52, 0.9, 3.0]
+    batch = mc.single_wall_resistances(4, heights)
+    for h_, r in zip(heights, batch):
+        ref = mp.single_wall_resistance(4, h_)
+        assert np.abs(r - ref).max() < 1e-10 * np.abs(ref).max()
+
+
+def test_one_sphere_in_a_slit_at_high_order_is_the_per_sector_one():
+    for L in (12, 16):
+        for x, h in ((0.515, 1.05), (1.3, 7.0)):
+            fast = mc.chain_resistance(L, np.array([[x, 0.0, 0.0]]), [1.0, 0.0, 0.0], h)
+            ref = mp.resistance(L, x, h)
             assert np.abs(fast - ref).max() < 1e-10 * np.abs(ref).max()

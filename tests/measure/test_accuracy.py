@@ -189,7 +189,7 @@ def test_gaps_down_to_the_floor_are_finite_and_monotone():
         sxy = np.array([r.S[0, 1] for r in rs])
         assert all(np.all(np.isfinite(a)) for a in (uy, wz, sxy))
         assert np.all(np.diff(uy) < 0) and np.all(np.diff(wz) < 0) and np.all(np.diff(sxy) > 0)
-    tab = open_table(2, 4.0)
+    tab = open_table(2, 4.0, model="slit-fts")
     U, Om, S = tab.response(0.5 + np.array(GAPS), np.tile([0.0, 1.0, 0.0], (len(GAPS), 1)))
     assert np.all(np.isfinite(U)) and np.all(np.diff(U[:, 1]) < 0)
     np.testing.assert_allclose(U[:, 1], [r.U[1] for r in rs], rtol=1e-4)
@@ -200,7 +200,7 @@ def test_narrow_slit_sphere_direct_and_table_agree(h):
     """H -> 1: the midplane sphere moves with the midplane fluid (symmetry), spins below 1/2."""
     p = np.array([1.0, 0.0, 0.0])
     r = chainslit.chain_response(1, h, h / 2, p)
-    U, Om, _ = open_table(1, h).response([h / 2], [p])
+    U, Om, _ = open_table(1, h, model="slit-fts").response([h / 2], [p])
     assert r.U[1] == pytest.approx(h / 2, rel=1e-12) and 0 < r.Omega[2] < 0.5
     assert Om[0, 2] == pytest.approx(r.Omega[2], rel=1e-6) and U[0, 1] == pytest.approx(h / 2)
 
@@ -220,7 +220,7 @@ def test_chain_spanning_the_channel():
 def test_p_along_vorticity_response():
     p = np.array([0.0, 0.0, 1.0])
     r = chainslit.chain_response(2, 4.0, 1.2, p)
-    U, Om, _ = open_table(2, 4.0).response([1.2], [p])
+    U, Om, _ = open_table(2, 4.0, model="slit-fts").response([1.2], [p])
     assert np.abs(r.Omega[:2]).max() < 1e-12 and np.abs(Om[0, :2]).max() < 1e-9
     np.testing.assert_allclose(U[0], r.U, atol=1e-5)
 

@@ -432,7 +432,7 @@ def test_shipped_demonstration_table_opens_from_the_default_path():
     if not list(tablestore.shipped_dir().glob("slit-fts_N1_H2.4_s1.zarr")):
         pytest.skip("demonstration table not built (python scripts/build_tables.py --demo)")
     pytest.importorskip("chainslit.hydro.lubrication")
-    table = chainslit.open_table(1, 2.4)
+    table = chainslit.open_table(1, 2.4, model="slit-fts")
     listed, ok = tablestore.verify_checksum(table.path)
     assert listed and ok
     assert table.meta["interpolation_error"]["pass"]
@@ -445,10 +445,10 @@ def test_shipped_demonstration_table_opens_from_the_default_path():
 
 def test_shipped_table_linear_order_is_less_accurate_than_cubic():
     try:
-        cubic = chainslit.open_table(2, 4.0)
+        cubic = chainslit.open_table(2, 4.0, model="slit-fts")
     except TableNotFoundError:
         pytest.skip("shipped N = 2, H = 4 table not built")
-    linear = chainslit.open_table(2, 4.0, order=1)
+    linear = chainslit.open_table(2, 4.0, model="slit-fts", order=1)
     assert linear.path == cubic.path and linear.order == 1
     e_lin, e_cub = _mean_error([linear, cubic], 2, 4.0, Direct(2, 4.0), 24, 0)
     assert e_cub < e_lin < 1e-2
