@@ -69,6 +69,32 @@ def free_pair_local(deg, dist, tol_scale=1.0, a=A_RADIUS):
     return blk * (sd["sector"][:, None] == sd["sector"][None, :])
 
 
+def reference_wall_blocks(deg, centres, h, pairs, a=A_RADIUS, tol_scale=1.0):
+    """The per-k reference of :func:`chainslit.hydro.wallsum.wall_blocks` (same contract):
+    one k rule for all pairs (the smallest image distance, the largest lateral offset), the
+    kernel multipole.wall_kernel per node, the Bessel angular factor per matrix entry.
+    Slow (N_k n_b^2 per pair); kept as the check of the fast sums and for benchmarks."""
+    from scipy.special import jv
+
+    sd = mp.basis_data(deg)
+    centres = np.asarray(centres, dtype=float)
+    x = centres[:, 0]
+    s_min = 2.0 * (min(x.min(), h - x.max()) if math.isfinite(h) else x.min())
+    rho_max = max(float(np.hypot(*(centres[t, 1:] - centres[s, 1:]))) for t, s in pairs)
+    k, wk = mp.k_rule(s_min, h, deg, rho_max, tol_scale)
+    wt = wk * k / (2.0 * math.pi)
+    n = sd["sector"][:, None] - sd["sector"][None, :]
+    orders = np.arange(int(n.min()), int(n.max()) + 1)
+    out = {}
+    for t, s in pairs:
+        kern = mp.wall_kernel(sd, k, x[t], x[s], h, a)
+        rv = centres[t, 1:] - centres[s, 1:]
+        fac = (1j ** orders) * np.exp(-1j * orders * math.atan2(rv[1], rv[0]))
+        bes = jv(orders[None, :], k[:, None] * float(np.hypot(*rv))) * fac[None, :] * wt[:, None]
+        out[(t, s)] = np.einsum("kab,kab->ab", bes[:, n - orders[0]], kern)
+    return out
+
+
 def wall_pair(deg, xt, xs, rho_vec, h, a=A_RADIUS, tol_scale=1.0):
     """One wall block (nb, nb): target at height xt, source at xs, lateral offset rho_vec (y, z)."""
     centres = np.array([[xt, rho_vec[0], rho_vec[1]], [xs, 0.0, 0.0]], dtype=float)

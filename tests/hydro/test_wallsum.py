@@ -18,25 +18,7 @@ from chainslit.hydro import multichain as mc
 from chainslit.hydro import multipole as mp
 from chainslit.hydro import wallsum as ws
 
-
-def reference_wall_blocks(deg, centres, h, pairs, a=0.5, tol_scale=1.0):
-    """Per-k reference: one k grid for all pairs, kernel per node, Bessel weight per entry."""
-    sd = mp.basis_data(deg)
-    x = centres[:, 0]
-    s_min = 2.0 * (min(x.min(), h - x.max()) if math.isfinite(h) else x.min())
-    rho_max = max(float(np.hypot(*(centres[t, 1:] - centres[s, 1:]))) for t, s in pairs)
-    k, wk = mp.k_rule(s_min, h, deg, rho_max, tol_scale)
-    wt = wk * k / (2.0 * math.pi)
-    n = sd["sector"][:, None] - sd["sector"][None, :]
-    orders = np.arange(int(n.min()), int(n.max()) + 1)
-    out = {}
-    for t, s in pairs:
-        kern = mp.wall_kernel(sd, k, x[t], x[s], h, a)
-        rv = centres[t, 1:] - centres[s, 1:]
-        fac = (1j ** orders) * np.exp(-1j * orders * math.atan2(rv[1], rv[0]))
-        bes = jv(orders[None, :], k[:, None] * float(np.hypot(*rv))) * fac[None, :] * wt[:, None]
-        out[(t, s)] = np.einsum("kab,kab->ab", bes[:, n - orders[0]], kern)
-    return out
+reference_wall_blocks = mc.reference_wall_blocks
 
 
 @pytest.mark.parametrize("nmax", [4, 8, 16])

@@ -1,0 +1,120 @@
+"""Cost per call of slit-multipole (fast wall sums) against its per-k reference and slit-fts.
+
+    python scripts/multipole_speed.py [--configs 20] [--out DIR] [--old-tree DIR]
+
+All in one run on this machine: for each scene, ``--configs`` random configurations (seed 1,
+centre uniform between the walls, p uniform), each model warmed up once and then timed over all
+configurations (ms per call, every call a new configuration, so no per-configuration cache
+helps). "per-k reference" is the same model with the wall blocks of
+chainslit.hydro.multichain.reference_wall_blocks and the per-sector single-wall resistance
+(the engine before the fast sums). ``--old-tree DIR`` also times a checkout of an earlier
+commit (its engine/ folder imported as chainslit in a subprocess, same configurations), e.g.
+``git worktree add /tmp/old COMMIT``. Writes DIR/multipole_speed.md and .csv with --out.
+"""
+import argparse
+import csv
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+from chainslit.chain.registry import chain_response
+from chainslit.hydro import multichain as mc
+from chainslit.hydro import multipole as mp
+
+SCENES = ((5, 7.0, 4), (1, 7.0, 4), (2, 4.0, 6), (5, 7.0, 6))
+"""(N, H, L) measured."""
+REFERENCE_CONFIGS = 5
+"""The per-k reference is timed on the first five configurations only (seconds per call)."""
+
+
+def configs(n, h, m, seed=1):
+    rng = np.random.default_rng(seed)
+    out = []
+    while len(out) < m:
+        p = rng.normal(size=3)
+        p /= np.linalg.norm(p)
+        half = 0.5 + 0.5 * (n - 1) * abs(p[0])
+        if h - 2 * half <= 2e-3:
+            continue
+        out.append((rng.uniform(half + 1e-3, h - half - 1e-3), p))
+    return out
+
+
+def per_call(n, h, cs, model, **opts):
+    chain_response(n, h, cs[0][0], cs[0][1], model, **opts)          # warm-up (compilation)
+    start = time.perf_counter()
+    for x, p in cs:
+        chain_response(n, h, x, p, model, **opts)
+    return (time.perf_counter() - start) / len(cs)
+
+
+def reference_per_call(n, h, cs, L):
+    saved = (mc.wall_blocks, mc.single_wall_resistances)
+    mc.wall_blocks = mc.reference_wall_blocks
+    mc.single_wall_resistances = lambda L_, hs, t=1.0, a=0.5: [
+        mp.single_wall_resistance.__wrapped__(L_, float(v), t, a) for v in hs]
+    try:
+        return per_call(n, h, cs, "slit-multipole", L=L)
+    finally:
+        mc.wall_blocks, mc.single_wall_resistances = saved
+
+
+def old_tree_per_call(tree, n, h, L, m):
+    """ms per call of slit-multipole L in the checkout ``tree`` (subprocess, same configs)."""
+    with tempfile.TemporaryDirectory() as tmp:
+        os.symlink(Path(tree).resolve() / "engine", Path(tmp) / "chainslit")
+        env = dict(os.environ, PYTHONPATH=tmp)
+        code = (f"import json, sys; sys.path.insert(0, {str(Path(__file__).parent)!r}); "
+                f"import multipole_speed as s; cs = s.configs({n}, {h}, {m}); "
+                f"print(json.dumps(1e3 * s.per_call({n}, {h}, cs, 'slit-multipole', L={L})))")
+        out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
+                             text=True, check=True)
+        return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--configs", type=int, default=20)
+    parser.add_argument("--out", default=None)
+    parser.add_argument("--old-tree", default=None, help="checkout of an earlier commit to time")
+    args = parser.parse_args(argv)
+    rows = []
+    for n, h, L in SCENES:
+        cs = configs(n, h, args.configs)
+        fts = per_call(n, h, cs, "slit-fts")
+        fast = per_call(n, h, cs, "slit-multipole", L=L)
+        ref = reference_per_call(n, h, cs[:REFERENCE_CONFIGS], L)
+        old = old_tree_per_call(args.old_tree, n, h, L, args.configs) if args.old_tree else None
+        rows.append((n, h, L, fts * 1e3, fast * 1e3, ref * 1e3, old))
+        print(f"N={n} H={h:g} L={L}: slit-fts {fts * 1e3:.2f} ms, slit-multipole {fast * 1e3:.2f} "
+              f"ms ({fast / fts:.2f}x slit-fts), per-k reference {ref * 1e3:.1f} ms, earlier "
+              f"engine {old if old is None else f'{old:.1f} ms'}", flush=True)
+    lines = ["| N | H/d | L | slit-fts (ms) | slit-multipole (ms) | ÷ slit-fts | per-k reference "
+             "(ms) | earlier engine (ms) | speed-up vs earlier |",
+             "|---|---|---|---|---|---|---|---|---|"]
+    lines += [f"| {n} | {h:g} | {L} | {a:.2f} | {b:.2f} | {b / a:.2f} | {c:.1f} | "
+              + ("–" if d is None else f"{d:.1f}") + " | "
+              + ("–" if d is None else f"{d / b:.1f}×") + " |"
+              for n, h, L, a, b, c, d in rows]
+    text = "\n".join(lines) + "\n"
+    print(text)
+    if args.out:
+        out = Path(args.out)
+        out.mkdir(parents=True, exist_ok=True)
+        (out / "multipole_speed.md").write_text(text)
+        with open(out / "multipole_speed.csv", "w", newline="") as f:
+            w = csv.writer(f)
+            w.writerow(["n", "h", "L", "slit_fts_ms", "slit_multipole_ms", "reference_ms",
+                        "earlier_engine_ms"])
+            w.writerows(rows)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
