@@ -284,7 +284,8 @@ class OrbitExplorer(SystemView):
                                f"**ε_min** = {orb.eps_min:.3g} d  \n"
                                f"**x0** = {x_used:.4g} d{clamp}  \n**status**: {orb.message}  \n"
                                f"{len(orb.t)} steps in {1e3 * orb.seconds:.1f} ms, "
-                               f"rtol {self.rtol:g}")
+                               f"rtol {self.rtol:g}  \n"
+                               f"{data.table_label(data.table(self.n, self.h))}")
 
     @batched
     def _draw_chain(self, *events):
@@ -408,7 +409,8 @@ class StressDecay(AsyncRefresh, SystemView):
             f"**⟨S_xy⟩/S_INF at t = 0**: {res.sxy_t0[0]:.4f} ± {res.sxy_t0[1]:.4f}  \n"
             f"**long time**: {res.sxy_long[0]:.4f} ± {res.sxy_long[1]:.4f}  \n"
             f"**S1, S2 oscillation amplitudes /S_INF**: {res.s1_amplitude:.4f}, "
-            f"{res.s2_amplitude:.4f}  \n**median period** γ̇T = {median:.4g}")
+            f"{res.s2_amplitude:.4f}  \n**median period** γ̇T = {median:.4g}  \n"
+            f"{data.table_label(data.table(*key[:2]))}")
 
     def panel(self):
         """Layout of the view."""

@@ -80,6 +80,21 @@ def table(n, h):
     return chainslit.open_table(int(n), float(h))
 
 
+def table_label(tab):
+    """Which table a view uses: model, grid and its measured error, in one line."""
+    g = tab.grid
+    cert = tab.meta.get("certificate")
+    if tab.meta.get("construction") and cert:
+        err = cert["errors"]
+        what = (f"converged slit-multipole L={tab.options.get('L')}, certified vs "
+                f"L={cert['reference']['L']}: S {err['S']:.1e} of max S_xy, Ω {err['Omega']:.1e} γ̇")
+    else:
+        summary = (tab.meta.get("interpolation_error") or {}).get("summary") or {}
+        far = summary.get("gap >= 1e-3")
+        what = f"{tab.model}" + (f", interpolation error {far:.1e}" if far is not None else "")
+    return f"table: {what}; {g.n_gap}×{g.n_tilt} nodes"
+
+
 def stored_functions(tab):
     """Names of the functions a table stores (``FUNCTION_NAMES`` plus e.g. ``vn_over_gap``)."""
     names = tab.meta.get("stored_functions") or list(FUNCTION_NAMES)
