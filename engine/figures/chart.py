@@ -39,8 +39,8 @@ def plot(rows, path):
                 text = r["scene"]
             elif kind == "table" or r["method"] in ("table replay", "ensemble"):
                 text = r["setting"]
-            elif kind == "certified":
-                text = r["scene"].replace("table ", "")
+            elif kind == "certified":              # 41 points: the legend names them
+                continue
             else:
                 text = f"{r['method']} {r['setting']}"
             ax.annotate(text, (e, c), fontsize=6, xytext=(3, 2), textcoords="offset points")
