@@ -405,7 +405,8 @@ def open_table(n: int, h: float, path: str | os.PathLike | None = None, model: s
         (default: the model's defaults), matched against the stored ones.
         None (default): the best table there is (:data:`DEFAULT_MODELS`): the
         converged, certified one where it exists, else slit-fts; ``Table.model``
-        and ``Table.meta`` (construction, certificate) say which.
+        and ``Table.meta`` (construction, certificate) say which.  With options
+        and no model, the options are slit-fts options.
     order : int, interpolation order of the returned table: 3 (tensor cubic
         B-spline, default) or 1 (tensor linear); see :class:`Table`.
 
@@ -422,7 +423,7 @@ def open_table(n: int, h: float, path: str | os.PathLike | None = None, model: s
     h = geometry._check_h(h)
     order = check_order(order)
     if model is None and options:
-        raise ValueError(f"model: options {sorted(options)} need a model name")
+        model = "slit-fts"          # options without a model are slit-fts options, as before
     want = resolved_options(model, options) if model is not None else None
     if path is not None and (Path(path) / "zarr.json").is_file():
         table = Table(path, order=order)

@@ -109,7 +109,7 @@ def test_pick_model_returns_the_multipole_order(data, capsys):
 def test_committed_data_holds_every_kind():
     rows = speeddata.read_csv()
     kinds = {r["kind"] for r in rows}
-    assert kinds == {"model", "table", "orbit", "ensemble"}
+    assert kinds == {"model", "table", "orbit", "ensemble", "certified"}
     assert all(math.isfinite(r["cost_s"]) and r["cost_s"] > 0 for r in rows)
     assert {r["method"] for r in rows if r["kind"] == "model"} == set(chainslit.models())
     table = [(r["method"], r["setting"]) for r in rows if r["kind"] == "table"]
@@ -227,13 +227,23 @@ def test_p_along_vorticity_response():
 
 def test_pole_vault_orbits_near_contact_close_with_a_status():
     """N = 4, H = 6 started flat close to the wall: the chain vaults over its end near
-    contact (eps_min down to ~1e-10) and the orbit still closes with finite arrays."""
-    tab = open_table(4, 6.0)
+    contact (eps_min down to ~1e-10) and the orbit still closes with finite arrays (slit-fts
+    table). The converged table brings the chain closer (measured eps_min 2.9e-9 against 1.1e-8
+    from x = 0.6): from x = 0.55 it reaches the 1e-10 gap floor and stops there with that status."""
+    tab = open_table(4, 6.0, model="slit-fts")
     for x, theta in ((0.6, 89.0), (0.55, 90.0)):
         o = replay(tab, x, start_state(theta), 3000.0, periods=1)
         assert o.status == "periods" and o.period > 0 and o.eps_min >= 1e-10 * (1 - 1e-9)
         assert np.all(np.isfinite(o.r)) and np.all(np.isfinite(o.S))
     assert o.eps_min < 1e-9
+    conv = open_table(4, 6.0)
+    assert conv.meta.get("construction")
+    near = replay(conv, 0.6, start_state(89.0), 3000.0, periods=1)
+    far = replay(tab, 0.6, start_state(89.0), 3000.0, periods=1)
+    assert near.status == "periods" and near.eps_min < far.eps_min
+    o = replay(conv, 0.55, start_state(90.0), 3000.0, periods=1)
+    assert o.status == "gap_floor" and o.eps_min == pytest.approx(1e-10, rel=1e-6)
+    assert np.all(np.isfinite(o.r)) and np.all(np.isfinite(o.S))
 
 
 class _Blowup:

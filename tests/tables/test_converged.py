@@ -117,7 +117,7 @@ def test_open_table_prefers_the_converged_table(pair):
     assert open_table(2, 3.0, path=conv.parent).path == conv
     assert open_table(2, 3.0, path=conv.parent, model="slit-fts").path == fts
     assert open_table(2, 3.0, path=conv.parent, model="slit-multipole", L=3).path == conv
-    with pytest.raises(ValueError, match="model"):
+    with pytest.raises(ValueError, match="L"):          # options alone are slit-fts options
         open_table(2, 3.0, path=conv.parent, L=3)
 
 
