@@ -16,7 +16,7 @@ from chainslit.figures import style as st
 RATIOS = (1.2, 1.5, 2.0, 3.0, 4.0)
 """H/(N d) of the shipped tables."""
 RATIOS_11 = (1.1,) + RATIOS
-"""H/(N d) of Fig. 11: also 1.1 (chains longer than the gap; tables built coarse when cheap)."""
+"""H/(N d) of Fig. 11: also 1.1 (chains longer than the gap; shipped tables too)."""
 RATIO_16 = 1.4
 SAMPLE_GREYS = ("0.25", "0.5", "0.7")
 """Line colours of single trajectories (broken lines), distinct from the colours of N."""
@@ -159,9 +159,8 @@ def fig11(ens, out, tiny=False):
     ax.set_ylabel(r"trajectories with $\epsilon_{\min} < 10^{-3}$ (%)")
     st.legend_outside(ax)
     paper.append("Paper: a few percent at strong confinement, falling with H/(Nd), larger for "
-                 "longer chains. H/(Nd) = 1.1 uses tables built coarse for this figure (see "
-                 "Sources; a system whose build would exceed the budget is skipped and listed "
-                 "there). Error bars: binomial standard error.")
+                 "longer chains. H/(Nd) = 1.1 (chains longer than the slit) uses the shipped "
+                 "tables of those slits (see Sources). Error bars: binomial standard error.")
     text = st.caption(11, "near-contact fraction", "Percentage of closed trajectories whose "
                       "smallest gap falls below 1e-3 d, against the confinement H/(Nd), one "
                       "curve per N.",
