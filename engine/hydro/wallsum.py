@@ -274,11 +274,10 @@ def _assemble(integrals, cb_index, phase, n0, sec, lv, t_idx, t_val, s_idx, s_va
             out[a, b] += ph * acc
 
 
-def _height_factors(k, x, h, terms):
-    """p(k, x) per term: (nk, len(terms)), e^{-k x} (lower) or e^{k (x - h)} (upper)."""
-    lo = np.exp(-k * x)
+def _wall_factors(k, x, h):
+    """p(k, x) of both walls: (nk, 2), e^{-k x} (lower) and e^{k (x - h)} (upper; 0 for one wall)."""
     hi = np.exp(k * (x - h)) if math.isfinite(h) else np.zeros_like(k)
-    return np.stack([lo if wall == "lo" else hi for wall, _, _ in terms], 1)
+    return np.stack([np.exp(-k * x), hi], 1)
 
 
 def _direct_part(sd, k, wk, fields, group, centres):
@@ -378,13 +377,19 @@ def wall_blocks(deg, centres, h, pairs, a=A_RADIUS, tol_scale=1.0):
             jt = bessel_table(nmax, z, j0(z), j1(z))
             bes = jt[np.abs(orders)] * np.where(orders < 0, (-1.0) ** np.abs(orders), 1.0)[:, None]
         v = (bes[:, None, :] * kpow[None, :, :]).reshape(-1, len(k))          # (n n_m, nk)
-        ht = {i: _height_factors(k, x[i], h, tterms) for i in used}
-        hs = {i: _height_factors(k, x[i], h, sprims) for i in used}
         nsrc = len(sprims)
-        cols = [(ht[t][:, :, None] * hs[s][:, None, :]).reshape(len(k), -1)[:, cb] * omega
-                for t, s in group]
-        q = np.concatenate(cols, 1)                                          # (nk, pairs ncb)
-        ints = (v @ q.real + 1j * (v @ q.imag)).reshape(len(orders), len(mpow), len(group), cb.size)
+        # height factors: which wall each term's factor belongs to, 2 sigma_t + sigma_s per (c, beta)
+        wall_t = np.array([w == "hi" for w, _, _ in tterms], dtype=np.int64)
+        wall_s = np.array([w == "hi" for w, _, _ in sprims], dtype=np.int64)
+        combo = 2 * wall_t[cb // nsrc] + wall_s[cb % nsrc]
+        fac = {i: _wall_factors(k, x[i], h) for i in used}                # (nk, 2) per sphere
+        q = np.empty((len(k), len(group) * cb.size), dtype=complex)
+        for g, (t, s) in enumerate(group):
+            prod = (fac[t][:, :, None] * fac[s][:, None, :]).reshape(len(k), 4)
+            q[:, g * cb.size:(g + 1) * cb.size] = prod[:, combo] * omega
+        # one real product for real and imaginary parts (columns interleaved by the view)
+        ints = (v @ q.view(np.float64)).view(complex).reshape(
+            len(orders), len(mpow), len(group), cb.size)
         for g, (t, s) in enumerate(group):
             (t_idx, t_val), _ = consts[t]
             _, (s_idx, s_val) = consts[s]
