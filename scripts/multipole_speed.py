@@ -70,11 +70,8 @@ def old_tree_per_call(tree, n, h, L, m):
     with tempfile.TemporaryDirectory() as tmp:
         os.symlink(Path(tree).resolve() / "engine", Path(tmp) / "chainslit")
         env = dict(os.environ, PYTHONPATH=tmp)
-        code = (f"import json, sys; sys.path.insert(0, {str(Path(__file__).parent)!r}); "
-                f"import multipole_speed as s; cs = s.configs({n}, {h}, {m}); "
-                f"print(json.dumps(1e3 * s.per_call({n}, {h}, cs, 'slit-multipole', L={L})))")
-        out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
-                             text=True, check=True)
+        out = subprocess.run([sys.executable, __file__, "--one", str(n), str(h), str(L), str(m)],
+                             env=env, capture_output=True, text=True, check=True)
         return json.loads(out.stdout.strip().splitlines()[-1])
 
 
@@ -83,7 +80,14 @@ def main(argv=None):
     parser.add_argument("--configs", type=int, default=20)
     parser.add_argument("--out", default=None)
     parser.add_argument("--old-tree", default=None, help="checkout of an earlier commit to time")
+    parser.add_argument("--one", nargs=4, default=None, metavar=("N", "H", "L", "M"),
+                        help="print the ms per call of slit-multipole L on M configurations "
+                             "(as JSON; what --old-tree runs in the other checkout)")
     args = parser.parse_args(argv)
+    if args.one:
+        n, h, L, m = int(args.one[0]), float(args.one[1]), int(args.one[2]), int(args.one[3])
+        print(json.dumps(1e3 * per_call(n, h, configs(n, h, m), "slit-multipole", L=L)))
+        return 0
     rows = []
     for n, h, L in SCENES:
         cs = configs(n, h, args.configs)
