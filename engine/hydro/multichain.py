@@ -29,7 +29,7 @@ import numpy as np
 
 from chainslit.hydro import multipole as mp
 from chainslit.hydro.fts import A_RADIUS
-from chainslit.hydro.wallsum import wall_blocks
+from chainslit.hydro.wallsum import bessel_weighted_sum, wall_blocks
 
 
 def axis_frame(p):
@@ -74,25 +74,15 @@ def reference_wall_blocks(deg, centres, h, pairs, a=A_RADIUS, tol_scale=1.0):
     one k rule for all pairs (the smallest image distance, the largest lateral offset), the
     kernel multipole.wall_kernel per node, the Bessel angular factor per matrix entry.
     Slow (N_k n_b^2 per pair); kept as the check of the fast sums and for benchmarks."""
-    from scipy.special import jv
-
     sd = mp.basis_data(deg)
     centres = np.asarray(centres, dtype=float)
     x = centres[:, 0]
     s_min = 2.0 * (min(x.min(), h - x.max()) if math.isfinite(h) else x.min())
     rho_max = max(float(np.hypot(*(centres[t, 1:] - centres[s, 1:]))) for t, s in pairs)
     k, wk = mp.k_rule(s_min, h, deg, rho_max, tol_scale)
-    wt = wk * k / (2.0 * math.pi)
-    n = sd["sector"][:, None] - sd["sector"][None, :]
-    orders = np.arange(int(n.min()), int(n.max()) + 1)
-    out = {}
-    for t, s in pairs:
-        kern = mp.wall_kernel(sd, k, x[t], x[s], h, a)
-        rv = centres[t, 1:] - centres[s, 1:]
-        fac = (1j ** orders) * np.exp(-1j * orders * math.atan2(rv[1], rv[0]))
-        bes = jv(orders[None, :], k[:, None] * float(np.hypot(*rv))) * fac[None, :] * wt[:, None]
-        out[(t, s)] = np.einsum("kab,kab->ab", bes[:, n - orders[0]], kern)
-    return out
+    return {(t, s): bessel_weighted_sum(sd, k, wk, mp.wall_kernel(sd, k, x[t], x[s], h, a),
+                                        centres[t, 1:] - centres[s, 1:])
+            for t, s in pairs}
 
 
 def wall_pair(deg, xt, xs, rho_vec, h, a=A_RADIUS, tol_scale=1.0):
@@ -180,8 +170,6 @@ def lubricated_resistance(L, centres, p, h, lubrication=True, a=A_RADIUS, tol_sc
     expects; h = inf means free space (no walls, no corrections).  The single-wall
     resistances R^sw_L of all spheres near a wall are computed in one call.
     """
-    from chainslit.hydro.walllub import EPS_MAX
-
     centres = np.asarray(centres, dtype=float)
     n = len(centres)
     if not math.isfinite(h):
@@ -189,9 +177,7 @@ def lubricated_resistance(L, centres, p, h, lubrication=True, a=A_RADIUS, tol_sc
     res = chain_resistance(L, centres, p, h, "slit", a, tol_scale)
     squeeze = []
     if lubrication:
-        # heights as multipole.wall_lubrication forms them, a (1 + eps), eps = v/a - 1
-        near = sorted({a * (1.0 + (v / a - 1.0)) for x in centres[:, 0] for v in (x, h - x)
-                       if v / a - 1.0 < EPS_MAX})
+        near = sorted({hh for x in centres[:, 0] for _, _, hh in mp.corrected_walls(x, h, a)})
         rsw = dict(zip(near, single_wall_resistances(L, near, tol_scale, a)))
         for k in range(n):
             d, sq = mp.wall_lubrication(L, centres[k, 0], h, a, tol_scale,

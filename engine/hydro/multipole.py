@@ -319,6 +319,19 @@ def single_wall_resistance(L, height, tol_scale=1.0, a=A_RADIUS):
     return resistance(L, height, math.inf, "lower", a, tol_scale)
 
 
+def corrected_walls(xc, h, a=A_RADIUS):
+    """The walls whose pair-superposition correction applies to a sphere at height xc:
+    list of (eps, wall, height), eps = gap / a below walllub.EPS_MAX, height = a (1 + eps)
+    the height the single-wall resistance is asked for (lower wall, or mirrored upper)."""
+    from chainslit.hydro.walllub import EPS_MAX
+
+    out = []
+    for eps, wall in ((xc / a - 1.0, "lower"), ((h - xc) / a - 1.0, "upper")):
+        if eps < EPS_MAX:
+            out.append((eps, wall, a * (1.0 + eps)))
+    return out
+
+
 def wall_lubrication(L, xc, h, a=A_RADIUS, tol_scale=1.0, single_wall=None):
     """Pair-superposition corrections of both walls: (D (11, 11), squeeze list).
 
@@ -330,16 +343,13 @@ def wall_lubrication(L, xc, h, a=A_RADIUS, tol_scale=1.0, single_wall=None):
     like the FTS correction.  Squeeze terms are (kappa, g (11,), (0, wall)).
     """
     from chainslit.hydro.mobility import single_wall_fts_resistance
-    from chainslit.hydro.walllub import EPS_MAX, wall_correction
+    from chainslit.hydro.walllub import wall_correction
 
     single_wall = single_wall_resistance if single_wall is None else single_wall
     total = np.zeros((11, 11))
     squeeze = []
-    for eps, wall in ((xc / a - 1.0, "lower"), ((h - xc) / a - 1.0, "upper")):
-        if not eps < EPS_MAX:
-            continue
+    for eps, wall, height in corrected_walls(xc, h, a):
         d, kappa, g = wall_correction(eps, wall, a)
-        height = a * (1.0 + eps)
         extra = single_wall_fts_resistance(height, tol_scale, a) - \
             single_wall(L, height, tol_scale, a)
         if wall == "upper":

@@ -280,28 +280,30 @@ def _wall_factors(k, x, h):
     return np.stack([np.exp(-k * x), hi], 1)
 
 
+def bessel_weighted_sum(sd, k, wk, kern, rv):
+    """sum_k w_k k/(2 pi) B_n(k) kern[k, a, b], n = M_a - M_b: the per-k reference sum of one
+    pair with lateral offset rv (y, z) (J_n(0) = delta_n0 for rv = 0): (nb, nb)."""
+    wt = wk * k / (2.0 * math.pi)
+    n = sd["sector"][:, None] - sd["sector"][None, :]
+    rho = float(np.hypot(*rv))
+    if rho == 0.0:
+        return np.einsum("k,kab->ab", wt, kern) * (n == 0)
+    orders = np.arange(int(n.min()), int(n.max()) + 1)
+    fac = (1j ** orders) * np.exp(-1j * orders * math.atan2(rv[1], rv[0]))
+    bes = jv(orders[None, :], k[:, None] * rho) * fac[None, :] * wt[:, None]
+    return np.einsum("kab,kab->ab", bes[:, n - orders[0]], kern)
+
+
 def _direct_part(sd, k, wk, fields, group, centres):
     """Blocks from the k nodes with kH < SMALL_KH by the per-k reference kernel
     (multipole.wall_source / wall_target, Bessel weight per entry): {(t, s): (nb, nb)}.
     fields[i] = (source, target) of sphere i on these nodes."""
     nb = len(sd["labels"])
-    out = {pair: np.zeros((nb, nb), dtype=complex) for pair in group}
     if k.size == 0:
-        return out
-    wt = wk * k / (2.0 * math.pi)
-    n = sd["sector"][:, None] - sd["sector"][None, :]
-    for t, s in group:
-        kern = fields[t][1] @ fields[s][0]                                  # (nk, nb, nb)
-        rv = centres[t, 1:] - centres[s, 1:]
-        rho = float(np.hypot(*rv))
-        if rho == 0.0:
-            out[(t, s)] += np.einsum("k,kab->ab", wt, kern) * (n == 0)
-            continue
-        orders = np.arange(int(n.min()), int(n.max()) + 1)
-        fac = (1j ** orders) * np.exp(-1j * orders * math.atan2(rv[1], rv[0]))
-        bes = jv(orders[None, :], k[:, None] * rho) * fac[None, :] * wt[:, None]
-        out[(t, s)] += np.einsum("kab,kab->ab", bes[:, n - orders[0]], kern)
-    return out
+        return {pair: np.zeros((nb, nb), dtype=complex) for pair in group}
+    return {(t, s): bessel_weighted_sum(sd, k, wk, fields[t][1] @ fields[s][0],
+                                        centres[t, 1:] - centres[s, 1:])
+            for t, s in group}
 
 
 def _pair_groups(centres, h, pairs):

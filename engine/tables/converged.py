@@ -205,12 +205,12 @@ def certify(path, L_ref=None, count=200, near=50, seed=0, ex=None, scheduler="se
     L_ref = int(L_ref or REFERENCE_ORDER[n])
     if count < 200 or near < 50:
         raise ValueError(f"count and near must be >= 200 and >= 50, got {count} and {near}")
-    x, p, gap = sample_certificate(n, h, count, near, seed, table.grid.c_end)
-    work = work_dir(n, h, path.parent)
     if ex is None:
         with executor(scheduler, workers) as ex2:
             return certify(path, L_ref, count, near, seed, ex2, progress=progress, write=write,
                            cache=cache)
+    x, p, gap = sample_certificate(n, h, count, near, seed, table.grid.c_end)
+    work = work_dir(n, h, path.parent)
     ref = _reference_cached(work, n, h, L_ref, x, p, ex, progress, cache)
     low = _reference_cached(work, n, h, L_ref - 1, x, p, ex, progress, cache)
     got = table.response(x, p)
