@@ -78,11 +78,15 @@ def solve_rigid(res, offsets, strains, squeeze=(), contact=None):
     else:
         y = -np.linalg.solve(a0, b0)
         p = res @ (pi @ y + ve)
-    s = np.zeros((len(strains), 3, 3))
-    for j in range(len(strains)):
-        s5 = np.zeros(5)
-        for k, d in enumerate(offsets):
-            blk = p[11 * k:11 * k + 11, j]
-            s5 += blk[6:] + to_sym5(np.outer(blk[:3], d))
-        s[j] = -from_sym5(s5)
+    s = np.stack([particle_stresslet(p[:, j], offsets) for j in range(len(strains))])
     return y, s
+
+
+def particle_stresslet(forces, offsets):
+    """Chain stresslet (3, 3) from the sphere data ``forces`` (11n,) of one solve:
+    S = -sum_k [S_k + (F_k d_k)_sym,dev] (paper Eq. 5)."""
+    s5 = np.zeros(5)
+    for k, d in enumerate(offsets):
+        blk = forces[11 * k:11 * k + 11]
+        s5 += blk[6:] + to_sym5(np.outer(blk[:3], d))
+    return -from_sym5(s5)

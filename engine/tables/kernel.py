@@ -92,37 +92,15 @@ def _fill_nan(out):
 
 
 @njit(cache=True)
-def table_point(x, px, py, pz, coef, geom, out):
-    """Evaluate one configuration (x, p) into ``out`` (OUT_SIZE,); returns the status.
-
-    x: centre height (d); (px, py, pz): unit orientation.  Symmetries S1 and
-    S4 map (x, p) onto the fundamental domain; the response is mapped back.
-    """
+def _interpolate(eps, c, coef, geom, out):
+    """out[:k] = the k stored functions interpolated at gap eps (d) and tilt cosine c of the
+    fundamental domain (coordinates s and chi of chainslit.tables.grid)."""
     n = geom[0]
     h = geom[1]
     eps_min = geom[2]
     m_s = int(geom[3])
     m_c = int(geom[4])
-    flip = x > 0.5 * h
-    if flip:
-        xf, qx, qy, qz = h - x, -px, -py, pz
-    else:
-        xf, qx, qy, qz = x, px, py, pz
-    if qx < 0.0:
-        qx, qy, qz = -qx, -qy, -qz
-    c = min(qx, 1.0)
     half = 0.5 * (n - 1.0)
-    eps = xf - 0.5 - half * c
-    if not eps > 0.0:
-        _fill_nan(out)
-        return STATUS_OVERLAP
-    if c > geom[5] * (1.0 + 1e-14):
-        _fill_nan(out)
-        return STATUS_OUTSIDE
-    c = min(c, geom[5])
-    status = STATUS_OK
-    if eps < eps_min:
-        status = STATUS_EXTRAPOLATED
     # gap coordinate s (chainslit.tables.grid.TableGrid.s_of)
     top = 0.5 * (h - 1.0) - half * c
     w_lin = geom[14]
@@ -141,8 +119,7 @@ def table_point(x, px, py, pz, coef, geom, out):
     order = int(geom[16])
     i0, a0, a1, a2, a3 = _weights(s * (m_s - 1), m_s, order)
     j0, b0, b1, b2, b3 = _weights(chi * (m_c - 1), m_c, order)
-    nf = coef.shape[2]
-    for k in range(nf):
+    for k in range(coef.shape[2]):
         out[k] = 0.0
     if order == 1:  # only the middle two weights are nonzero
         _accumulate2(out, coef, i0 + 1, j0 + 1, a1, b1, b2)
@@ -152,6 +129,47 @@ def table_point(x, px, py, pz, coef, geom, out):
         _accumulate(out, coef, i0 + 1, j0, a1, b0, b1, b2, b3)
         _accumulate(out, coef, i0 + 2, j0, a2, b0, b1, b2, b3)
         _accumulate(out, coef, i0 + 3, j0, a3, b0, b1, b2, b3)
+
+
+@njit(cache=True)
+def _fold(x, px, py, pz, geom):
+    """Map (x, p) onto the fundamental domain x <= h/2, p_x >= 0 (S4, then S1).
+
+    Returns (status, flip, c, eps, qy, qz): flip whether S4 was applied, c the tilt
+    cosine, eps the lowest sphere's gap (d) and (qy, qz) the folded p_y, p_z.
+    """
+    h = geom[1]
+    flip = x > 0.5 * h
+    if flip:
+        xf, qx, qy, qz = h - x, -px, -py, pz
+    else:
+        xf, qx, qy, qz = x, px, py, pz
+    if qx < 0.0:
+        qx, qy, qz = -qx, -qy, -qz
+    c = min(qx, 1.0)
+    eps = xf - 0.5 - 0.5 * (geom[0] - 1.0) * c
+    if not eps > 0.0:
+        return STATUS_OVERLAP, flip, c, eps, qy, qz
+    if c > geom[5] * (1.0 + 1e-14):
+        return STATUS_OUTSIDE, flip, c, eps, qy, qz
+    status = STATUS_EXTRAPOLATED if eps < geom[2] else STATUS_OK
+    return status, flip, min(c, geom[5]), eps, qy, qz
+
+
+@njit(cache=True)
+def table_point(x, px, py, pz, coef, geom, out):
+    """Evaluate one configuration (x, p) into ``out`` (OUT_SIZE,); returns the status.
+
+    x: centre height (d); (px, py, pz): unit orientation.  Symmetries S1 and
+    S4 map (x, p) onto the fundamental domain; the response is mapped back.
+    """
+    status, flip, c, eps, qy, qz = _fold(x, px, py, pz, geom)
+    if status >= STATUS_OUTSIDE:
+        _fill_nan(out)
+        return status
+    half = 0.5 * (geom[0] - 1.0)
+    _interpolate(eps, c, coef, geom, out)
+    nf = coef.shape[2]
     u1, u2, w3, s11, s12, s22 = out[0], out[1], out[2], out[3], out[4], out[5]
     u3, w1, w2, s13, s23 = out[6], out[7], out[8], out[9], out[10]
     sb = math.sqrt(max(0.0, 1.0 - c * c))
@@ -204,4 +222,126 @@ def table_batch(x, p, coef, geom, out, status):
     for i in range(x.shape[0]):
         status[i] = table_point(x[i], p[i, 0], p[i, 1], p[i, 2], coef, geom, buf)
         for k in range(OUT_SIZE):
+            out[i, k] = buf[k]
+
+
+# --------------------------------------------------------------------------
+# mobility tables (chainslit.tables.mobility)
+# --------------------------------------------------------------------------
+MOB_OUT = 52
+"""Output of :func:`mobility_point`: M (6 x 6 row-major, lab frame), the divergence d (6)
+and the Brownian stress field B (3 x 3 row-major), both per unit kT, and the gap eps (d)."""
+MOB_FUNCTIONS = 18
+"""Functions of a mobility kernel's ``coef``: the 12 mobility functions (the first three
+divided by the gap), d_x, d_y, d_rz, b_xx, b_xy, b_yy (chainslit.chain.mobility)."""
+
+
+@njit(cache=True)
+def _set_sym3(m, i0, j0, a, b, c, d, e, f, stride):
+    """Symmetric 3 x 3 block [[a, b, c], [b, d, e], [c, e, f]] at rows i0, columns j0 of m
+    given as index triples (flattened, row stride ``stride``)."""
+    vals = (a, b, c, b, d, e, c, e, f)
+    for r in range(3):
+        for k in range(3):
+            m[i0[r] * stride + j0[k]] = vals[3 * r + k]
+
+
+@njit(cache=True)
+def mobility_point(x, px, py, pz, coef, geom, out):
+    """Lab-frame M, d, B of one configuration (x, p) into ``out`` (MOB_OUT,); the status.
+
+    Body frame p0 = (c, sqrt(1 - c^2), 0): the even block (U_x, U_y, Omega_z) is stored in
+    the contact basis a = U_x + (n - 1)/2 sqrt(1 - c^2) Omega_z (with the sphere–wall
+    squeeze, geom[13] = 1, its a-row divided by the gap, so that the normal mobility of the
+    lowest sphere vanishes like the gap), the odd block
+    (U_z, Omega_x, Omega_y) as it is.  Q (rotation about e_x taking p0 to the folded p)
+    and, for x > h/2, G = diag(-1, -1, 1, -1, -1, 1) (S4) map them to the lab frame.
+    """
+    status, flip, c, eps, qy, qz = _fold(x, px, py, pz, geom)
+    if status >= STATUS_OUTSIDE:
+        _fill_nan(out)
+        return status
+    f = np.empty(MOB_FUNCTIONS)
+    _interpolate(eps, c, coef, geom, f)
+    t = 0.5 * (geom[0] - 1.0) * math.sqrt(max(0.0, 1.0 - c * c))
+    g = eps if geom[13] > 0.0 else 1.0   # the a-row is stored divided by the gap
+    aa, ay, az = f[0] * g, f[1] * g, f[2] * g
+    yy, yz, zz = f[3], f[4], f[5]
+    # even block back from the contact basis: M_e = T^-1 M' T^-T, T^-1 = I - t e_x e_z^T
+    exx = aa - 2.0 * t * az + t * t * zz
+    exy = ay - t * yz
+    exz = az - t * zz
+    body = np.zeros(36)
+    _set_sym3(body, (0, 1, 5), (0, 1, 5), exx, exy, exz, yy, yz, zz, 6)
+    _set_sym3(body, (2, 3, 4), (2, 3, 4), f[6], f[7], f[8], f[9], f[10], f[11], 6)
+    sl = math.sqrt(qy * qy + qz * qz)
+    if sl > 0.0:
+        cp, sp = qy / sl, qz / sl
+    else:
+        cp, sp = 1.0, 0.0
+    q = np.zeros(36)   # Q6 = diag(Q, Q), Q rotation about e_x by psi
+    for b in (0, 3):
+        q[b * 6 + b] = 1.0
+        q[(b + 1) * 6 + b + 1] = cp
+        q[(b + 1) * 6 + b + 2] = -sp
+        q[(b + 2) * 6 + b + 1] = sp
+        q[(b + 2) * 6 + b + 2] = cp
+    sg = np.ones(6)
+    if flip:
+        sg[0] = sg[1] = sg[3] = sg[4] = -1.0
+    tmp = np.zeros(36)
+    for i in range(6):
+        for k in range(6):
+            acc = 0.0
+            for j in range(6):
+                acc += q[i * 6 + j] * body[j * 6 + k]
+            tmp[i * 6 + k] = acc
+    for i in range(6):
+        for k in range(6):
+            acc = 0.0
+            for j in range(6):
+                acc += tmp[i * 6 + j] * q[k * 6 + j]
+            out[i * 6 + k] = sg[i] * sg[k] * acc
+    db = (f[12], f[13], 0.0, 0.0, 0.0, f[14])
+    for i in range(6):
+        acc = 0.0
+        for j in range(6):
+            acc += q[i * 6 + j] * db[j]
+        out[36 + i] = sg[i] * acc
+    bb = (f[15], f[16], 0.0, f[16], f[17], 0.0, 0.0, 0.0, -(f[15] + f[17]))
+    for i in range(3):
+        for k in range(3):
+            acc = 0.0
+            for j in range(3):
+                for m in range(3):
+                    acc += q[i * 6 + j] * bb[j * 3 + m] * q[k * 6 + m]
+            out[42 + i * 3 + k] = sg[i] * sg[k] * acc
+    out[51] = eps
+    return status
+
+
+@njit(cache=True)
+def mobility_batch(x, p, coef, geom, out, status):
+    """:func:`mobility_point` for m configurations: x (m,), p (m, 3) -> out (m, MOB_OUT)."""
+    buf = np.empty(MOB_OUT)
+    for i in range(x.shape[0]):
+        status[i] = mobility_point(x[i], p[i, 0], p[i, 1], p[i, 2], coef, geom, buf)
+        for k in range(MOB_OUT):
+            out[i, k] = buf[k]
+
+
+@njit(cache=True)
+def stored_batch(x, p, coef, geom, out, status, flips):
+    """The stored functions (no reconstruction) at the folded configurations of x (m,),
+    p (m, 3): out (m, k), status (m,), flips (m,) 1 where S4 was applied."""
+    buf = np.empty(coef.shape[2])
+    for i in range(x.shape[0]):
+        st, flip, c, eps, qy, qz = _fold(x[i], p[i, 0], p[i, 1], p[i, 2], geom)
+        status[i] = st
+        flips[i] = 1 if flip else 0
+        if st >= STATUS_OUTSIDE:
+            _fill_nan(buf)
+        else:
+            _interpolate(eps, c, coef, geom, buf)
+        for k in range(coef.shape[2]):
             out[i, k] = buf[k]

@@ -33,6 +33,9 @@ from chainslit.tables.grid import TableGrid
 
 SCHEMA_VERSION = 1
 STORE_KIND = "chainslit-coefficient-table"
+MOBILITY_KIND = "chainslit-mobility-table"
+"""Kind of the mobility stores of chainslit.tables.mobility (same layout, other functions)."""
+KINDS = (STORE_KIND, MOBILITY_KIND)
 MANIFEST_NAME = "manifest.json"
 ENV_DIR = "CHAINSLIT_TABLES"
 """Environment variable naming a table directory searched before the user's and the shipped set."""
@@ -164,10 +167,11 @@ def _zarr():
 # --------------------------------------------------------------------------
 # create / open
 # --------------------------------------------------------------------------
-def create_store(path, grid, header):
+def create_store(path, grid, header, names=None, kind=STORE_KIND):
     """Create an empty store at ``path`` (must not exist): arrays with NaN fill and coordinates.
 
-    ``header`` holds the attributes known before the build (model, options, ...).
+    ``header`` holds the attributes known before the build (model, options, ...);
+    ``names`` the stored functions (default :func:`stored_names`), ``kind`` the store kind.
     Returns the zarr group.
     """
     zarr = _zarr()
@@ -176,7 +180,7 @@ def create_store(path, grid, header):
         raise ValueError(f"out: a store already exists at {path}")
     path.parent.mkdir(parents=True, exist_ok=True)
     root = zarr.open_group(str(path), mode="w-")
-    names = stored_names(header["lubricated"])
+    names = list(names) if names is not None else stored_names(header["lubricated"])
     k = len(names)
     vals = root.create_array("values", shape=(grid.n_gap, grid.n_tilt, k),
                              chunks=(grid.tile_gap, grid.tile_tilt, k), dtype="float64",
@@ -200,7 +204,7 @@ def create_store(path, grid, header):
         arr.attrs.update({"units": units, "long_name": long_name})
     _index_coordinates(root, s, chi, names)
     attrs = dict(header)
-    attrs.update({"schema_version": SCHEMA_VERSION, "kind": STORE_KIND, "grid": grid.to_attrs(),
+    attrs.update({"schema_version": SCHEMA_VERSION, "kind": kind, "grid": grid.to_attrs(),
                   "stored_functions": list(names),
                   "transforms": {k: TRANSFORMS[k] for k in names if k in TRANSFORMS},
                   "units": UNITS, "status": "incomplete"})
@@ -245,22 +249,25 @@ def describe_for_xarray(path):
     return True
 
 
-def read_attrs(path, consolidated=False):
-    """Group attributes of the store at ``path`` (checked kind and schema version)."""
+def read_attrs(path, consolidated=False, kind=STORE_KIND):
+    """Group attributes of the store at ``path`` (checked kind and schema version;
+    ``kind`` None accepts every kind of :data:`KINDS`)."""
     zarr = _zarr()
     path = Path(path)
     if not (path / "zarr.json").is_file():
         raise FileNotFoundError(f"no zarr store at {path}")
     root = zarr.open_group(str(path), mode="r", use_consolidated=consolidated or None)
     attrs = dict(root.attrs)
-    check_schema(attrs, path)
+    check_schema(attrs, path, kind)
     return attrs
 
 
-def check_schema(attrs, path):
-    """ValueError unless ``attrs`` describe a table of this engine's schema version."""
-    if attrs.get("kind") != STORE_KIND:
-        raise ValueError(f"{path} is not a chainslit coefficient table (kind {attrs.get('kind')!r})")
+def check_schema(attrs, path, kind=STORE_KIND):
+    """ValueError unless ``attrs`` describe a store of ``kind`` (None: any of :data:`KINDS`)
+    and of this engine's schema version."""
+    if attrs.get("kind") not in ((kind,) if kind else KINDS):
+        want = "chainslit coefficient table" if kind == STORE_KIND else f"{kind or 'chainslit'} store"
+        raise ValueError(f"{path} is not a {want} (kind {attrs.get('kind')!r})")
     version = attrs.get("schema_version")
     if version != SCHEMA_VERSION:
         raise ValueError(f"table {path} has schema_version {version!r}; this engine reads "
@@ -343,7 +350,7 @@ def store_bytes(path):
 def manifest_entry(path):
     """Manifest record of one complete store."""
     path = Path(path)
-    attrs = read_attrs(path, consolidated=True)
+    attrs = read_attrs(path, consolidated=True, kind=None)
     err = attrs.get("interpolation_error") or {}
     return jsonable({
         "name": path.name, "model": attrs["model"], "options": attrs.get("options", {}),

@@ -1,0 +1,215 @@
+"""Compiled Brownian dynamics of rigid chains between the walls (numba, ``cache=True``).
+
+Euler–Maruyama for the overdamped Langevin equation of the configuration q = (r, p)
+with configuration-dependent mobility M(q) (Ermak & McCammon 1978), in the Itô form
+
+    dq = [shear * (U, Omega)(q) + kT d(q)] dt + sqrt(2 kT dt) L(q) xi,   L L^T = M,
+
+where (U, Omega) is the force-free response to the shear (the coefficient table),
+d = D.M the divergence of the mobility (the thermal drift; tabulated, chainslit.tables.mobility)
+and xi six independent standard normals.  The rotation part is applied exactly,
+p <- exp([dtheta]_x) p (Rodrigues), so the drift needs no geometric correction: with the
+rotation generators D_k of chainslit.chain.mobility, the generator of this update is
+(U + kT d).D + kT M_jk D_j D_k to first order in dt, whose adjoint (the generators are
+divergence free on the rotation group) has the Boltzmann distribution as its steady
+state when d = D.M (docs/brownian.md).
+
+Walls: a step that would make any sphere touch or cross a wall is rejected and redrawn
+with fresh noise (at most MAX_TRIES times, then the chain stays where it is); every
+rejection is counted.  The exact process never reaches contact (the normal mobility
+vanishes like the gap and the drift pushes away), so rejections only happen within a
+step's reach of the wall; their bias is of the order of the step there (docs/brownian.md).
+
+Trajectories run in batches of BATCH (numba prange over batches, each batch serially);
+each trajectory seeds its own generator from (seed, index), so the results do not
+depend on the number of threads.  Units: as chainslit.dynamics.brownian (times in 1/gammadot,
+or 1/D_r0 at Pe = 0; stresslets in S_INF).
+"""
+import math
+
+import numpy as np
+from numba import njit, prange
+
+from chainslit.chain.geometry import S_INF
+from chainslit.tables.kernel import MOB_OUT, OUT_SIZE, mobility_point, table_point
+
+BATCH = 64
+"""Trajectories per batch (the unit of accumulation)."""
+MAX_TRIES = 1000
+"""Redraws of a rejected step before the chain is left where it is (counted as stuck)."""
+NQ = 9
+"""Stress quantities: S_xy, S1, S2 of the hydrodynamic part, of the Brownian part, of the sum."""
+NT = 2 * NQ + 4
+"""Per-time accumulators: sums (0..8) and sums of squares (9..17) of the NQ stress
+quantities, then sums of p.p0, (x - x0)^2, (z - z0)^2 and x (18..21)."""
+NSTEADY = NQ + 4
+"""Steady-window means per trajectory: the NQ stress quantities, <p_x p_y>, <p_x^2>,
+<p_y^2>, <p_z^2>."""
+NHIST = 40
+NTH, NPH = 20, 36
+
+
+@njit(cache=True)
+def _cholesky6(m, lo):
+    """Lower Cholesky factor of the symmetric 6 x 6 m (row-major, 36) into lo; a pivot
+    that is not positive (round-off of a mobility that vanishes at contact) gives 0."""
+    for i in range(36):
+        lo[i] = 0.0
+    for j in range(6):
+        s = m[j * 6 + j]
+        for k in range(j):
+            s -= lo[j * 6 + k] * lo[j * 6 + k]
+        d = math.sqrt(s) if s > 0.0 else 0.0
+        lo[j * 6 + j] = d
+        for i in range(j + 1, 6):
+            s = m[i * 6 + j]
+            for k in range(j):
+                s -= lo[i * 6 + k] * lo[j * 6 + k]
+            lo[i * 6 + j] = s / d if d > 0.0 else 0.0
+
+
+@njit(cache=True)
+def _rotate(px, py, pz, wx, wy, wz):
+    """exp([w]_x) p (Rodrigues), renormalised."""
+    ang = math.sqrt(wx * wx + wy * wy + wz * wz)
+    if ang < 1e-300:
+        return px, py, pz
+    kx, ky, kz = wx / ang, wy / ang, wz / ang
+    c, s = math.cos(ang), math.sin(ang)
+    dot = kx * px + ky * py + kz * pz
+    cx, cy, cz = ky * pz - kz * py, kz * px - kx * pz, kx * py - ky * px
+    qx = px * c + cx * s + kx * dot * (1.0 - c)
+    qy = py * c + cy * s + ky * dot * (1.0 - c)
+    qz = pz * c + cz * s + kz * dot * (1.0 - c)
+    nrm = math.sqrt(qx * qx + qy * qy + qz * qz)
+    return qx / nrm, qy / nrm, qz / nrm
+
+
+@njit(cache=True)
+def _clear(x, h, half, px):
+    """Whether every sphere of the chain at (x, p) is off both walls (gap > 0)."""
+    ext = 0.5 + half * abs(px)
+    return x - ext > 0.0 and h - x - ext > 0.0
+
+
+@njit(cache=True)
+def _stresses(x, px, py, pz, scoef, sgeom, mcoef, mgeom, kt, shear, sbuf, mbuf, row):
+    """row[0:3] = hydrodynamic (S_xy, S1, S2)/S_INF (times ``shear``), row[3:6] the
+    Brownian kT (B_xy, B1, B2)/S_INF.  Returns False where a table has no value."""
+    st = table_point(x, px, py, pz, scoef, sgeom, sbuf)
+    sm = mobility_point(x, px, py, pz, mcoef, mgeom, mbuf)
+    if st >= 2 or sm >= 2:
+        return False
+    sxx, sxy, syy, szz = sbuf[6], sbuf[7], sbuf[10], sbuf[14]
+    row[0] = shear * sxy / S_INF
+    row[1] = shear * (syy - sxx) / S_INF
+    row[2] = shear * (sxx - szz) / S_INF
+    bxx, bxy, byy, bzz = mbuf[42], mbuf[43], mbuf[46], mbuf[50]
+    row[3] = kt * bxy / S_INF
+    row[4] = kt * (byy - bxx) / S_INF
+    row[5] = kt * (bxx - bzz) / S_INF
+    return True
+
+
+@njit(cache=True)
+def _trajectory(i, x0, p0, seed, scoef, sgeom, mcoef, mgeom, par, n_steps, record, k_steady,
+                acc, steady, hist, counts):
+    """One trajectory: accumulate into acc (n_rec, NT), steady (NSTEADY, 2) (sum, sum of
+    squares of the trajectory's window means), hist and counts (rejected, stuck, bad)."""
+    n, h, kt, shear, dt, drift = par[0], par[1], par[2], par[3], par[4], par[5]
+    half = 0.5 * (n - 1.0)
+    amp = math.sqrt(2.0 * kt * dt)
+    np.random.seed(seed)
+    x, px, py, pz = x0, p0[0], p0[1], p0[2]
+    z = 0.0
+    sbuf = np.empty(OUT_SIZE)
+    mbuf = np.empty(MOB_OUT)
+    lo = np.empty(36)
+    xi = np.empty(6)
+    dq = np.empty(6)
+    row = np.empty(NQ)
+    wmean = np.zeros(NSTEADY)
+    nwin = 0
+    for step in range(n_steps + 1):
+        if step % record == 0:
+            k = step // record
+            if not _stresses(x, px, py, pz, scoef, sgeom, mcoef, mgeom, kt, shear, sbuf, mbuf,
+                             row):
+                counts[2] += 1
+                return
+            for c in range(3):
+                row[6 + c] = row[c] + row[3 + c]
+            for c in range(NQ):
+                acc[k, c] += row[c]
+                acc[k, NQ + c] += row[c] * row[c]
+            acc[k, 2 * NQ] += px * p0[0] + py * p0[1] + pz * p0[2]
+            acc[k, 2 * NQ + 1] += (x - x0) * (x - x0)
+            acc[k, 2 * NQ + 2] += z * z
+            acc[k, 2 * NQ + 3] += x
+            if k >= k_steady:
+                for c in range(NQ):
+                    wmean[c] += row[c]
+                wmean[NQ] += px * py
+                wmean[NQ + 1] += px * px
+                wmean[NQ + 2] += py * py
+                wmean[NQ + 3] += pz * pz
+                nwin += 1
+                ih = min(int(x / h * NHIST), NHIST - 1)
+                ic = min(int(0.5 * (px + 1.0) * NHIST), NHIST - 1)
+                it = min(int(0.5 * (pz + 1.0) * NTH), NTH - 1)
+                ip = min(int((math.atan2(py, px) + math.pi) / (2 * math.pi) * NPH), NPH - 1)
+                hist[0, ih] += 1.0
+                hist[1, ic] += 1.0
+                hist[2 + it, ip] += 1.0
+        if step == n_steps:
+            break
+        table_point(x, px, py, pz, scoef, sgeom, sbuf)
+        mobility_point(x, px, py, pz, mcoef, mgeom, mbuf)
+        _cholesky6(mbuf, lo)
+        moved = False
+        for _ in range(MAX_TRIES):
+            for c in range(6):
+                xi[c] = np.random.standard_normal()
+            for r in range(6):
+                acc_r = 0.0
+                for c in range(r + 1):
+                    acc_r += lo[r * 6 + c] * xi[c]
+                dq[r] = (shear * sbuf[r] + drift * kt * mbuf[36 + r]) * dt + amp * acc_r
+            xn = x + dq[0]
+            qx, qy, qz = _rotate(px, py, pz, dq[3], dq[4], dq[5])
+            if _clear(xn, h, half, qx):
+                x, px, py, pz = xn, qx, qy, qz
+                z += dq[2]
+                moved = True
+                break
+            counts[0] += 1
+        if not moved:
+            counts[1] += 1
+    if nwin > 0:
+        for c in range(NSTEADY):
+            m = wmean[c] / nwin
+            steady[c, 0] += m
+            steady[c, 1] += m * m
+
+
+@njit(cache=True, parallel=True)
+def run_batches(x0, p0, seeds, scoef, sgeom, mcoef, mgeom, par, n_steps, record, k_steady):
+    """All trajectories: x0 (m,), p0 (m, 3), seeds (m,) (uint32 as int64); par = (n, h, kT,
+    shear (1 or 0), dt, drift factor (1; 0 only to demonstrate what the drift does)).
+
+    Returns per batch: acc (nb, n_rec, NT), steady (nb, NSTEADY, 2), hist (nb, 2 + NTH,
+    max(NHIST, NPH)), counts (nb, 3) = rejected steps, stuck steps, trajectories that left
+    the tables.
+    """
+    m = x0.shape[0]
+    nb = (m + BATCH - 1) // BATCH
+    n_rec = n_steps // record + 1
+    acc = np.zeros((nb, n_rec, NT))
+    steady = np.zeros((nb, NSTEADY, 2))
+    hist = np.zeros((nb, 2 + NTH, max(NHIST, NPH)))
+    counts = np.zeros((nb, 3), dtype=np.int64)
+    for b in prange(nb):
+        for i in range(b * BATCH, min((b + 1) * BATCH, m)):
+            _trajectory(i, x0[i], p0[i], seeds[i], scoef, sgeom, mcoef, mgeom, par, n_steps,
+                        record, k_steady, acc[b], steady[b], hist[b], counts[b])
+    return acc, steady, hist, counts
