@@ -102,11 +102,14 @@ def _mobility_for(source, mobility):
             raise ValueError(f"mobility must be a MobilityTable, got {type(mobility).__name__}")
         mob = mobility
     else:
-        try:
-            mob = open_mobility(int(source.n), float(source.h))
-        except FileNotFoundError as exc:
-            raise ValueError(f"source: no mobility data for n = {source.n}, h = "
-                             f"{float(source.h):g} ({exc})") from None
+        try:      # the source's own model first, then any
+            mob = open_mobility(int(source.n), float(source.h), model=getattr(source, "model", None))
+        except FileNotFoundError:
+            try:
+                mob = open_mobility(int(source.n), float(source.h))
+            except FileNotFoundError as exc:
+                raise ValueError(f"source: no mobility data for n = {source.n}, h = "
+                                 f"{float(source.h):g} ({exc})") from None
     if mob.n != int(source.n) or not math.isclose(mob.h, float(source.h), rel_tol=1e-9):
         raise ValueError(f"mobility: table is for n = {mob.n}, h = {mob.h:g}, the source for "
                          f"n = {source.n}, h = {float(source.h):g}")
