@@ -208,7 +208,10 @@ def brownian(source, pe: float, trajectories: int, t_max: float, seed: int = 0,
         x0, p0 = _check_initial(initial, n, h, trajectories)
     seeds = (np.random.default_rng([seed, 11]).integers(0, 2**32 - 1, trajectories)
              .astype(np.int64))
-    par = np.array([n, h, kt, shear, dt, 1.0 if drift else 0.0], dtype=float)
+    sg, mg = np.asarray(source.kernel.geom), np.asarray(mob.geom)
+    coords = [i for i in range(len(sg)) if i not in (3, 4, 13, 16)]   # all but sizes, flags
+    same = bool(np.array_equal(sg[coords], mg[coords]))
+    par = np.array([n, h, kt, shear, dt, 1.0 if drift else 0.0, 1.0 if same else 0.0])
     start = _time.perf_counter()
     import numba
 

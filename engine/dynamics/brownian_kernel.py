@@ -21,9 +21,12 @@ vanishes like the gap and the drift pushes away), so rejections only happen with
 step's reach of the wall; their bias is of the order of the step there (docs/brownian.md).
 
 Trajectories run in batches of BATCH (numba prange over batches, each batch serially);
-each trajectory seeds its own generator from (seed, index), so the results do not
-depend on the number of threads.  Units: as chainslit.dynamics.brownian (times in 1/gammadot,
-or 1/D_r0 at Pe = 0; stresslets in S_INF).
+each trajectory has its own generator (xoshiro256+, seeded from its own seed), so the
+results do not depend on the number of threads.  Per step: one lookup of the coefficient
+table (U, Omega), one of the mobility table giving two 3 x 3 Cholesky factors (the
+mirror-even and mirror-odd blocks of M in the body frame) and the drift, six normals.
+Units: as chainslit.dynamics.brownian (times in 1/gammadot, or 1/D_r0 at Pe = 0;
+stresslets in S_INF).
 """
 import math
 
@@ -31,7 +34,16 @@ import numpy as np
 from numba import njit, prange
 
 from chainslit.chain.geometry import S_INF
-from chainslit.tables.kernel import MOB_OUT, OUT_SIZE, mobility_point, table_point
+from chainslit.tables.kernel import (
+    FACTOR_SIZE,
+    MOB_FUNCTIONS,
+    MOB_OUT,
+    OUT_SIZE,
+    brownian_point,
+    factor_noise,
+    mobility_point,
+    table_point,
+)
 
 BATCH = 64
 """Trajectories per batch (the unit of accumulation)."""
@@ -49,23 +61,59 @@ NHIST = 40
 NTH, NPH = 20, 36
 
 
+# --------------------------------------------------------------------------
+# random numbers: xoshiro256+ (Blackman & Vigna 2018), seeded by splitmix64, and
+# normals by Marsaglia's polar method; one generator per trajectory
+# --------------------------------------------------------------------------
 @njit(cache=True)
-def _cholesky6(m, lo):
-    """Lower Cholesky factor of the symmetric 6 x 6 m (row-major, 36) into lo; a pivot
-    that is not positive (round-off of a mobility that vanishes at contact) gives 0."""
-    for i in range(36):
-        lo[i] = 0.0
-    for j in range(6):
-        s = m[j * 6 + j]
-        for k in range(j):
-            s -= lo[j * 6 + k] * lo[j * 6 + k]
-        d = math.sqrt(s) if s > 0.0 else 0.0
-        lo[j * 6 + j] = d
-        for i in range(j + 1, 6):
-            s = m[i * 6 + j]
-            for k in range(j):
-                s -= lo[i * 6 + k] * lo[j * 6 + k]
-            lo[i * 6 + j] = s / d if d > 0.0 else 0.0
+def _rotl(x, k):
+    return (x << np.uint64(k)) | (x >> np.uint64(64 - k))
+
+
+@njit(cache=True)
+def _seed(state, seed):
+    """Fill the 4-word state from a 64-bit seed with splitmix64 (its recommended seeding);
+    state[4] is the cached second normal flag, state[5] its bits."""
+    z = np.uint64(seed)
+    for i in range(4):
+        z = z + np.uint64(0x9E3779B97F4A7C15)
+        w = z
+        w = (w ^ (w >> np.uint64(30))) * np.uint64(0xBF58476D1CE4E5B9)
+        w = (w ^ (w >> np.uint64(27))) * np.uint64(0x94D049BB133111EB)
+        state[i] = w ^ (w >> np.uint64(31))
+    state[4] = np.uint64(0)
+
+
+@njit(cache=True)
+def _uniform(s):
+    """Next uniform double in [0, 1) (53 high bits of xoshiro256+)."""
+    result = s[0] + s[3]
+    t = s[1] << np.uint64(17)
+    s[2] ^= s[0]
+    s[3] ^= s[1]
+    s[1] ^= s[2]
+    s[0] ^= s[3]
+    s[2] ^= t
+    s[3] = _rotl(s[3], 45)
+    return float(result >> np.uint64(11)) * (1.0 / 9007199254740992.0)
+
+
+@njit(cache=True)
+def normals(s, out, m):
+    """m standard normals into out[:m] (polar method, both of each pair used)."""
+    i = 0
+    while i < m:
+        u = 2.0 * _uniform(s) - 1.0
+        v = 2.0 * _uniform(s) - 1.0
+        r = u * u + v * v
+        if r >= 1.0 or r == 0.0:
+            continue
+        fac = math.sqrt(-2.0 * math.log(r) / r)
+        out[i] = u * fac
+        i += 1
+        if i < m:
+            out[i] = v * fac
+            i += 1
 
 
 @njit(cache=True)
@@ -117,14 +165,19 @@ def _trajectory(i, x0, p0, seed, scoef, sgeom, mcoef, mgeom, par, n_steps, recor
     """One trajectory: accumulate into acc (n_rec, NT), steady (NSTEADY, 2) (sum, sum of
     squares of the trajectory's window means), hist and counts (rejected, stuck, bad)."""
     n, h, kt, shear, dt, drift = par[0], par[1], par[2], par[3], par[4], par[5]
+    same = par[6] > 0.0
     half = 0.5 * (n - 1.0)
     amp = math.sqrt(2.0 * kt * dt)
-    np.random.seed(seed)
+    rs = np.zeros(6, dtype=np.uint64)
+    _seed(rs, seed)
     x, px, py, pz = x0, p0[0], p0[1], p0[2]
     z = 0.0
     sbuf = np.empty(OUT_SIZE)
     mbuf = np.empty(MOB_OUT)
-    lo = np.empty(36)
+    fac = np.empty(FACTOR_SIZE)
+    scratch = np.empty(MOB_FUNCTIONS)
+    base = np.empty(6)
+    noise = np.empty(6)
     xi = np.empty(6)
     dq = np.empty(6)
     row = np.empty(NQ)
@@ -163,18 +216,15 @@ def _trajectory(i, x0, p0, seed, scoef, sgeom, mcoef, mgeom, par, n_steps, recor
                 hist[2 + it, ip] += 1.0
         if step == n_steps:
             break
-        table_point(x, px, py, pz, scoef, sgeom, sbuf)
-        mobility_point(x, px, py, pz, mcoef, mgeom, mbuf)
-        _cholesky6(mbuf, lo)
+        brownian_point(x, px, py, pz, scoef, sgeom, mcoef, mgeom, same, scratch, sbuf, fac)
+        for r in range(6):
+            base[r] = (shear * sbuf[r] + drift * kt * fac[16 + r]) * dt
         moved = False
         for _ in range(MAX_TRIES):
-            for c in range(6):
-                xi[c] = np.random.standard_normal()
+            normals(rs, xi, 6)
+            factor_noise(fac, xi, noise)
             for r in range(6):
-                acc_r = 0.0
-                for c in range(r + 1):
-                    acc_r += lo[r * 6 + c] * xi[c]
-                dq[r] = (shear * sbuf[r] + drift * kt * mbuf[36 + r]) * dt + amp * acc_r
+                dq[r] = base[r] + amp * noise[r]
             xn = x + dq[0]
             qx, qy, qz = _rotate(px, py, pz, dq[3], dq[4], dq[5])
             if _clear(xn, h, half, qx):
@@ -195,7 +245,8 @@ def _trajectory(i, x0, p0, seed, scoef, sgeom, mcoef, mgeom, par, n_steps, recor
 @njit(cache=True, parallel=True)
 def run_batches(x0, p0, seeds, scoef, sgeom, mcoef, mgeom, par, n_steps, record, k_steady):
     """All trajectories: x0 (m,), p0 (m, 3), seeds (m,) (uint32 as int64); par = (n, h, kT,
-    shear (1 or 0), dt, drift factor (1; 0 only to demonstrate what the drift does)).
+    shear (1 or 0), dt, drift factor (1; 0 only to demonstrate what the drift does),
+    1 when both tables share their grid coordinates (chainslit.tables.kernel.brownian_point)).
 
     Returns per batch: acc (nb, n_rec, NT), steady (nb, NSTEADY, 2), hist (nb, 2 + NTH,
     max(NHIST, NPH)), counts (nb, 3) = rejected steps, stuck steps, trajectories that left

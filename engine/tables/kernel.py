@@ -67,16 +67,6 @@ def _weights(t, m, order):
 
 
 @njit(cache=True)
-def _accumulate(out, coef, i, j, wa, b0, b1, b2, b3):
-    """out[k] += wa * sum_b w_b coef[i, j + b, k] for every stored function k."""
-    if wa == 0.0:
-        return
-    for k in range(coef.shape[2]):
-        out[k] += wa * (b0 * coef[i, j, k] + b1 * coef[i, j + 1, k]
-                        + b2 * coef[i, j + 2, k] + b3 * coef[i, j + 3, k])
-
-
-@njit(cache=True)
 def _accumulate2(out, coef, i, j, wa, b1, b2):
     """out[k] += wa * (b1 coef[i, j, k] + b2 coef[i, j + 1, k]) (order 1: two nodes)."""
     if wa == 0.0:
@@ -92,16 +82,13 @@ def _fill_nan(out):
 
 
 @njit(cache=True)
-def _interpolate(eps, c, coef, geom, out):
-    """out[:k] = the k stored functions interpolated at gap eps (d) and tilt cosine c of the
-    fundamental domain (coordinates s and chi of chainslit.tables.grid)."""
+def _coords(eps, c, geom):
+    """Grid coordinates (s, chi) in [0, 1] of gap eps (d) and tilt cosine c of the
+    fundamental domain (chainslit.tables.grid.TableGrid.s_of and chi_of_c)."""
     n = geom[0]
     h = geom[1]
     eps_min = geom[2]
-    m_s = int(geom[3])
-    m_c = int(geom[4])
     half = 0.5 * (n - 1.0)
-    # gap coordinate s (chainslit.tables.grid.TableGrid.s_of)
     top = 0.5 * (h - 1.0) - half * c
     w_lin = geom[14]
     r0 = eps_min / top
@@ -109,26 +96,52 @@ def _interpolate(eps, c, coef, geom, out):
     span = -math.log(r0) + w_lin * (1.0 - r0) + 0.5 * (1.0 - r0 * r0)
     s = (math.log(eps / eps_min) + w_lin * (r - r0) + 0.5 * (r * r - r0 * r0)) / span \
         if span > 0.0 else 0.0
-    # tilt coordinate chi (chainslit.tables.grid.TableGrid.chi_of_c)
     chi = geom[7] * math.asin(c) / geom[6]
     if geom[8] > 0.0:
         chi += geom[8] * math.asinh(c / geom[10]) / geom[11]
     if geom[9] > 0.0:
         chi += geom[9] * math.log(0.5 * (h - 1.0) / top) / geom[12]
-    chi = min(max(chi, 0.0), 1.0)
+    return s, min(max(chi, 0.0), 1.0)
+
+
+@njit(cache=True)
+def _interp_at(s, chi, coef, geom, out):
+    """out[:k] = the k stored functions interpolated at grid coordinates (s, chi).
+
+    Order 3: the 16 weights w_a w_b of the tensor B-spline, each applied to one contiguous
+    row coef[i + a, j + b, :] (an inner loop over the functions that the compiler
+    vectorises); order 1: the two-by-two nodes of the cell.
+    """
+    m_s = int(geom[3])
+    m_c = int(geom[4])
     order = int(geom[16])
     i0, a0, a1, a2, a3 = _weights(s * (m_s - 1), m_s, order)
     j0, b0, b1, b2, b3 = _weights(chi * (m_c - 1), m_c, order)
-    for k in range(coef.shape[2]):
+    nk = coef.shape[2]
+    for k in range(nk):
         out[k] = 0.0
     if order == 1:  # only the middle two weights are nonzero
         _accumulate2(out, coef, i0 + 1, j0 + 1, a1, b1, b2)
         _accumulate2(out, coef, i0 + 2, j0 + 1, a2, b1, b2)
-    else:
-        _accumulate(out, coef, i0, j0, a0, b0, b1, b2, b3)
-        _accumulate(out, coef, i0 + 1, j0, a1, b0, b1, b2, b3)
-        _accumulate(out, coef, i0 + 2, j0, a2, b0, b1, b2, b3)
-        _accumulate(out, coef, i0 + 3, j0, a3, b0, b1, b2, b3)
+        return
+    wa = (a0, a1, a2, a3)
+    wb = (b0, b1, b2, b3)
+    for a in range(4):
+        if wa[a] == 0.0:
+            continue
+        for b in range(4):
+            w = wa[a] * wb[b]
+            row = coef[i0 + a, j0 + b]
+            for k in range(nk):
+                out[k] += w * row[k]
+
+
+@njit(cache=True)
+def _interpolate(eps, c, coef, geom, out):
+    """out[:k] = the k stored functions interpolated at gap eps (d) and tilt cosine c of the
+    fundamental domain."""
+    s, chi = _coords(eps, c, geom)
+    _interp_at(s, chi, coef, geom, out)
 
 
 @njit(cache=True)
@@ -157,19 +170,10 @@ def _fold(x, px, py, pz, geom):
 
 
 @njit(cache=True)
-def table_point(x, px, py, pz, coef, geom, out):
-    """Evaluate one configuration (x, p) into ``out`` (OUT_SIZE,); returns the status.
-
-    x: centre height (d); (px, py, pz): unit orientation.  Symmetries S1 and
-    S4 map (x, p) onto the fundamental domain; the response is mapped back.
-    """
-    status, flip, c, eps, qy, qz = _fold(x, px, py, pz, geom)
-    if status >= STATUS_OUTSIDE:
-        _fill_nan(out)
-        return status
+def _reconstruct(x, c, eps, flip, qy, qz, geom, nf, out):
+    """The lab-frame answers of :func:`table_point` from the nf interpolated functions in
+    out[:nf] (in place) at the folded configuration (see :func:`_fold`)."""
     half = 0.5 * (geom[0] - 1.0)
-    _interpolate(eps, c, coef, geom, out)
-    nf = coef.shape[2]
     u1, u2, w3, s11, s12, s22 = out[0], out[1], out[2], out[3], out[4], out[5]
     u3, w1, w2, s13, s23 = out[6], out[7], out[8], out[9], out[10]
     sb = math.sqrt(max(0.0, 1.0 - c * c))
@@ -212,6 +216,21 @@ def table_point(x, px, py, pz, coef, geom, out):
     out[14] = ss * b11 + 2.0 * cs * b12 + cc * b22
     out[15] = eps
     out[16] = cp * rate
+
+
+@njit(cache=True)
+def table_point(x, px, py, pz, coef, geom, out):
+    """Evaluate one configuration (x, p) into ``out`` (OUT_SIZE,); returns the status.
+
+    x: centre height (d); (px, py, pz): unit orientation.  Symmetries S1 and
+    S4 map (x, p) onto the fundamental domain; the response is mapped back.
+    """
+    status, flip, c, eps, qy, qz = _fold(x, px, py, pz, geom)
+    if status >= STATUS_OUTSIDE:
+        _fill_nan(out)
+        return status
+    _interpolate(eps, c, coef, geom, out)
+    _reconstruct(x, c, eps, flip, qy, qz, geom, coef.shape[2], out)
     return status
 
 
@@ -345,3 +364,99 @@ def stored_batch(x, p, coef, geom, out, status, flips):
             _interpolate(eps, c, coef, geom, buf)
         for k in range(coef.shape[2]):
             out[i, k] = buf[k]
+
+
+FACTOR_SIZE = 22
+"""Output of :func:`mobility_factors`: the lower Cholesky factors (l11, l21, l22, l31, l32,
+l33) of the even block in the contact basis and of the odd block, t, cos psi, sin psi,
+the S4 sign (+1 or -1), then the lab-frame divergence d (6, per unit kT)."""
+
+
+@njit(cache=True)
+def _chol3(a, b, c, d, e, f, out, o):
+    """Lower Cholesky factor of [[a, b, c], [b, d, e], [c, e, f]] into out[o:o + 6]; a pivot
+    that is not positive (round-off of a mobility that vanishes at contact) gives 0."""
+    l11 = math.sqrt(a) if a > 0.0 else 0.0
+    l21 = b / l11 if l11 > 0.0 else 0.0
+    l31 = c / l11 if l11 > 0.0 else 0.0
+    r = d - l21 * l21
+    l22 = math.sqrt(r) if r > 0.0 else 0.0
+    l32 = (e - l31 * l21) / l22 if l22 > 0.0 else 0.0
+    r = f - l31 * l31 - l32 * l32
+    l33 = math.sqrt(r) if r > 0.0 else 0.0
+    out[o], out[o + 1], out[o + 2] = l11, l21, l22
+    out[o + 3], out[o + 4], out[o + 5] = l31, l32, l33
+
+
+@njit(cache=True)
+def mobility_factors(x, px, py, pz, coef, geom, f, out):
+    """What a Brownian step needs at (x, p), into ``out`` (FACTOR_SIZE,); returns the status.
+
+    M = G Q6 blockdiag(T^-1 L' L'^T T^-T, L_o L_o^T) Q6^T G (see :func:`mobility_point`),
+    so L xi for six standard normals xi is :func:`factor_noise` of these factors: two 3 x 3
+    Cholesky factors instead of the lab-frame 6 x 6 one.  ``f`` (MOB_FUNCTIONS,) is scratch.
+    """
+    status, flip, c, eps, qy, qz = _fold(x, px, py, pz, geom)
+    if status >= STATUS_OUTSIDE:
+        return status
+    _interpolate(eps, c, coef, geom, f)
+    _factors(f, eps, c, flip, qy, qz, geom, out)
+    return status
+
+
+@njit(cache=True)
+def _factors(f, eps, c, flip, qy, qz, geom, out):
+    """:func:`mobility_factors` from the interpolated mobility functions f."""
+    g = eps if geom[13] > 0.0 else 1.0
+    _chol3(f[0] * g, f[1] * g, f[2] * g, f[3], f[4], f[5], out, 0)
+    _chol3(f[6], f[7], f[8], f[9], f[10], f[11], out, 6)
+    out[12] = 0.5 * (geom[0] - 1.0) * math.sqrt(max(0.0, 1.0 - c * c))
+    sl = math.sqrt(qy * qy + qz * qz)
+    cp, sp = (qy / sl, qz / sl) if sl > 0.0 else (1.0, 0.0)
+    sg = -1.0 if flip else 1.0
+    out[13], out[14], out[15] = cp, sp, sg
+    # d: body (d_x, d_y, 0; 0, 0, d_rz) -> lab (Q about e_x, then S4 signs (-1, -1, 1))
+    out[16] = sg * f[12]
+    out[17] = sg * cp * f[13]
+    out[18] = sp * f[13]
+    out[19] = 0.0
+    out[20] = -sg * sp * f[14]
+    out[21] = cp * f[14]
+
+
+@njit(cache=True)
+def brownian_point(x, px, py, pz, scoef, sgeom, mcoef, mgeom, same, f, sbuf, fac):
+    """One Brownian step's lookups: the coefficient table into ``sbuf`` (as
+    :func:`table_point`) and the mobility table's :func:`mobility_factors` into ``fac``,
+    with one fold and, when the two grids share their coordinates (``same``: every entry
+    of the geometries but the node counts equal), one coordinate computation."""
+    status, flip, c, eps, qy, qz = _fold(x, px, py, pz, sgeom)
+    if status >= STATUS_OUTSIDE:
+        return status
+    s, chi = _coords(eps, c, sgeom)
+    _interp_at(s, chi, scoef, sgeom, sbuf)
+    _reconstruct(x, c, eps, flip, qy, qz, sgeom, scoef.shape[2], sbuf)
+    if not same:
+        s, chi = _coords(eps, c, mgeom)
+    _interp_at(s, chi, mcoef, mgeom, f)
+    _factors(f, eps, c, flip, qy, qz, mgeom, fac)
+    return status
+
+
+@njit(cache=True)
+def factor_noise(fac, xi, out):
+    """out (6,) = L xi in the lab frame, L L^T = M, from :func:`mobility_factors`."""
+    a = fac[0] * xi[0]
+    uy = fac[1] * xi[0] + fac[2] * xi[1]
+    wz = fac[3] * xi[0] + fac[4] * xi[1] + fac[5] * xi[2]
+    ux = a - fac[12] * wz                        # back from the contact basis, T^-1
+    uz = fac[6] * xi[3]
+    wx = fac[7] * xi[3] + fac[8] * xi[4]
+    wy = fac[9] * xi[3] + fac[10] * xi[4] + fac[11] * xi[5]
+    cp, sp, sg = fac[13], fac[14], fac[15]
+    out[0] = sg * ux
+    out[1] = sg * (cp * uy - sp * uz)
+    out[2] = sp * uy + cp * uz
+    out[3] = sg * wx
+    out[4] = sg * (cp * wy - sp * wz)
+    out[5] = sp * wy + cp * wz
