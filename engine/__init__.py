@@ -2,7 +2,8 @@
 between two parallel walls (Bhattacharya, Blawzdziewicz & Wajnryb, J. Rheol. 51, 2007).
 
 Public API (units and meanings: docs/contract.md): S_INF, orientation, angles, models,
-chain_response, Response, Direct, Table, open_table, replay, Orbit, startup, Startup.
+chain_response, Response, Direct, Table, open_table, replay, Orbit, startup, Startup,
+open_mobility, MobilityTable, brownian, Brownian (docs/brownian.md).
 
 The package is layered, each layer importing only from those below it
 (docs/architecture.md): ``hydro`` (Green's functions, FTS, lubrication, multipoles),
@@ -16,11 +17,13 @@ from importlib import metadata as _metadata
 from chainslit.chain.direct import Direct
 from chainslit.chain.geometry import S_INF, angles, orientation
 from chainslit.chain.registry import Response, chain_response, models
+from chainslit.tables.mobility import MobilityTable, open_mobility
 from chainslit.tables.ondemand import open_table
 from chainslit.tables.table import Table
 
 __all__ = ["S_INF", "angles", "orientation", "models", "chain_response", "Response", "Direct",
-           "Table", "open_table", "replay", "Orbit", "startup", "Startup"]
+           "Table", "open_table", "replay", "Orbit", "startup", "Startup", "open_mobility",
+           "MobilityTable", "brownian", "Brownian"]
 try:
     __version__ = _metadata.version("chainslit")
 except _metadata.PackageNotFoundError:  # running from a source tree that is not installed
@@ -28,7 +31,8 @@ except _metadata.PackageNotFoundError:  # running from a source tree that is not
 
 
 def __getattr__(name):
-    """replay/Orbit and startup/Startup load on first use (the stepper compiles on import)."""
+    """replay/Orbit, startup/Startup and brownian/Brownian load on first use (their compiled
+    kernels load on import)."""
     if name in ("replay", "Orbit"):
         from chainslit.dynamics import orbits
 
@@ -37,6 +41,10 @@ def __getattr__(name):
         from chainslit.dynamics import ensembles
 
         return getattr(ensembles, name)
+    if name in ("brownian", "Brownian"):
+        from chainslit.dynamics import brownian
+
+        return getattr(brownian, name)
     raise AttributeError(f"module 'chainslit' has no attribute {name!r}")
 
 

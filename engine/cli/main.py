@@ -26,6 +26,7 @@ import time
 import numpy as np
 
 from chainslit.chain.geometry import S_INF, orientation, sphere_gaps
+from chainslit.cli.brownian import add_brownian_arguments, run_brownian
 from chainslit.cli.common import (
     Parser,
     UsageError,
@@ -261,6 +262,7 @@ SUBCOMMANDS = {
     "table": (add_table_arguments, run_table),
     "orbit": (add_orbit_arguments, run_orbit),
     "rheology": (add_rheology_arguments, run_rheology),
+    "brownian": (add_brownian_arguments, run_brownian),
     "serve": (add_serve_arguments, run_serve),
 }
 """Subcommand name -> ``(add_arguments(parser), run(args) -> int)``; add new ones here."""

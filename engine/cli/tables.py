@@ -55,6 +55,11 @@ def add_tabulate_arguments(parser):
                         help="after the slit-fts table, build its converged table: the "
                              "slit-multipole correction on a coarse grid and the certificate "
                              "(chainslit.tables.converged); --model must be slit-fts")
+    parser.add_argument("--mobility", action="store_true",
+                        help="build the mobility table (6x6 mobility, thermal drift, Brownian "
+                             "stress field; chainslit.tables.mobility) into OUT/mobility instead: "
+                             "slit-multipole at its shipped order unless --model/--option say "
+                             "otherwise, resolution 'coarse' unless --resolution says otherwise")
 
 
 def _print_certificate(cert):
@@ -103,12 +108,39 @@ def _tabulate_command(args):
     return " ".join(parts)
 
 
+def _run_mobility(args):
+    """``tabulate --mobility``: :func:`chainslit.tables.mobility.build_mobility`."""
+    from chainslit.tables.mobility import DEFAULT_RESOLUTION, build_mobility
+
+    if args.converged:
+        raise ValueError("--mobility and --converged cannot be combined")
+    explicit = args.model != "slit-fts" or args.option or args.L is not None
+    model = args.model if explicit else None
+    rep = build_mobility(args.n, args.h, model=model, options=_options(args) if explicit else None,
+                         resolution=args.resolution or DEFAULT_RESOLUTION, out=args.out,
+                         scheduler=args.scheduler, workers=args.workers,
+                         progress=not args.no_progress, check_samples=min(args.check_samples, 200),
+                         seed=args.seed, command=_tabulate_command(args) + " --mobility")
+    print(f"store     {rep['path']}")
+    print(f"tiles     {len(rep['computed'])} computed of {rep['tiles']} "
+          f"({rep['seconds']:.1f} s)" if rep["computed"] else f"tiles     all {rep['tiles']} present")
+    err = rep["errors"]
+    if err:
+        print(f"error vs direct ({err['samples']} samples): M {err['mobility_max']:.3g} (of the "
+              f"free mobility), normal mobility {err['normal_mobility_max_rel']:.3g} rel, drift "
+              f"{err['drift_translation_max']:.3g}/{err['drift_rotation_max']:.3g}, Brownian "
+              f"stress {err['brownian_stress_max']:.3g}")
+    return 0
+
+
 def run_tabulate(args):
     """Run :func:`chainslit.tables.build.build_table` (see :func:`add_tabulate_arguments`)."""
     from chainslit.tables.build import build_table
 
     if args.check_samples < 0:
         raise ValueError(f"--check-samples must be >= 0, got {args.check_samples}")
+    if args.mobility:
+        return _run_mobility(args)
     command = _tabulate_command(args)
     rep = build_table(args.n, args.h, model=args.model, options=_options(args),
                       resolution=args.resolution, out=args.out, scheduler=args.scheduler,

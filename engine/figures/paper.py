@@ -128,7 +128,9 @@ FIGURES = {**{k: f"paper Fig. {int(k[3:])}: {v[0]}" for k, v in PAPER_FIGURES.it
            "freechains": "free-space chains N=1..8: Bretherton B_N, r_e, Jeffery period",
            "sphere": "paper Figs. 2-3", "orbits": "paper Figs. 4, 5, 7-10, 12",
            "rheology": "paper Figs. 6, 11, 13-19 (--trajectories each, default 10^4)",
-           "all": "paper Figs. 1-19 and Table I"}
+           "all": "paper Figs. 1-19 and Table I",
+           "brownian": "beyond the paper: Brownian chains, steady <S_xy>, N1, N2 vs Pe at "
+                       "H/(Nd) = 1.2-3 and in free space (--trajectories per run)"}
 
 
 def _table1(out_dir, tiny=False):
@@ -169,6 +171,14 @@ def run_figure(name, out_dir, trajectories=10000, threads=None, tiny=False, tabl
         return text
     if name == "table1":
         return _table1(out_dir, tiny)
+    if name == "brownian":
+        from chainslit.figures.brownian import pe_sweep
+
+        start = time.perf_counter()
+        with style.style_context():
+            files = pe_sweep(out_dir or "figures-out", trajectories=min(trajectories, 2000),
+                             threads=threads, tiny=tiny, table_dir=table_dir)
+        return f"brownian: {', '.join(files)} ({time.perf_counter() - start:.0f} s)"
     names = GROUPS.get(name, (name,))
     unknown = [k for k in names if k not in PAPER_FIGURES and k != "table1"]
     if unknown:

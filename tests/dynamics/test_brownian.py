@@ -161,3 +161,27 @@ def test_source_without_mobility_data_is_named(tmp_path):
         brownian(tab, 1.0, 4, 1.0)
     with pytest.raises(ValueError, match="source must be a Table"):
         brownian(object(), 1.0, 4, 1.0)
+
+
+def test_cli_and_figure_write_their_files(tmp_path, capsys):
+    """``chainslit brownian`` writes the steady table, transients, distributions and a
+    figure; the figure set ``brownian`` (tiny) writes PNG, SVG, CSV and caption with the
+    free-space Galerkin curve."""
+    from chainslit.cli import main as cli
+    from chainslit.figures.paper import run_figure
+
+    out = tmp_path / "run"
+    assert cli.main(["brownian", "--n", "2", "--h", "3", "--pe", "0", "5", "--trajectories",
+                     "64", "--t-max", "0.4", "--out", str(out)]) == 0
+    text = capsys.readouterr().out
+    assert "total     Sxy" in text
+    for name in ("steady.csv", "brownian.csv", "distributions.csv", "brownian.json",
+                 "brownian_run.png", "brownian_run.svg"):
+        assert (out / name).stat().st_size > 0
+    assert cli.main(["brownian", "--n", "2", "--h", "3", "--pe", "-1", "--out", str(out)]) == 2
+    assert "pe must be >= 0" in capsys.readouterr().err
+    fig = tmp_path / "fig"
+    run_figure("brownian", str(fig), trajectories=64, tiny=True)
+    for ext in ("png", "svg", "csv", "md"):
+        assert (fig / f"brownian_pe_sweep.{ext}").stat().st_size > 0
+    assert "galerkin" in (fig / "brownian_pe_sweep.csv").read_text()

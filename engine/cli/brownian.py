@@ -1,0 +1,78 @@
+"""``chainslit brownian``: Brownian chains between the walls at one or several Péclet numbers.
+
+Writes brownian.csv (the transient means and standard errors), steady.csv (steady-state
+stresses per chain over S_INF, hydrodynamic, Brownian and total), distributions.csv, a
+JSON summary and a figure (PNG + SVG).  Times in 1/gammadot (1/D_r0 at Pe = 0).
+"""
+import json
+import os
+
+
+def add_brownian_arguments(parser):
+    """Brownian chains in shear between the walls: steady rheology against Pe."""
+    parser.add_argument("--n", type=int, required=True, help="spheres per chain")
+    parser.add_argument("--h", type=float, required=True, help="wall separation H/d")
+    parser.add_argument("--pe", type=float, nargs="+", required=True,
+                        help="Péclet number(s) gammadot/D_r0 (>= 0; 0: no shear)")
+    parser.add_argument("--trajectories", type=int, default=1000, help="chains per run")
+    parser.add_argument("--t-max", type=float, default=None,
+                        help="last time (default: ten rotational and translational relaxation "
+                             "times plus three Jeffery periods, chainslit.figures.brownian)")
+    parser.add_argument("--t-steady", type=float, default=None,
+                        help="start of the steady-state window (default t_max/2)")
+    parser.add_argument("--dt", type=float, default=None, help="time step (default: automatic)")
+    parser.add_argument("--seed", type=int, default=0, help="seed")
+    parser.add_argument("--threads", type=int, default=None, help="threads (default: all)")
+    parser.add_argument("--table-dir", default=None, help="directory of the tables")
+    parser.add_argument("--out", default="brownian-out", help="output directory")
+
+
+def run_brownian(args):
+    """Run :func:`chainslit.brownian` for each --pe (see :func:`add_brownian_arguments`)."""
+    import chainslit
+    from chainslit.figures import style
+    from chainslit.figures.brownian import default_t_max, plot_runs
+    from chainslit.tables.store import jsonable
+
+    source = chainslit.open_table(args.n, args.h, path=args.table_dir)
+    results = {}
+    for pe in args.pe:
+        t_max = args.t_max if args.t_max is not None else default_t_max(args.n, args.h, pe)
+        results[pe] = chainslit.brownian(source, pe, args.trajectories, t_max, seed=args.seed,
+                                         dt=args.dt, threads=args.threads, t_steady=args.t_steady)
+    os.makedirs(args.out, exist_ok=True)
+    style.write_csv(os.path.join(args.out, "steady.csv"), ("pe", "part", "quantity", "mean", "se"),
+                    [(pe, *row) for pe, r in results.items() for row in r.steady_table()])
+    trows = []
+    for pe, r in results.items():
+        for i, t in enumerate(r.t):
+            trows.append((pe, t, *(v for part in ("hydro", "brownian", "total")
+                                   for q in ("Sxy", "S1", "S2")
+                                   for v in (r.mean[part][q][i], r.se[part][q][i]))))
+    header = ("pe", "t") + tuple(f"{part}_{q}_{k}" for part in ("hydro", "brownian", "total")
+                                 for q in ("Sxy", "S1", "S2") for k in ("mean", "se"))
+    style.write_csv(os.path.join(args.out, "brownian.csv"), header, trows)
+    drows = []
+    for pe, r in results.items():
+        for name, (edges, dens) in (("x/H", r.height), ("p_x", r.tilt)):
+            drows += [(pe, name, a, b, d) for a, b, d in zip(edges[:-1], edges[1:], dens)]
+    style.write_csv(os.path.join(args.out, "distributions.csv"),
+                    ("pe", "variable", "low", "high", "density"), drows)
+    summary = {str(pe): {"info": r.info, "steady": r.steady, "rejected": r.rejected,
+                         "stuck": r.stuck} for pe, r in results.items()}
+    with open(os.path.join(args.out, "brownian.json"), "w") as fh:
+        json.dump(jsonable(summary), fh, indent=1)
+    with style.style_context():
+        files = plot_runs(results, args.out, stem="brownian_run")
+    lines = [f"N = {args.n}, H = {args.h:g}, source {source.path.name} and mobility "
+             f"{os.path.basename(next(iter(results.values())).info['mobility']['path'])}"]
+    for pe, r in results.items():
+        lines.append(f"Pe = {pe:g}: {r.info['trajectories']} chains x {r.info['steps']} steps "
+                     f"(dt {r.info['dt']:.3g}) in {r.info['seconds']:.1f} s "
+                     f"({r.info['steps_per_second'] / 1e6:.2f} M steps/s), rejected {r.rejected}")
+        for part, q, m, s in r.steady_table():
+            lines.append(f"    {part:9s} {q:4s} {m:+.5f} ± {s:.5f}")
+    lines.append(f"wrote {args.out}/: steady.csv, brownian.csv, distributions.csv, brownian.json, "
+                 + ", ".join(files))
+    print("\n".join(lines))
+    return 0

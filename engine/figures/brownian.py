@@ -1,0 +1,153 @@
+"""Figures of Brownian chains between the walls (beyond the paper; docs/brownian.md).
+
+* :func:`plot_runs`: one (N, H) at one or several Pe: the start-up transient of <S_xy>
+  (hydrodynamic, Brownian, total), the steady height and tilt distributions.
+* :func:`pe_sweep`: steady <S_xy>, N1 = <S1> and N2 = <S2> per chain (S_INF) against Pe at
+  several H/(Nd) for N = 2-5, with the free-space Smoluchowski (Galerkin) curve.
+
+Every figure is a file set ``<stem>.{png,svg,csv,md}`` (chainslit.figures.style.save).
+Units: stresslets per chain over S_INF; times in 1/gammadot (1/D_r0 at Pe = 0); heights
+over H.
+"""
+import math
+
+import numpy as np
+
+from chainslit.figures import style as st
+
+PE_SWEEP = (0.3, 1.0, 3.0, 10.0, 30.0, 100.0)
+"""Péclet numbers of the sweep."""
+RATIOS = (1.2, 1.5, 2.0, 3.0)
+"""H/(Nd) of the sweep (the shipped mobility tables)."""
+PART_STYLE = {"hydro": ("--", "hydrodynamic"), "brownian": (":", "Brownian"),
+              "total": ("-", "total")}
+
+
+def default_t_max(n, h, pe):
+    """A run long enough for a steady state: ten relaxation times of rotation (1/D_r0 =
+    Pe/gammadot) and of translation across the room left by the walls, plus three free
+    Jeffery periods at Pe > 0 (1/gammadot; 1/D_r0 at Pe = 0)."""
+    from chainslit.chain.mobility import mobility
+
+    free, _ = mobility(n, math.inf, 0.0, np.array([0.0, 0.0, 1.0]), "free")
+    m_r, m_t = float(free[3, 3]), float(np.diag(free)[:3].max())
+    room = max(h - n, 0.5) if math.isfinite(h) else 1.0
+    if pe > 0:
+        tau_r, tau_t = pe, room ** 2 * pe * m_r / m_t
+        jeffery = 2 * math.pi * (n + 1.0 / n)
+        return 10 * max(tau_r, tau_t) + 3 * jeffery
+    return 10 * max(1.0, room ** 2 * m_r / m_t)
+
+
+def plot_runs(results, out, stem="brownian"):
+    """Transient <S_xy> and steady distributions of ``results`` {pe: Brownian} (one (N, H))."""
+    p = st.plt()
+    fig, axes = p.subplots(1, 3, figsize=(10.5, 3.2))
+    rows = []
+    first = next(iter(results.values()))
+    n, h = first.info["n"], first.info["h"]
+    for k, (pe, r) in enumerate(sorted(results.items())):
+        col = st.CYCLE[k % len(st.CYCLE)]
+        for part, (ls, label) in PART_STYLE.items():
+            axes[0].plot(r.t, r.mean[part]["Sxy"], ls, color=col,
+                         label=f"Pe = {pe:g}, {label}" if k == 0 or part == "total" else None)
+        e, d = r.height
+        axes[1].step(0.5 * (e[1:] + e[:-1]), d, where="mid", color=col, label=f"Pe = {pe:g}")
+        e, d = r.tilt
+        axes[2].step(0.5 * (e[1:] + e[:-1]), d, where="mid", color=col, label=f"Pe = {pe:g}")
+        for i, t in enumerate(r.t):
+            rows.append((pe, t, *(r.mean[part][q][i] for part in PART_STYLE
+                                  for q in ("Sxy", "S1", "S2"))))
+    unit = first.info["time_unit"]
+    axes[0].set_xlabel(r"$\dot\gamma t$" if unit == "1/gammadot" else r"$D_r^0 t$")
+    axes[0].set_ylabel(st.LABELS["sxy"])
+    axes[0].legend(fontsize=6)
+    axes[1].set_xlabel(r"$x / H$")
+    axes[1].set_ylabel("probability density (steady)")
+    axes[2].set_xlabel(r"$p_x$ (tilt cosine)")
+    axes[2].set_ylabel("probability density (steady)")
+    axes[2].legend(fontsize=6)
+    fig.suptitle(f"Brownian chains, N = {n}, H = {h:g} d", fontsize=9)
+    header = ("Pe", "t") + tuple(f"{part}_{q}" for part in PART_STYLE for q in ("Sxy", "S1", "S2"))
+    text = (f"# Brownian chains N = {n}, H = {h:g}\n\nLeft: ensemble mean <S_xy>/S_INF after the "
+            f"onset of shear from the equilibrium distribution (hydrodynamic dashed, Brownian "
+            f"dotted, total solid). Middle and right: steady height and tilt distributions "
+            f"(t >= t_steady). Steady values:\n\n")
+    for pe, r in sorted(results.items()):
+        text += f"- Pe = {pe:g}: " + ", ".join(
+            f"{part} {q} {m:.4f} ± {s:.4f}" for part, q, m, s in r.steady_table()
+            if part == "total") + f"; rejected steps {r.rejected}\n"
+    return st.save(fig, out, stem, header, rows, text)
+
+
+def _galerkin_free(n, pes, tiny):
+    from chainslit.dynamics import smoluchowski as sm
+
+    particle = sm.free_particle(n)
+    out = []
+    for pe in pes:
+        sol = sm.solve(particle, pe, L=16 if tiny else (24 if pe <= 10 else 40))
+        out.append(sol.stresses)
+    return out
+
+
+def pe_sweep(out, trajectories=1000, threads=None, tiny=False, table_dir=None, progress=True):
+    """Steady <S_xy>, N1, N2 per chain against Pe at several H/(Nd) (N = 2-5) with the
+    free-space Galerkin solution; returns the file names written."""
+    from tqdm.auto import tqdm
+
+    from chainslit.dynamics.brownian import brownian
+    from chainslit.tables.ondemand import open_table
+
+    ns = (2,) if tiny else (2, 3, 4, 5)
+    ratios = RATIOS[1:2] if tiny else RATIOS
+    pes = PE_SWEEP[1:4:2] if tiny else PE_SWEEP
+    p = st.plt()
+    fig, axes = p.subplots(len(ns), 3, figsize=(10.5, 2.6 * len(ns)), squeeze=False)
+    rows = []
+    lines = []
+    jobs = [(n, q, pe) for n in ns for q in ratios for pe in pes]
+    bar = tqdm(total=len(jobs), desc="Brownian sweep", unit="run", disable=not progress)
+    for i, n in enumerate(ns):
+        gal = _galerkin_free(n, pes, tiny)
+        for j, q in enumerate(("Sxy", "S1", "S2")):
+            axes[i, j].plot(pes, [g[f"total.{q}"] for g in gal], "k-", lw=0.8,
+                            label="free space (Smoluchowski)")
+        rows += [(n, "inf", pe, q, g[f"total.{q}"], 0.0, "galerkin") for pe, g in zip(pes, gal)
+                 for q in ("Sxy", "S1", "S2")]
+        for k, ratio in enumerate(ratios):
+            h = round(ratio * n, 1)
+            src = open_table(n, h, path=table_dir)
+            vals = {q: [] for q in ("Sxy", "S1", "S2")}
+            for pe in pes:
+                t_max = default_t_max(n, h, pe) * (0.1 if tiny else 1.0)
+                r = brownian(src, pe, max(64, trajectories // (8 if tiny else 1)), t_max,
+                             seed=17, threads=threads)
+                for q in vals:
+                    m, s = r.steady[f"total.{q}"]
+                    vals[q].append((m, s))
+                    rows.append((n, h, pe, q, m, s, "brownian dynamics"))
+                lines.append(f"N={n} H={h:g} Pe={pe:g}: Sxy {vals['Sxy'][-1][0]:.4f} ± "
+                             f"{vals['Sxy'][-1][1]:.4f} ({r.info['seconds']:.1f} s)")
+                bar.update()
+            for j, q in enumerate(("Sxy", "S1", "S2")):
+                m, s = np.array(vals[q]).T
+                axes[i, j].errorbar(pes, m, s, fmt="o-", ms=3, capsize=2,
+                                    color=st.CYCLE[k % len(st.CYCLE)], label=f"H/(Nd) = {ratio:g}")
+        axes[i, 0].set_ylabel(f"N = {n}\n" + r"$\langle S_{xy}\rangle / S_\infty$")
+        axes[i, 1].set_ylabel(r"$N_1 = \langle S_1\rangle / S_\infty$")
+        axes[i, 2].set_ylabel(r"$N_2 = \langle S_2\rangle / S_\infty$")
+    bar.close()
+    for ax in axes.ravel():
+        ax.set_xscale("log")
+        ax.set_xlabel(r"Pe $= \dot\gamma / D_r^0$")
+    axes[0, 2].legend(fontsize=6)
+    header = ("N", "H", "Pe", "quantity", "mean", "se", "method")
+    text = ("# Brownian chains: steady shear rheology against Pe\n\nSteady ⟨S_xy⟩, N1 = ⟨S_yy - "
+            "S_xx⟩ and N2 = ⟨S_xx - S_zz⟩ per chain over S_INF (hydrodynamic plus Brownian "
+            "stress), against Pe = γ̇/D_r0, for H/(Nd) = " + ", ".join(f"{q:g}" for q in ratios)
+            + " (coloured, one standard error) and in free space (black: the Galerkin solution "
+            "of the Smoluchowski equation, chainslit.dynamics.smoluchowski).\n\n**Command**: "
+            "`chainslit figures brownian --out DIR`\n\n**Runs**\n\n"
+            + "\n".join(f"- {line}" for line in lines) + "\n")
+    return st.save(fig, out, "brownian_pe_sweep", header, rows, text)
