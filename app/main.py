@@ -13,7 +13,7 @@ DEFAULT_PORT = 5006
 DEFAULT_ADDRESS = "127.0.0.1"
 
 VIEWS = ("Orbit explorer", "Period distribution", "Stress decay", "Confinement summary",
-         "Table explorer", "Speed–accuracy")
+         "Table explorer", "Speed–accuracy", "Brownian chains")
 """Tab titles, in order."""
 
 INTRO = """\
@@ -38,7 +38,7 @@ def create_app(tolerance=None):
     """
     import panel as pn
 
-    from chainslit.app import components, data
+    from chainslit.app import brownian, components, data
     from chainslit.app import tolerance as tol
 
     pn.extension()
@@ -53,7 +53,8 @@ def create_app(tolerance=None):
                               sizing_mode="stretch_width")
     views = (components.OrbitExplorer(systems), components.PeriodDistribution(systems),
              components.StressDecay(systems), components.ConfinementSummary(systems),
-             components.TableExplorer(systems), components.SpeedAccuracy())
+             components.TableExplorer(systems), components.SpeedAccuracy(),
+             brownian.BrownianView())
     control = tol.ToleranceControl(tolerance)
     links = [tol.link(control, view) for view in views]
     # Not dynamic=True: with Panel 1.9.4, updating a Markdown pane of a hidden dynamic tab

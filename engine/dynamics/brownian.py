@@ -25,7 +25,7 @@ import numpy as np
 
 from chainslit.chain import geometry
 from chainslit.dynamics import brownian_kernel as bk
-from chainslit.dynamics.ensembles import _check_threads, sample_equilibrium
+from chainslit.dynamics.ensembles import Cancelled, _check_threads, _is_cancelled, sample_equilibrium
 from chainslit.tables.mobility import MobilityTable, free_rotational_mobility, open_mobility
 
 QUANTITIES = ("Sxy", "S1", "S2")
@@ -152,7 +152,7 @@ def default_dt(n, h, pe, kt):
 def brownian(source, pe: float, trajectories: int, t_max: float, seed: int = 0,
              dt: float | None = None, threads: int | None = None, *, mobility=None,
              t_steady: float | None = None, records: int = 200, initial=None,
-             drift: bool = True) -> Brownian:
+             drift: bool = True, progress=None, cancel=None) -> Brownian:
     """Brownian chains in shear between the walls (Pe = gammadot / D_r0).
 
     Parameters
@@ -172,6 +172,10 @@ def brownian(source, pe: float, trajectories: int, t_max: float, seed: int = 0,
         samples (m = trajectories; validated: unit p, no wall overlap).
     drift : include the thermal drift kT D.M (True; False only to show what it does:
         the equilibrium distribution is then wrong next to the walls).
+    progress : callable(done, total) called after each wave of 2 x threads x BATCH chains.
+    cancel : a threading.Event (or callable returning True) checked between waves; when
+        set, chainslit.dynamics.ensembles.Cancelled is raised.  Waves do not change the
+        result (each batch is summed in the same order).
 
     Returns
     -------
@@ -217,13 +221,22 @@ def brownian(source, pe: float, trajectories: int, t_max: float, seed: int = 0,
 
     saved = numba.get_num_threads()
     numba.set_num_threads(threads)
+    wave = 2 * threads * bk.BATCH          # trajectories between cancel checks
+    parts = []
     try:
-        acc, steady, hist, counts = bk.run_batches(
-            np.ascontiguousarray(x0), np.ascontiguousarray(p0), seeds,
-            source.kernel.coef, source.kernel.geom, mob.coef, mob.geom, par, n_steps, record,
-            k_steady)
+        for lo in range(0, trajectories, wave):
+            if _is_cancelled(cancel):
+                raise Cancelled("brownian: cancelled")
+            hi = min(lo + wave, trajectories)
+            parts.append(bk.run_batches(
+                np.ascontiguousarray(x0[lo:hi]), np.ascontiguousarray(p0[lo:hi]), seeds[lo:hi],
+                source.kernel.coef, source.kernel.geom, mob.coef, mob.geom, par, n_steps,
+                record, k_steady))
+            if callable(progress):
+                progress(hi, trajectories)
     finally:
         numba.set_num_threads(saved)
+    acc, steady, hist, counts = (np.concatenate([p[i] for p in parts]) for i in range(4))
     seconds = _time.perf_counter() - start
     left = int(counts[:, 2].sum())
     kept = trajectories

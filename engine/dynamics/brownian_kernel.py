@@ -242,7 +242,7 @@ def _trajectory(i, x0, p0, seed, scoef, sgeom, mcoef, mgeom, par, n_steps, recor
             steady[c, 1] += m * m
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, nogil=True)
 def run_batches(x0, p0, seeds, scoef, sgeom, mcoef, mgeom, par, n_steps, record, k_steady):
     """All trajectories: x0 (m,), p0 (m, 3), seeds (m,) (uint32 as int64); par = (n, h, kT,
     shear (1 or 0), dt, drift factor (1; 0 only to demonstrate what the drift does),

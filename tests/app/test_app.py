@@ -414,6 +414,18 @@ def test_dashboard_in_browser(served, tmp_path):
             _show_tab(page, "Confinement summary", re.compile(r"[1-9]\d* of \d+ systems computed"))
             _show_tab(page, "Table explorer", "Download (x, c) CSV")
             _show_tab(page, "Speed–accuracy", "3 rows")
+            # Brownian chains: a small run shows its steady values; a larger one is cancelled
+            page.get_by_text("Brownian chains", exact=True).click()
+            page.get_by_label("chains", exact=True).filter(visible=True).select_option(label="250")
+            page.get_by_role("button", name="Run").filter(visible=True).click()
+            page.get_by_text(re.compile(r"steady \(t ≥")).filter(visible=True).first.wait_for(
+                timeout=120000)
+            page.locator("canvas:visible").first.wait_for(timeout=30000)
+            page.get_by_label("chains", exact=True).filter(visible=True).select_option(label="2000")
+            expect(page.get_by_text(re.compile("show the previous run"))).to_be_visible()
+            page.get_by_role("button", name="Run").filter(visible=True).click()
+            page.get_by_role("button", name="Cancel").filter(visible=True).click()
+            expect(page.get_by_text(re.compile(r"^cancelled"))).to_be_visible(timeout=60000)
             # back to views updated while hidden: their resources must still be local
             _show_tab(page, "Stress decay", "kept")
             _show_tab(page, "Confinement summary", "systems computed")
@@ -423,3 +435,26 @@ def test_dashboard_in_browser(served, tmp_path):
     assert not bad_status, bad_status
     assert not foreign, f"requests outside the local server: {foreign}"
     assert not errors, errors
+
+
+def test_brownian_view_frames_and_plots():
+    from chainslit.app import brownian as bview
+
+    found = bview.brownian_systems()
+    if not found:
+        pytest.skip("no mobility tables")
+    n, h = found[0]
+    res = bview.run(n, h, 10.0, 64, 0, progress=None)
+    assert bview.run(n, h, 10.0, 64, 0) is res          # cached once per process
+    frame = bview.transient_frame(res)
+    assert {"t", "total_Sxy", "total_Sxy_se", "brownian_S1"} <= set(frame.columns)
+    assert np.isfinite(frame["total_Sxy"]).all()
+    dist = bview.distribution_frame(res)
+    assert dist["height_density"].sum() * (dist["x_over_H"].iloc[1] - dist["x_over_H"].iloc[0]) \
+        == pytest.approx(1.0)
+    _rendered(bview.transient_plot(frame, "Sxy", "γ̇t"))
+    _rendered(bview.distribution_plot(dist, "height"))
+    view = bview.BrownianView()
+    assert view.system in found
+    view._show((n, h, 10.0, 64, 0), res)
+    assert "total" in view.summary.object and "rejected wall steps" in view.summary.object

@@ -1,0 +1,224 @@
+"""Dashboard view "Brownian chains": Brownian dynamics at a chosen Péclet number.
+
+For the (N, H) that have a mobility table (chainslit.tables.mobility), one run of
+:func:`chainslit.brownian` from the equilibrium distribution: the transient ensemble means of
+S_xy, S1 and S2 (hydrodynamic, Brownian and total, over S_INF) with one standard error, the
+steady height and tilt distributions, and the steady values.  Runs go to a worker thread
+(the compiled kernel releases the GIL), report progress, can be cancelled, and are cached
+once per process by (N, H, Pe, size, seed).  Times in 1/gammadot (1/D_r0 at Pe = 0).
+"""
+import asyncio
+import functools
+import threading
+
+import holoviews as hv
+import pandas as pd
+import panel as pn
+import param
+
+from chainslit.app import data
+
+PE_CHOICES = (0.0, 0.3, 1.0, 3.0, 10.0, 30.0, 100.0)
+SIZES = (250, 1000, 2000)
+_RUNS = {}
+_LOCK = threading.Lock()
+PARTS = (("hydro", "hydrodynamic", "#1f77b4"), ("brownian", "Brownian", "#ff7f0e"),
+         ("total", "total", "black"))
+
+
+def brownian_systems(path=None):
+    """(n, h) with both a coefficient table and a mobility table, sorted."""
+    from chainslit.tables.mobility import mobility_dirs
+    from chainslit.tables.store import MOBILITY_KIND, read_attrs
+
+    shear = set(data.systems(path))
+    out = set()
+    for d in mobility_dirs(path):
+        for p in sorted(d.glob("*.zarr")) if d.is_dir() else []:
+            try:
+                attrs = read_attrs(p, kind=MOBILITY_KIND)
+            except (ValueError, FileNotFoundError):
+                continue
+            key = (int(attrs["n"]), float(attrs["h"]))
+            if attrs.get("status") == "complete" and key in shear and \
+                    attrs.get("model") != "free":
+                out.add(key)
+    return sorted(out)
+
+
+def run(n, h, pe, size, seed, progress=None, cancel=None):
+    """The Brownian run of (n, h, pe, size, seed), computed once per process."""
+    import chainslit
+    from chainslit.figures.brownian import default_t_max
+
+    key = (n, h, pe, size, seed)
+    with _LOCK:
+        if key in _RUNS:
+            return _RUNS[key]
+    res = chainslit.brownian(data.table(n, h), pe, size, default_t_max(n, h, pe), seed=seed,
+                             progress=progress, cancel=cancel)
+    with _LOCK:
+        _RUNS[key] = res
+    return res
+
+
+def transient_frame(res):
+    """t and, per part and quantity, the mean and standard error (S_INF)."""
+    cols = {"t": res.t}
+    for part, _, _ in PARTS:
+        for q in ("Sxy", "S1", "S2"):
+            cols[f"{part}_{q}"] = res.mean[part][q]
+            cols[f"{part}_{q}_se"] = res.se[part][q]
+    return pd.DataFrame(cols)
+
+
+def distribution_frame(res):
+    """Bin centres and densities of the steady height (x/H) and tilt (p_x) histograms."""
+    (he, hd), (ce, cd) = res.height, res.tilt
+    return pd.DataFrame({"x_over_H": 0.5 * (he[1:] + he[:-1]), "height_density": hd,
+                         "p_x": 0.5 * (ce[1:] + ce[:-1]), "tilt_density": cd})
+
+
+def transient_plot(frame, quantity, time_label):
+    label = {"Sxy": "⟨S_xy⟩/S_INF", "S1": "⟨S1⟩/S_INF", "S2": "⟨S2⟩/S_INF"}[quantity]
+    layers = []
+    for part, name, colour in PARTS:
+        col = f"{part}_{quantity}"
+        layers.append(hv.Spread(frame, hv.Dimension("t", label=time_label),
+                                [hv.Dimension(col, label=label), f"{col}_se"])
+                      .opts(color=colour, alpha=0.25, line_alpha=0))
+        layers.append(hv.Curve(frame, hv.Dimension("t", label=time_label),
+                               hv.Dimension(col, label=label), label=name)
+                      .opts(color=colour, line_width=1.2))
+    return hv.Overlay(layers).opts(width=420, height=260, show_grid=True,
+                                   legend_position="top_right", title=label)
+
+
+def distribution_plot(frame, which):
+    if which == "height":
+        return hv.Histogram((frame["x_over_H"], frame["height_density"]),
+                            kdims=[hv.Dimension("x/H", label="x/H")],
+                            vdims=[hv.Dimension("density", label="probability density")]) \
+            .opts(width=320, height=260, title="steady height distribution", alpha=0.6)
+    return hv.Histogram((frame["p_x"], frame["tilt_density"]),
+                        kdims=[hv.Dimension("p_x", label="p_x (tilt cosine)")],
+                        vdims=[hv.Dimension("density", label="probability density")]) \
+        .opts(width=320, height=260, title="steady tilt distribution", alpha=0.6)
+
+
+class BrownianView(param.Parameterized):
+    """Brownian chains at a Péclet number: transient and steady stresses, distributions."""
+
+    system = param.Selector(objects=[], label="N, H/d (with a mobility table)")
+    pe = param.Selector(objects=list(PE_CHOICES), default=10.0, label="Pe = γ̇/D_r⁰")
+    chains = param.Selector(objects=list(SIZES), default=1000, label="chains")
+    seed = param.Integer(0, bounds=(0, None), label="seed")
+
+    def __init__(self, **params):
+        super().__init__(**params)
+        self.systems = brownian_systems()
+        self.param.system.objects = {f"N = {n}, H = {h:g}": (n, h) for n, h in self.systems}
+        if self.systems:
+            self.system = (3, 4.5) if (3, 4.5) in self.systems else self.systems[0]
+        self.result = None
+        self.cancel_event = threading.Event()
+        self.progress = pn.indicators.Progress(value=0, max=1000, width=220, visible=False)
+        self.status = pn.pane.Markdown("Choose a system and Pe, then **Run**.", width=330)
+        self.summary = pn.pane.Markdown("", width=330)
+        self.run_button = pn.widgets.Button(label="Run", width=100)
+        self.cancel_button = pn.widgets.Button(label="Cancel", width=100,
+                                               disabled=True)
+        self.run_button.on_click(lambda event: pn.state.execute(self._run))
+        self.cancel_button.on_click(lambda event: self.cancel_event.set())
+        self.panes = [pn.pane.HoloViews(None, linked_axes=False) for _ in range(5)]
+        self.param.watch(self._stale, ["system", "pe", "chains", "seed"])
+
+    def _stale(self, *events):
+        if self.result is not None:
+            self.status.object = ("*The plots show the previous run; press **Run** for the "
+                                  "new settings.*")
+
+    def frame(self):
+        return None if self.result is None else transient_frame(self.result)
+
+    async def _run(self):
+        from chainslit.dynamics.ensembles import Cancelled
+
+        if not self.systems:
+            return
+        n, h = self.system
+        key = (n, h, float(self.pe), int(self.chains), int(self.seed))
+        self.cancel_event.clear()
+        counter = {"done": 0, "total": 1}
+
+        def report(done, total):
+            counter.update(done=done, total=total)
+
+        self.run_button.disabled, self.cancel_button.disabled = True, False
+        self.progress.value, self.progress.visible = 0, True
+        loop = asyncio.get_running_loop()
+        fut = loop.run_in_executor(None, functools.partial(run, *key, progress=report,
+                                                           cancel=self.cancel_event))
+        try:
+            while not fut.done():
+                frac = counter["done"] / counter["total"]
+                self.progress.value = int(1000 * frac)
+                self.status.object = (f"running N = {n}, H = {h:g}, Pe = {key[2]:g}: "
+                                      f"{100 * frac:.0f} %")
+                await asyncio.wait([fut], timeout=0.2)
+            res = fut.result()
+        except Cancelled:
+            self.status.object = "cancelled (the plots show the previous run, if any)"
+            return
+        finally:
+            self.progress.visible = False
+            self.run_button.disabled, self.cancel_button.disabled = False, True
+        self._show(key, res)
+
+    def _show(self, key, res):
+        self.result = res
+        unit = "γ̇t" if res.info["time_unit"] == "1/gammadot" else "D_r⁰t"
+        frame = transient_frame(res)
+        dist = distribution_frame(res)
+        with pn.io.hold():
+            for pane, q in zip(self.panes[:3], ("Sxy", "S1", "S2")):
+                pane.object = transient_plot(frame, q, unit)
+            self.panes[3].object = distribution_plot(dist, "height")
+            self.panes[4].object = distribution_plot(dist, "tilt")
+            rows = "\n".join(f"| {q} | {res.steady[f'hydro.{q}'][0]:+.4f} | "
+                             f"{res.steady[f'brownian.{q}'][0]:+.4f} | "
+                             f"{res.steady[f'total.{q}'][0]:+.4f} ± "
+                             f"{res.steady[f'total.{q}'][1]:.4f} |" for q in ("Sxy", "S1", "S2"))
+            info = res.info
+            self.summary.object = (
+                f"**N = {key[0]}, H = {key[1]:g}, Pe = {key[2]:g}**, {key[3]} chains, seed "
+                f"{key[4]}  \nsteady (t ≥ {info['t_steady']:.4g}), per chain over S_INF:\n\n"
+                f"| | hydro | Brownian | total |\n|---|---|---|---|\n{rows}\n\n"
+                f"dt = {info['dt']:.3g}, {info['steps']} steps, "
+                f"{info['steps_per_second'] / 1e6:.2f} M steps/s; rejected wall steps "
+                f"{res.rejected}  \nmobility: {info['mobility']['model']} "
+                f"{info['mobility']['options']}; {data.table_label(data.table(*key[:2]))}")
+            self.status.object = f"done in {info['seconds']:.1f} s"
+
+    def panel(self):
+        from chainslit.app.components import download_button
+
+        if not self.systems:
+            return pn.pane.Markdown("No mobility tables found: build one with `chainslit "
+                                    "tabulate --mobility --n N --h H`.")
+        controls = pn.Column(
+            pn.widgets.Select.from_param(self.param.system, width=220),
+            pn.widgets.Select.from_param(self.param.pe, width=220),
+            pn.widgets.Select.from_param(self.param.chains, width=220),
+            pn.widgets.IntInput.from_param(self.param.seed, width=220),
+            pn.Row(self.run_button, self.cancel_button), self.progress, self.status,
+            self.summary, download_button(self.frame, "brownian.csv"), width=350)
+        guide = pn.pane.Markdown(
+            "Brownian chains (beyond the paper): Pe = γ̇/D_r⁰ with D_r⁰ the free chain's "
+            "rotational diffusivity; the chains start from equilibrium when the shear starts. "
+            "Hydrodynamic stress: the chains' stresslet in the flow; Brownian: the mean "
+            "stresslet of the thermal forces. Pe = 0: no shear, time in 1/D_r⁰.",
+            width=760)
+        return pn.Row(controls, pn.Column(guide, pn.Row(*self.panes[:2]),
+                                          pn.Row(self.panes[2]), pn.Row(*self.panes[3:])))
+
