@@ -19,7 +19,7 @@ exactly in phi.  The steady state is the null vector with int psi = 1.
 Stress per particle, in the units of chainslit.dynamics.brownian (S_INF):
 * hydrodynamic: <S(p)> with S(p) = a1 (pp - I/3)(p.E.p) + a2 [p(E.p) + (E.p)p -
   (2/3)(p.E.p) I] + a3 E, the general stresslet of a torque-free axisymmetric particle
-  in a linear flow; a1, a2, a3 fitted to the engine's free chain;
+  in a linear flow (a1, a2, a3 those of chainslit.dynamics.orbits.FreeChain);
 * Brownian: kT <B(p)> with B(p) = beta (pp - I/3) (the divergence of the stresslet per
   unit torque of an axisymmetric particle, docs/brownian.md), beta from the engine;
   kT = 1/(Pe M_r0).
@@ -33,10 +33,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.special import sph_harm_y
 
-from chainslit.chain.freechains import bretherton_constant
 from chainslit.chain.geometry import S_INF
 from chainslit.chain.mobility import divergences, mobility
-from chainslit.chain.registry import chain_response
 from chainslit.hydro.rigid import E_SHEAR, OMEGA_SHEAR
 
 
@@ -64,31 +62,19 @@ class FreeParticle:
         return a1 * (pp - eye / 3) * pep + a2 * (sym - 2.0 / 3.0 * pep * eye) + a3 * E_SHEAR
 
 
-def _basis(p):
-    """Rows of the three tensor structures of :meth:`FreeParticle.stresslet` at p (9 each)."""
-    ep = E_SHEAR @ p
-    pep = p @ ep
-    pp = np.outer(p, p)
-    sym = np.outer(p, ep) + np.outer(ep, p)
-    return np.stack([((pp - np.eye(3) / 3) * pep).ravel(),
-                     (sym - 2.0 / 3.0 * pep * np.eye(3)).ravel(), E_SHEAR.ravel()], axis=1)
-
-
 def free_particle(n):
-    """:class:`FreeParticle` of a free chain of n spheres from the engine (model "free"):
-    a1..a3 by least squares over 6 orientations, beta from the Brownian stress field."""
-    rng = np.random.default_rng(5)
-    ps = rng.normal(size=(6, 3))
-    ps /= np.linalg.norm(ps, axis=1)[:, None]
-    rows = np.concatenate([_basis(p) for p in ps])
-    rhs = np.concatenate([chain_response(n, math.inf, 0.0, p, "free").S.ravel() for p in ps])
-    a = np.linalg.lstsq(rows, rhs, rcond=None)[0]
-    p = ps[0]
+    """:class:`FreeParticle` of a free chain of n spheres (model "free"): B and a1..a3 of
+    chainslit.dynamics.orbits.FreeChain (its fit to the engine), beta from the engine's
+    Brownian stress field at one orientation, m_r0 from its mobility."""
+    from chainslit.dynamics.orbits import FreeChain
+
+    chain = FreeChain(n)
+    p = np.array([0.48, 0.6, 0.64])
     _, _, _, bst = divergences(n, math.inf, 0.0, p, "free")
     q = (np.outer(p, p) - np.eye(3) / 3).ravel()
     beta = float(q @ bst.ravel() / (q @ q))
     mob, _ = mobility(n, math.inf, 0.0, np.array([0.0, 0.0, 1.0]), "free")
-    return FreeParticle(n=n, B=bretherton_constant(n), a=tuple(float(v) for v in a),
+    return FreeParticle(n=n, B=chain.b, a=tuple(float(v) for v in chain.kernel.geom[2:5]),
                         beta=beta, m_r0=float(mob[3, 3]))
 
 

@@ -151,3 +151,46 @@ def pe_sweep(out, trajectories=1000, threads=None, tiny=False, table_dir=None, p
             "`chainslit figures brownian --out DIR`\n\n**Runs**\n\n"
             + "\n".join(f"- {line}" for line in lines) + "\n")
     return st.save(fig, out, "brownian_pe_sweep", header, rows, text)
+
+
+def startup_damping(out, n=2, h=3.0, pes=(10.0, 100.0, 1000.0), trajectories=2000, t_max=150.0,
+                    threads=None, tiny=False, table_dir=None):
+    """<S_xy>(t) and <S1>(t) after the onset of shear from rho_eq at several Pe, against the
+    paper's non-Brownian start-up (chainslit.startup) of the same (N, H): thermal motion damps
+    the oscillations and moves the long-time plateau.  Returns the file names written."""
+    import chainslit
+    from chainslit.tables.ondemand import open_table
+
+    src = open_table(n, h, path=table_dir)
+    if tiny:
+        pes, trajectories, t_max = pes[:1], 128, 10.0
+    det = chainslit.startup(src, max(trajectories, 2), t_max, seed=3, threads=threads)
+    p = st.plt()
+    fig, axes = p.subplots(1, 2, figsize=(9.0, 3.2))
+    rows = [(math.inf, t, a, b) for t, a, b in zip(det.t, det.Sxy, det.S1)]
+    axes[0].plot(det.t, det.Sxy, color="black", lw=1.0, label="non-Brownian (paper)")
+    axes[1].plot(det.t, det.S1, color="black", lw=1.0, label="non-Brownian (paper)")
+    lines = [f"non-Brownian: {det.kept} kept of {trajectories}"]
+    for k, pe in enumerate(pes):
+        r = chainslit.brownian(src, pe, trajectories, t_max, seed=3, threads=threads,
+                               records=400 if not tiny else 50, t_steady=0.75 * t_max)
+        col = st.CYCLE[k % len(st.CYCLE)]
+        axes[0].plot(r.t, r.mean["total"]["Sxy"], color=col, label=f"Pe = {pe:g}")
+        axes[1].plot(r.t, r.mean["total"]["S1"], color=col, label=f"Pe = {pe:g}")
+        rows += [(pe, t, a, b) for t, a, b in zip(r.t, r.mean["total"]["Sxy"],
+                                                  r.mean["total"]["S1"])]
+        m, s = r.steady["total.Sxy"]
+        lines.append(f"Pe = {pe:g}: <S_xy> over the last quarter {m:.4f} ± {s:.4f}; "
+                     f"rejected steps {r.rejected}")
+    for ax, key in zip(axes, ("sxy", "s1")):
+        ax.set_xlabel(st.LABELS["t"])
+        ax.set_ylabel(st.LABELS[key])
+    axes[1].legend(fontsize=6)
+    fig.suptitle(f"start-up with Brownian motion, N = {n}, H = {h:g} d", fontsize=9)
+    text = (f"# Start-up with Brownian motion, N = {n}, H = {h:g}\n\nEnsemble means of the total "
+            f"stresslet (hydrodynamic plus Brownian, over S_INF) after the onset of shear from "
+            f"rho_eq, at Pe = {', '.join(f'{q:g}' for q in pes)}, and the paper's non-Brownian "
+            f"start-up of the same system (black). {trajectories} chains each.\n\n"
+            "**Command**: `chainslit figures brownian --out DIR`\n\n"
+            + "\n".join(f"- {line}" for line in lines) + "\n")
+    return st.save(fig, out, "brownian_startup", ("Pe", "t", "Sxy", "S1"), rows, text)

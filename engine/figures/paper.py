@@ -172,12 +172,15 @@ def run_figure(name, out_dir, trajectories=10000, threads=None, tiny=False, tabl
     if name == "table1":
         return _table1(out_dir, tiny)
     if name == "brownian":
-        from chainslit.figures.brownian import pe_sweep
+        from chainslit.figures.brownian import pe_sweep, startup_damping
 
         start = time.perf_counter()
         with style.style_context():
             files = pe_sweep(out_dir or "figures-out", trajectories=min(trajectories, 2000),
                              threads=threads, tiny=tiny, table_dir=table_dir)
+            files += startup_damping(out_dir or "figures-out",
+                                     trajectories=min(trajectories, 2000), threads=threads,
+                                     tiny=tiny, table_dir=table_dir)
         return f"brownian: {', '.join(files)} ({time.perf_counter() - start:.0f} s)"
     names = GROUPS.get(name, (name,))
     unknown = [k for k in names if k not in PAPER_FIGURES and k != "table1"]

@@ -234,11 +234,15 @@ def free_rotational_mobility(n):
     return float(mob[3, 3])
 
 
-def open_mobility(n, h, path=None, model=None, **options):
+def open_mobility(n, h, path=None, model=None, build=None, **options):
     """The mobility table of (n, h): ``model`` (default: slit-multipole at the shipped order,
     else any) from the first directory of the lookup order holding one (``mobility/``
-    under each table directory).  FileNotFoundError naming the ways out otherwise."""
+    under each table directory).  A missing table raises FileNotFoundError naming the ways
+    out, or with ``build="coarse"|"default"`` is built (into ``path`` when given, else
+    ``$CHAINSLIT_TABLES`` or the user table directory) and returned."""
     n, h = geometry._check_n(n), geometry._check_h(h)
+    if build is not None and build not in ("coarse", "default"):
+        raise ValueError(f"build must be None, 'coarse' or 'default', got {build!r}")
     found = []
     for d in mobility_dirs(path):
         for p in sorted(d.glob("*.zarr")) if d.is_dir() else []:
@@ -253,6 +257,10 @@ def open_mobility(n, h, path=None, model=None, **options):
                                       (options and attrs.get("options") != options)):
                 continue
             found.append((attrs.get("model") != DEFAULT_MODEL, p))
+    if not found and build is not None:
+        rep = build_mobility(n, h, model=model, options=options or None, resolution=build,
+                             out=path, scheduler="serial", check_samples=50)
+        return MobilityTable(rep["path"])
     if not found:
         raise FileNotFoundError(
             f"no mobility table for n = {n}, h = {h:g}; build one with 'chainslit tabulate "
@@ -368,6 +376,65 @@ def rederive(path, check_samples=200, seed=0, progress=False):
     tablestore.consolidate(path)
     tablestore.write_manifest(path.parent)
     return errors
+
+
+def _mobility_chunk(n, h, model, options, x, p):
+    return np.stack([mobility(n, h, xi, pi, model, **options)[0] for xi, pi in zip(x, p)])
+
+
+def certify(path, L_ref=None, count=200, near=50, seed=0, scheduler="serial", workers=None,
+            write=True):
+    """Certificate of a mobility table: its lookups against slit-multipole at order L_ref
+    (default chainslit.tables.converged.REFERENCE_ORDER) at ``count`` configurations with
+    the chain gap log-uniform in [1e-3, midplane] and ``near`` in [1e-6, 1e-3]
+    (chainslit.tables.converged.sample_certificate), with the reference's own change from
+    L_ref - 1.  Errors: M entries in units of sqrt(M0_ii M0_jj) (M0 the free chain's
+    mobility), the contact-normal mobility relative.  Target: 1e-3 on M (the coefficient
+    tables' target); stored in the attributes and the directory's manifest."""
+    from chainslit.tables.converged import REFERENCE_ORDER, sample_certificate
+
+    start = time.perf_counter()
+    table = MobilityTable(path)
+    n, h = table.n, table.h
+    L_ref = int(L_ref or REFERENCE_ORDER[n])
+    x, p, gap = sample_certificate(n, h, count, near, seed, table.grid.c_end)
+    chunks = [(n, h, "slit-multipole", {"L": L}, x[i:i + 16], p[i:i + 16])
+              for L in (L_ref, L_ref - 1) for i in range(0, len(x), 16)]
+    with executor(scheduler, workers) as ex:
+        blocks = list(ex.run(_mobility_chunk, chunks))
+    half = len(blocks) // 2
+    ref, low = np.concatenate(blocks[:half]), np.concatenate(blocks[half:])
+    m_tab = table.evaluate(x, p)[0]
+    free, _ = mobility(n, math.inf, 0.0, np.array([0.0, 0.0, 1.0]), "free")
+    scale = np.sqrt(np.outer(np.diag(free), np.diag(free)))
+    g = contact_normal(n, h, x, p)
+
+    def errs(a, b):
+        em = (np.abs(a - b) / scale).reshape(len(x), -1).max(axis=1)
+        gn_a, gn_b = (np.einsum("mi,mij,mj->m", g, m, g) for m in (a, b))
+        return em, np.abs(gn_a - gn_b) / np.abs(gn_b)
+
+    tab_m, tab_n = errs(m_tab, ref)
+    own_m, own_n = errs(low, ref)
+    nearby = gap < 1e-3
+    cert = {"reference": {"model": "slit-multipole", "L": L_ref,
+                          "change_from_L_minus_1": {"M": float(own_m.max()),
+                                                    "normal_mobility": float(own_n.max())}},
+            "table": {"model": table.model, "options": table.options},
+            "samples": {"count": count, "near_contact": near, "seed": seed,
+                        "gap_ranges": [[1e-3, "midplane"], [1e-6, 1e-3]]},
+            "errors": {"M": float(tab_m.max()), "normal_mobility": float(tab_n.max())},
+            "errors_near_contact": {"M": float(tab_m[nearby].max()),
+                                    "normal_mobility": float(tab_n[nearby].max())},
+            "units": {"M": "sqrt(M0_ii M0_jj), M0 the free chain's mobility",
+                      "normal_mobility": "relative"},
+            "targets": {"M": 1e-3}, "met": bool(tab_m.max() <= 1e-3),
+            "measured": tablestore.now_iso(), "seconds": round(time.perf_counter() - start, 3)}
+    if write:
+        tablestore.update_attrs(path, {"certificate": cert})
+        tablestore.consolidate(path)
+        tablestore.write_manifest(Path(path).parent)
+    return cert
 
 
 def build_mobility(n, h, model=None, options=None, resolution=DEFAULT_RESOLUTION, out=None,

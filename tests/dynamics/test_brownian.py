@@ -185,3 +185,4 @@ def test_cli_and_figure_write_their_files(tmp_path, capsys):
     for ext in ("png", "svg", "csv", "md"):
         assert (fig / f"brownian_pe_sweep.{ext}").stat().st_size > 0
     assert "galerkin" in (fig / "brownian_pe_sweep.csv").read_text()
+    assert (fig / "brownian_startup.png").stat().st_size > 0
