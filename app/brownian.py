@@ -26,8 +26,10 @@ PARTS = (("hydro", "hydrodynamic", "#1f77b4"), ("brownian", "Brownian", "#ff7f0e
          ("total", "total", "black"))
 
 
+@functools.lru_cache(maxsize=8)
 def brownian_systems(path=None):
-    """(n, h) with both a coefficient table and a mobility table, sorted."""
+    """(n, h) with both a coefficient table and a mobility table, sorted (read once per
+    process: session creation stays light)."""
     from chainslit.tables.mobility import mobility_dirs
     from chainslit.tables.store import MOBILITY_KIND, read_attrs
 
@@ -43,7 +45,7 @@ def brownian_systems(path=None):
             if attrs.get("status") == "complete" and key in shear and \
                     attrs.get("model") != "free":
                 out.add(key)
-    return sorted(out)
+    return tuple(sorted(out))
 
 
 def run(n, h, pe, size, seed, progress=None, cancel=None):
@@ -116,7 +118,7 @@ class BrownianView(param.Parameterized):
 
     def __init__(self, **params):
         super().__init__(**params)
-        self.systems = brownian_systems()
+        self.systems = list(brownian_systems())
         self.param.system.objects = {f"N = {n}, H = {h:g}": (n, h) for n, h in self.systems}
         if self.systems:
             self.system = (3, 4.5) if (3, 4.5) in self.systems else self.systems[0]

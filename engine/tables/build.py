@@ -136,13 +136,14 @@ def node_values(n, h, x, c, eps, model, options, lubricated):
     return np.append(f, nearest_normal_velocity(n, f, c) / eps)
 
 
-def compute_tile(path, tile):
+def fill_tile(path, tile, values_at, kind=tablestore.STORE_KIND):
     """Compute and write one tile of the store at ``path`` unless it is already complete.
 
-    Returns a small dict: tile, computed (bool), nodes, seconds.
+    ``values_at(grid, attrs, x, c, eps)`` gives the stored functions (k,) of one node;
+    ``kind`` is the store kind.  Returns a small dict: tile, computed (bool), nodes, seconds.
     """
     start = time.perf_counter()
-    attrs = tablestore.read_attrs(path)
+    attrs = tablestore.read_attrs(path, kind=kind)
     grid = tablestore.grid_of(attrs)
     arr = tablestore.open_values(path, mode="r+")
     gs, ts = grid.tile_slices(tuple(tile))
@@ -156,14 +157,22 @@ def compute_tile(path, tile):
     x, c, eps = grid.nodes()
     xb, eb, cb = x[gs, ts], eps[gs, ts], c[ts]
     block = np.empty(xb.shape + (arr.shape[2],))
-    opts = attrs.get("options", {})
     for i in range(xb.shape[0]):
         for j in range(xb.shape[1]):
-            block[i, j] = node_values(grid.n, grid.h, xb[i, j], cb[j], eb[i, j], attrs["model"],
-                                      opts, attrs["lubricated"])
+            block[i, j] = values_at(grid, attrs, xb[i, j], cb[j], eb[i, j])
     arr[gs, ts, :] = block
     return {"tile": list(tile), "computed": True, "nodes": int(block.shape[0] * block.shape[1]),
             "seconds": time.perf_counter() - start}
+
+
+def _coefficient_values(grid, attrs, x, c, eps):
+    return node_values(grid.n, grid.h, x, c, eps, attrs["model"], attrs.get("options", {}),
+                       attrs["lubricated"])
+
+
+def compute_tile(path, tile):
+    """Compute and write one tile of the coefficient store at ``path`` (:func:`fill_tile`)."""
+    return fill_tile(path, tile, _coefficient_values)
 
 
 # --------------------------------------------------------------------------

@@ -44,7 +44,7 @@ from chainslit.chain.mobility import (
 )
 from chainslit.chain.registry import _check_options, get_model
 from chainslit.tables import store as tablestore
-from chainslit.tables.build import is_lubricated, make_grid
+from chainslit.tables.build import fill_tile, is_lubricated, make_grid
 from chainslit.tables.executors import executor
 from chainslit.tables.kernel import MOB_OUT, mobility_batch, stored_batch
 from chainslit.tables.table import spline_coefficients
@@ -80,28 +80,14 @@ def node_values(n, h, x, c, eps, model, options, scaled=True):
     return f
 
 
+def _mobility_values(grid, attrs, x, c, eps):
+    return node_values(grid.n, grid.h, x, c, eps, attrs["model"], attrs.get("options", {}),
+                       bool(attrs["gap_scaled"]))
+
+
 def compute_tile(path, tile):
     """Compute and write one tile of the mobility store at ``path`` unless it is complete."""
-    start = time.perf_counter()
-    attrs = tablestore.read_attrs(path, kind=tablestore.MOBILITY_KIND)
-    grid = tablestore.grid_of(attrs)
-    arr = tablestore.open_values(path, mode="r+")
-    gs, ts = grid.tile_slices(tuple(tile))
-    try:
-        done = not np.isnan(arr[gs, ts, :]).any()
-    except Exception:  # damaged chunk: recompute it
-        done = False
-    if done:
-        return {"tile": list(tile), "computed": False}
-    x, c, eps = grid.nodes()
-    xb, eb, cb = x[gs, ts], eps[gs, ts], c[ts]
-    block = np.empty(xb.shape + (arr.shape[2],))
-    for i in range(xb.shape[0]):
-        for j in range(xb.shape[1]):
-            block[i, j] = node_values(grid.n, grid.h, xb[i, j], cb[j], eb[i, j], attrs["model"],
-                                      attrs.get("options", {}), bool(attrs["gap_scaled"]))
-    arr[gs, ts, :] = block
-    return {"tile": list(tile), "computed": True, "seconds": time.perf_counter() - start}
+    return fill_tile(path, tile, _mobility_values, tablestore.MOBILITY_KIND)
 
 
 # --------------------------------------------------------------------------
