@@ -20,6 +20,9 @@ from chainslit.app import data
 
 PE_CHOICES = (0.0, 0.3, 1.0, 3.0, 10.0, 30.0, 100.0)
 SIZES = (250, 1000, 2000)
+T_CAP = 1000.0
+"""Longest run (1/gammadot); the summary gives t_max and where the height distribution may
+not have relaxed (chainslit.figures.brownian.relaxation_times)."""
 _RUNS = {}
 _LOCK = threading.Lock()
 PARTS = (("hydro", "hydrodynamic", "#1f77b4"), ("brownian", "Brownian", "#ff7f0e"),
@@ -57,7 +60,7 @@ def run(n, h, pe, size, seed, progress=None, cancel=None):
     with _LOCK:
         if key in _RUNS:
             return _RUNS[key]
-    res = chainslit.brownian(data.table(n, h), pe, size, default_t_max(n, h, pe), seed=seed,
+    res = chainslit.brownian(data.table(n, h), pe, size, default_t_max(n, h, pe, cap=T_CAP), seed=seed,
                              progress=progress, cancel=cancel)
     with _LOCK:
         _RUNS[key] = res
@@ -192,6 +195,13 @@ class BrownianView(param.Parameterized):
                              f"{res.steady[f'total.{q}'][0]:+.4f} ± "
                              f"{res.steady[f'total.{q}'][1]:.4f} |" for q in ("Sxy", "S1", "S2"))
             info = res.info
+            from chainslit.figures.brownian import relaxation_times
+
+            t_max = float(res.t[-1])
+            tau_t = relaxation_times(key[0], key[1], key[2])[1]
+            note = (f"  \n*t_max = {t_max:.4g} < 5 × the time to diffuse across the slit "
+                    f"({5 * tau_t:.4g}): the height distribution may not have relaxed.*"
+                    if t_max < 5 * tau_t else "")
             self.summary.object = (
                 f"**N = {key[0]}, H = {key[1]:g}, Pe = {key[2]:g}**, {key[3]} chains, seed "
                 f"{key[4]}  \nsteady (t ≥ {info['t_steady']:.4g}), per chain over S_INF:\n\n"
@@ -199,7 +209,8 @@ class BrownianView(param.Parameterized):
                 f"dt = {info['dt']:.3g}, {info['steps']} steps, "
                 f"{info['steps_per_second'] / 1e6:.2f} M steps/s; rejected wall steps "
                 f"{res.rejected}  \nmobility: {info['mobility']['model']} "
-                f"{info['mobility']['options']}; {data.table_label(data.table(*key[:2]))}")
+                f"{info['mobility']['options']}; {data.table_label(data.table(*key[:2]))}"
+                + note)
             self.status.object = f"done in {info['seconds']:.1f} s"
 
     def panel(self):

@@ -15,28 +15,38 @@ import numpy as np
 
 from chainslit.figures import style as st
 
-PE_SWEEP = (0.3, 1.0, 3.0, 10.0, 30.0, 100.0)
+PE_SWEEP = (1.0, 10.0, 100.0)
 """Péclet numbers of the sweep."""
 RATIOS = (1.2, 1.5, 2.0, 3.0)
 """H/(Nd) of the sweep (the shipped mobility tables)."""
+T_CAP = 1000.0
+"""Longest run of the sweep (1/gammadot)."""
 PART_STYLE = {"hydro": ("--", "hydrodynamic"), "brownian": (":", "Brownian"),
               "total": ("-", "total")}
 
 
-def default_t_max(n, h, pe):
-    """A run long enough for a steady state: ten relaxation times of rotation (1/D_r0 =
-    Pe/gammadot) and of translation across the room left by the walls, plus three free
-    Jeffery periods at Pe > 0 (1/gammadot; 1/D_r0 at Pe = 0)."""
+def relaxation_times(n, h, pe):
+    """(tau_r, tau_t): the rotational time 1/D_r0 and the time room^2/D_t0 to diffuse across
+    the room h - n (at least 0.5 d) left by the walls, in 1/gammadot (1/D_r0 at Pe = 0)."""
     from chainslit.chain.mobility import mobility
 
     free, _ = mobility(n, math.inf, 0.0, np.array([0.0, 0.0, 1.0]), "free")
     m_r, m_t = float(free[3, 3]), float(np.diag(free)[:3].max())
     room = max(h - n, 0.5) if math.isfinite(h) else 1.0
+    scale = pe if pe > 0 else 1.0
+    return scale, room ** 2 * scale * m_r / m_t
+
+
+def default_t_max(n, h, pe, cap=None):
+    """A run long enough for a steady state: ten rotational and translational relaxation
+    times (:func:`relaxation_times`) plus, as Pe grows to 10 and beyond, three free Jeffery
+    periods; at most ``cap`` when given (then the height distribution may not have relaxed:
+    :func:`pe_sweep` says where)."""
+    tau_r, tau_t = relaxation_times(n, h, pe)
+    t = 10 * max(tau_r, tau_t)
     if pe > 0:
-        tau_r, tau_t = pe, room ** 2 * pe * m_r / m_t
-        jeffery = 2 * math.pi * (n + 1.0 / n)
-        return 10 * max(tau_r, tau_t) + 3 * jeffery
-    return 10 * max(1.0, room ** 2 * m_r / m_t)
+        t += 3 * 2 * math.pi * (n + 1.0 / n) * min(1.0, pe / 10.0)
+    return t if cap is None else min(t, cap)
 
 
 def plot_runs(results, out, stem="brownian"):
@@ -101,7 +111,7 @@ def pe_sweep(out, trajectories=1000, threads=None, tiny=False, table_dir=None, p
 
     ns = (2,) if tiny else (2, 3, 4, 5)
     ratios = RATIOS[1:2] if tiny else RATIOS
-    pes = PE_SWEEP[1:4:2] if tiny else PE_SWEEP
+    pes = PE_SWEEP[:2] if tiny else PE_SWEEP
     p = st.plt()
     fig, axes = p.subplots(len(ns), 3, figsize=(10.5, 2.6 * len(ns)), squeeze=False)
     rows = []
@@ -120,15 +130,20 @@ def pe_sweep(out, trajectories=1000, threads=None, tiny=False, table_dir=None, p
             src = open_table(n, h, path=table_dir)
             vals = {q: [] for q in ("Sxy", "S1", "S2")}
             for pe in pes:
-                t_max = default_t_max(n, h, pe) * (0.1 if tiny else 1.0)
+                t_max = default_t_max(n, h, pe, cap=T_CAP) * (0.05 if tiny else 1.0)
                 r = brownian(src, pe, max(64, trajectories // (8 if tiny else 1)), t_max,
                              seed=17, threads=threads)
+                tau_t = relaxation_times(n, h, pe)[1]
                 for q in vals:
                     m, s = r.steady[f"total.{q}"]
                     vals[q].append((m, s))
                     rows.append((n, h, pe, q, m, s, "brownian dynamics"))
                 lines.append(f"N={n} H={h:g} Pe={pe:g}: Sxy {vals['Sxy'][-1][0]:.4f} ± "
-                             f"{vals['Sxy'][-1][1]:.4f} ({r.info['seconds']:.1f} s)")
+                             f"{vals['Sxy'][-1][1]:.4f}, t_max {t_max:.0f}, dt "
+                             f"{r.info['dt']:.2g}, {r.info['trajectories']} chains, "
+                             f"{r.info['seconds']:.1f} s"
+                             + (f"; t_max < 5 tau_t = {5 * tau_t:.0f}: the height distribution "
+                                f"has not relaxed" if t_max < 5 * tau_t else ""))
                 bar.update()
             for j, q in enumerate(("Sxy", "S1", "S2")):
                 m, s = np.array(vals[q]).T
