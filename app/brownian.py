@@ -54,7 +54,7 @@ def brownian_systems(path=None):
 def run(n, h, pe, size, seed, progress=None, cancel=None):
     """The Brownian run of (n, h, pe, size, seed), computed once per process."""
     import chainslit
-    from chainslit.figures.brownian import default_t_max
+    from chainslit.dynamics.brownian import default_t_max
 
     key = (n, h, pe, size, seed)
     with _LOCK:
@@ -195,7 +195,7 @@ class BrownianView(param.Parameterized):
                              f"{res.steady[f'total.{q}'][0]:+.4f} ± "
                              f"{res.steady[f'total.{q}'][1]:.4f} |" for q in ("Sxy", "S1", "S2"))
             info = res.info
-            from chainslit.figures.brownian import relaxation_times
+            from chainslit.dynamics.brownian import relaxation_times
 
             t_max = float(res.t[-1])
             tau_t = relaxation_times(key[0], key[1], key[2])[1]

@@ -19,7 +19,7 @@ import numpy as np
 
 import chainslit
 from chainslit.dynamics import smoluchowski as sm
-from chainslit.figures.brownian import default_t_max
+from chainslit.dynamics.brownian import default_t_max
 from chainslit.tables.mobility import open_mobility
 
 
@@ -103,7 +103,7 @@ def main(argv=None):
               "| N | Pe | L | <p_z^2> | <S_xy>/S_INF (hydro) |", "|---|---|---|---|---|"]
     for n in (2, 5):
         particle = sm.free_particle(n)
-        for pe, L in ((100.0, 40), (1000.0, 56), (3000.0, 72)):
+        for pe, L in ((100.0, 32), (1000.0, 48), (3000.0, 56), (10000.0, 64)):
             if args.quick and pe > 100:
                 continue
             t0 = time.perf_counter()

@@ -4,6 +4,7 @@
     python scripts/build_mobility.py                 # build / resume all of them
     python scripts/build_mobility.py --only 2:3 free:2:100
     python scripts/build_mobility.py --workers 1     # LocalCluster size (default: CPU count)
+    python scripts/build_mobility.py --certify       # then certify the slit-multipole tables
 
 Converged hydrodynamics (slit-multipole at chainslit.tables.mobility.DEFAULT_ORDER) for the
 spheres and for N = 2-5 at H/(Nd) = 1.2, 1.5, 2, 3 (the coefficient tables of the same
@@ -41,6 +42,9 @@ def main(argv=None):
     ap.add_argument("--only", nargs="*", help="[model:]N:H items")
     ap.add_argument("--workers", type=int, default=None)
     ap.add_argument("--out", default=str(Path(__file__).resolve().parents[1] / "tables"))
+    ap.add_argument("--certify", action="store_true",
+                    help="after the builds, certify every slit-multipole table against a higher "
+                         "order (chainslit.tables.mobility.certify)")
     args = ap.parse_args(argv)
     items = [_parse(i) for i in args.only] if args.only else shipped()
     if args.list:
@@ -61,6 +65,14 @@ def main(argv=None):
                   f"{err.get('drift_translation_max', float('nan')):.2e}/"
                   f"{err.get('drift_rotation_max', float('nan')):.2e}, B "
                   f"{err.get('brownian_stress_max', float('nan')):.2e}", flush=True)
+            if args.certify and (model or tablemobility.DEFAULT_MODEL) == "slit-multipole":
+                cert = tablemobility.certify(res["path"], scheduler=ex)
+                print(f"    certificate vs L = {cert['reference']['L']}: M "
+                      f"{cert['errors']['M']:.2e} (near contact "
+                      f"{cert['errors_near_contact']['M']:.2e}), normal mobility "
+                      f"{cert['errors']['normal_mobility']:.2e}; reference change "
+                      f"{cert['reference']['change_from_L_minus_1']['M']:.2e}; met "
+                      f"{cert['met']} ({cert['seconds']:.0f} s)", flush=True)
     return 0
 
 

@@ -30,8 +30,9 @@ def add_brownian_arguments(parser):
 def run_brownian(args):
     """Run :func:`chainslit.brownian` for each --pe (see :func:`add_brownian_arguments`)."""
     import chainslit
+    from chainslit.dynamics.brownian import default_t_max
     from chainslit.figures import style
-    from chainslit.figures.brownian import default_t_max, plot_runs
+    from chainslit.figures.brownian import plot_runs
     from chainslit.tables.store import jsonable
 
     source = chainslit.open_table(args.n, args.h, path=args.table_dir)

@@ -24,6 +24,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from chainslit.chain import geometry
+from chainslit.chain.mobility import mobility as chain_mobility
 from chainslit.dynamics import brownian_kernel as bk
 from chainslit.dynamics.ensembles import Cancelled, _check_threads, _is_cancelled, sample_equilibrium
 from chainslit.tables.mobility import MobilityTable, free_rotational_mobility, open_mobility
@@ -136,8 +137,6 @@ def default_dt(n, h, pe, kt):
     """Default time step: shear (0.01/gammadot), rotational diffusion (D_r dt <= 0.01 with
     D_r0 = 1/Pe) and translational diffusion across the room left by the walls
     (D_t0 dt <= (room/50)^2, room = h - n, at least 0.5 d)."""
-    from chainslit.chain.mobility import mobility as chain_mobility
-
     free, _ = chain_mobility(n, math.inf, 0.0, np.array([0.0, 0.0, 1.0]), "free")
     d_t = kt * float(np.diag(free)[:3].max())
     room = max(h - n, 0.5)
@@ -147,6 +146,28 @@ def default_dt(n, h, pe, kt):
     else:
         cands += [0.01]
     return min(cands)
+
+
+def relaxation_times(n, h, pe):
+    """(tau_r, tau_t): the rotational time 1/D_r0 and the time room^2/D_t0 to diffuse across
+    the room h - n (at least 0.5 d) left by the walls, in 1/gammadot (1/D_r0 at Pe = 0)."""
+    free, _ = chain_mobility(n, math.inf, 0.0, np.array([0.0, 0.0, 1.0]), "free")
+    m_r, m_t = float(free[3, 3]), float(np.diag(free)[:3].max())
+    room = max(h - n, 0.5) if math.isfinite(h) else 1.0
+    scale = pe if pe > 0 else 1.0
+    return scale, room ** 2 * scale * m_r / m_t
+
+
+def default_t_max(n, h, pe, cap=None):
+    """A run long enough for a steady state: ten rotational and translational relaxation
+    times (:func:`relaxation_times`) plus, as Pe grows to 10 and beyond, three free Jeffery
+    periods; at most ``cap`` when given (then the height distribution may not have relaxed:
+    chainslit.figures.brownian.pe_sweep says where)."""
+    tau_r, tau_t = relaxation_times(n, h, pe)
+    t = 10 * max(tau_r, tau_t)
+    if pe > 0:
+        t += 3 * 2 * math.pi * (n + 1.0 / n) * min(1.0, pe / 10.0)
+    return t if cap is None else min(t, cap)
 
 
 def brownian(source, pe: float, trajectories: int, t_max: float, seed: int = 0,

@@ -13,6 +13,7 @@ import math
 
 import numpy as np
 
+from chainslit.dynamics.brownian import default_t_max, relaxation_times
 from chainslit.figures import style as st
 
 PE_SWEEP = (1.0, 10.0, 100.0)
@@ -23,30 +24,6 @@ T_CAP = 1000.0
 """Longest run of the sweep (1/gammadot)."""
 PART_STYLE = {"hydro": ("--", "hydrodynamic"), "brownian": (":", "Brownian"),
               "total": ("-", "total")}
-
-
-def relaxation_times(n, h, pe):
-    """(tau_r, tau_t): the rotational time 1/D_r0 and the time room^2/D_t0 to diffuse across
-    the room h - n (at least 0.5 d) left by the walls, in 1/gammadot (1/D_r0 at Pe = 0)."""
-    from chainslit.chain.mobility import mobility
-
-    free, _ = mobility(n, math.inf, 0.0, np.array([0.0, 0.0, 1.0]), "free")
-    m_r, m_t = float(free[3, 3]), float(np.diag(free)[:3].max())
-    room = max(h - n, 0.5) if math.isfinite(h) else 1.0
-    scale = pe if pe > 0 else 1.0
-    return scale, room ** 2 * scale * m_r / m_t
-
-
-def default_t_max(n, h, pe, cap=None):
-    """A run long enough for a steady state: ten rotational and translational relaxation
-    times (:func:`relaxation_times`) plus, as Pe grows to 10 and beyond, three free Jeffery
-    periods; at most ``cap`` when given (then the height distribution may not have relaxed:
-    :func:`pe_sweep` says where)."""
-    tau_r, tau_t = relaxation_times(n, h, pe)
-    t = 10 * max(tau_r, tau_t)
-    if pe > 0:
-        t += 3 * 2 * math.pi * (n + 1.0 / n) * min(1.0, pe / 10.0)
-    return t if cap is None else min(t, cap)
 
 
 def plot_runs(results, out, stem="brownian"):

@@ -57,6 +57,10 @@ DEFAULT_MODEL = "slit-multipole"
 DEFAULT_ORDER = {1: 10, 2: 6, 3: 6, 4: 6, 5: 6}
 """Multipole order L of the shipped mobility tables (the converged coefficient tables' orders)."""
 DEFAULT_RESOLUTION = "coarse"
+ERROR_TARGETS = {"mobility_max": 1e-3, "normal_mobility_max_rel": 1e-2,
+                 "drift_translation_max": 1e-2, "drift_rotation_max": 1e-2,
+                 "brownian_stress_max": 1e-2}
+"""Targets of the measured interpolation error (:func:`measure_errors`)."""
 
 
 def mobility_dirs(path=None):
@@ -329,7 +333,9 @@ def measure_errors(table, count=200, seed=0, fd_count=12, progress=False):
                  "normal mobility relative; d (translation, rotation) and B in units of the "
                  "larger of their largest sampled size and the free chain's mean M0_tt, "
                  "M0_rr and largest |S_F|",
+        "targets": dict(ERROR_TARGETS),
     }
+    out["pass"] = bool(all(out[k] <= v for k, v in ERROR_TARGETS.items()))
     return out
 
 

@@ -83,3 +83,12 @@ def test_small_build_resumes_and_is_complete(tmp_path):
     assert t.derived is not None and np.isfinite(t.derived).all()
     with pytest.raises(ValueError, match="jammed"):
         tm.build_mobility(3, 2.5, out=tmp_path, scheduler="serial", progress=False)
+
+
+def test_certificate_against_a_higher_order():
+    """The certificate machinery on a sphere table (few samples): errors against
+    slit-multipole at L = 12 below the target, the reference's own change reported."""
+    cert = tm.certify(open_mobility(1, 2.4).path, count=6, near=2, write=False)
+    assert cert["reference"]["L"] == 12
+    assert cert["errors"]["M"] < 1e-3 and cert["met"]
+    assert cert["reference"]["change_from_L_minus_1"]["M"] < 1e-3
