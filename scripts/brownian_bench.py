@@ -5,7 +5,7 @@
 1. Throughput: 10^4 chains x 10^4 steps (N = 5, H = 7.5, Pe = 10) on all threads and on one.
 2. Steady <S_xy> at Pe = 10, H/(Nd) = 1.5, N = 2-5: time to a standard error <= 1 %.
 3. Free space against the Smoluchowski (Galerkin) solution at Pe = 1, 10, 100 (N = 2).
-4. Pe -> infinity: the Galerkin solution at Pe = 10^2 ... 3 x 10^3 against the deterministic
+4. Pe -> infinity: the Galerkin solution at Pe = 10^2, 10^3, 3 x 10^3 against the deterministic
    average over Jeffery orbits from an isotropic start (N = 2 and 5).
 """
 import argparse
@@ -87,7 +87,7 @@ def main(argv=None):
     particle = sm.free_particle(2)
     lines += ["", "## 3. Free dimer: Brownian dynamics against the Galerkin solution", "",
               "| Pe | quantity | BD | SE | Galerkin | (BD - G)/SE |", "|---|---|---|---|---|---|"]
-    for pe, t_max in ((1.0, 10.0), (10.0, 80.0), (100.0, 1000.0)):
+    for pe, t_max in ((1.0, 10.0), (10.0, 80.0), (100.0, 600.0)):
         g = sm.solve(particle, pe, L=24 if pe <= 10 else 40)
         r = chainslit.brownian(tab, pe, int(2048 * max(q, 0.25)), t_max * (0.2 if args.quick else 1),
                                seed=3, mobility=mob)
@@ -103,7 +103,7 @@ def main(argv=None):
               "| N | Pe | L | <p_z^2> | <S_xy>/S_INF (hydro) |", "|---|---|---|---|---|"]
     for n in (2, 5):
         particle = sm.free_particle(n)
-        for pe, L in ((100.0, 32), (1000.0, 48), (3000.0, 56), (10000.0, 64)):
+        for pe, L in ((100.0, 32), (1000.0, 48), (3000.0, 56)):
             if args.quick and pe > 100:
                 continue
             t0 = time.perf_counter()

@@ -20,6 +20,9 @@ from chainslit.tables import executors
 from chainslit.tables import mobility as tablemobility
 
 RATIOS = (1.2, 1.5, 2.0, 3.0)
+RESOLUTION = {1: "default"}
+"""Grid per chain length (default: chainslit.tables.mobility.DEFAULT_RESOLUTION, 'coarse'):
+a sphere's table has 4 tilt nodes, so its finer gap axis costs seconds."""
 
 
 def shipped():
@@ -56,6 +59,8 @@ def main(argv=None):
             start = time.perf_counter()
             res = tablemobility.build_mobility(n, h, model=model, out=args.out, scheduler=ex,
                                                progress=False,
+                                               resolution=RESOLUTION.get(
+                                                   n, tablemobility.DEFAULT_RESOLUTION),
                                                command=f"python scripts/build_mobility.py "
                                                        f"--only {model + ':' if model else ''}"
                                                        f"{n}:{h:g}")

@@ -22,6 +22,12 @@ RATIOS = (1.2, 1.5, 2.0, 3.0)
 """H/(Nd) of the sweep (the shipped mobility tables)."""
 T_CAP = 1000.0
 """Longest run of the sweep (1/gammadot)."""
+EQUILIBRIUM_NOTE = (" At small Pe the normal-stress differences are dominated by the Brownian "
+                    "stress of the confined chains, which is anisotropic already at rest (S1 ≠ 0 "
+                    "at Pe = 0, docs/brownian.md §5) and scales with kT = 1/(Pe M_r0) in these "
+                    "units; the shear-induced part is what remains after subtracting that "
+                    "equilibrium value.")
+"""Sentence of the sweep's caption on the equilibrium part of N1 and N2."""
 PART_STYLE = {"hydro": ("--", "hydrodynamic"), "brownian": (":", "Brownian"),
               "total": ("-", "total")}
 
@@ -139,7 +145,8 @@ def pe_sweep(out, trajectories=1000, threads=None, tiny=False, table_dir=None, p
             "S_xx⟩ and N2 = ⟨S_xx - S_zz⟩ per chain over S_INF (hydrodynamic plus Brownian "
             "stress), against Pe = γ̇/D_r0, for H/(Nd) = " + ", ".join(f"{q:g}" for q in ratios)
             + " (coloured, one standard error) and in free space (black: the Galerkin solution "
-            "of the Smoluchowski equation, chainslit.dynamics.smoluchowski).\n\n**Command**: "
+            "of the Smoluchowski equation, chainslit.dynamics.smoluchowski)." + EQUILIBRIUM_NOTE
+            + "\n\n**Command**: "
             "`chainslit figures brownian --out DIR`\n\n**Runs**\n\n"
             + "\n".join(f"- {line}" for line in lines) + "\n")
     return st.save(fig, out, "brownian_pe_sweep", header, rows, text)
