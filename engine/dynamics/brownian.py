@@ -27,6 +27,7 @@ from chainslit.chain import geometry
 from chainslit.chain.mobility import mobility as chain_mobility
 from chainslit.dynamics import brownian_kernel as bk
 from chainslit.dynamics.ensembles import Cancelled, _check_threads, _is_cancelled, sample_equilibrium
+from chainslit.tables.kernel import velocity_coefficients
 from chainslit.tables.mobility import MobilityTable, free_rotational_mobility, open_mobility
 
 QUANTITIES = ("Sxy", "S1", "S2")
@@ -242,6 +243,7 @@ def brownian(source, pe: float, trajectories: int, t_max: float, seed: int = 0,
 
     saved = numba.get_num_threads()
     numba.set_num_threads(threads)
+    vcoef, nv = velocity_coefficients(source.kernel.coef)
     wave = 2 * threads * bk.BATCH          # trajectories between cancel checks
     parts = []
     try:
@@ -251,8 +253,8 @@ def brownian(source, pe: float, trajectories: int, t_max: float, seed: int = 0,
             hi = min(lo + wave, trajectories)
             parts.append(bk.run_batches(
                 np.ascontiguousarray(x0[lo:hi]), np.ascontiguousarray(p0[lo:hi]), seeds[lo:hi],
-                source.kernel.coef, source.kernel.geom, mob.coef, mob.geom, par, n_steps,
-                record, k_steady))
+                source.kernel.coef, vcoef, nv, source.kernel.geom, mob.coef, mob.geom, par,
+                n_steps, record, k_steady))
             if callable(progress):
                 progress(hi, trajectories)
     finally:

@@ -160,8 +160,8 @@ def _stresses(x, px, py, pz, scoef, sgeom, mcoef, mgeom, kt, shear, sbuf, mbuf, 
 
 
 @njit(cache=True)
-def _trajectory(i, x0, p0, seed, scoef, sgeom, mcoef, mgeom, par, n_steps, record, k_steady,
-                acc, steady, hist, counts):
+def _trajectory(i, x0, p0, seed, scoef, vcoef, nv, sgeom, mcoef, mgeom, par, n_steps, record,
+                k_steady, acc, steady, hist, counts):
     """One trajectory: accumulate into acc (n_rec, NT), steady (NSTEADY, 2) (sum, sum of
     squares of the trajectory's window means), hist and counts (rejected, stuck, bad)."""
     n, h, kt, shear, dt, drift = par[0], par[1], par[2], par[3], par[4], par[5]
@@ -216,7 +216,8 @@ def _trajectory(i, x0, p0, seed, scoef, sgeom, mcoef, mgeom, par, n_steps, recor
                 hist[2 + it, ip] += 1.0
         if step == n_steps:
             break
-        brownian_point(x, px, py, pz, scoef, sgeom, mcoef, mgeom, same, scratch, sbuf, fac)
+        brownian_point(x, px, py, pz, vcoef, nv, scoef.shape[2], sgeom, mcoef, mgeom, same,
+                       scratch, sbuf, fac)
         for r in range(6):
             base[r] = (shear * sbuf[r] + drift * kt * fac[16 + r]) * dt
         moved = False
@@ -243,7 +244,8 @@ def _trajectory(i, x0, p0, seed, scoef, sgeom, mcoef, mgeom, par, n_steps, recor
 
 
 @njit(cache=True, parallel=True, nogil=True)
-def run_batches(x0, p0, seeds, scoef, sgeom, mcoef, mgeom, par, n_steps, record, k_steady):
+def run_batches(x0, p0, seeds, scoef, vcoef, nv, sgeom, mcoef, mgeom, par, n_steps, record,
+                k_steady):
     """All trajectories: x0 (m,), p0 (m, 3), seeds (m,) (uint32 as int64); par = (n, h, kT,
     shear (1 or 0), dt, drift factor (1; 0 only to demonstrate what the drift does),
     1 when both tables share their grid coordinates (chainslit.tables.kernel.brownian_point)).
@@ -261,6 +263,6 @@ def run_batches(x0, p0, seeds, scoef, sgeom, mcoef, mgeom, par, n_steps, record,
     counts = np.zeros((nb, 3), dtype=np.int64)
     for b in prange(nb):
         for i in range(b * BATCH, min((b + 1) * BATCH, m)):
-            _trajectory(i, x0[i], p0[i], seeds[i], scoef, sgeom, mcoef, mgeom, par, n_steps,
-                        record, k_steady, acc[b], steady[b], hist[b], counts[b])
+            _trajectory(i, x0[i], p0[i], seeds[i], scoef, vcoef, nv, sgeom, mcoef, mgeom, par,
+                        n_steps, record, k_steady, acc[b], steady[b], hist[b], counts[b])
     return acc, steady, hist, counts

@@ -106,7 +106,14 @@ def _coords(eps, c, geom):
 
 @njit(cache=True)
 def _interp_at(s, chi, coef, geom, out):
-    """out[:k] = the k stored functions interpolated at grid coordinates (s, chi).
+    """out[:k] = the k stored functions interpolated at grid coordinates (s, chi)
+    (:func:`_interp_n` with every function)."""
+    _interp_n(s, chi, coef, geom, out, coef.shape[2])
+
+
+@njit(cache=True)
+def _interp_n(s, chi, coef, geom, out, nk):
+    """out[:nk] = the first nk stored functions interpolated at grid coordinates (s, chi).
 
     Order 3: the 16 weights w_a w_b of the tensor B-spline, each applied to one contiguous
     row coef[i + a, j + b, :] (an inner loop over the functions that the compiler
@@ -117,7 +124,6 @@ def _interp_at(s, chi, coef, geom, out):
     order = int(geom[16])
     i0, a0, a1, a2, a3 = _weights(s * (m_s - 1), m_s, order)
     j0, b0, b1, b2, b3 = _weights(chi * (m_c - 1), m_c, order)
-    nk = coef.shape[2]
     for k in range(nk):
         out[k] = 0.0
     if order == 1:  # only the middle two weights are nonzero
@@ -424,21 +430,42 @@ def _factors(f, eps, c, flip, qy, qz, geom, out):
     out[21] = cp * f[14]
 
 
+VELOCITY_FUNCTIONS = (0, 1, 2, 6, 7, 8, 11)
+"""Stored functions a Brownian step needs from a coefficient table (u1, u2, w3, u3, w1, w2 and,
+with the squeeze, vn/eps): :func:`velocity_coefficients` puts them first."""
+
+
+def velocity_coefficients(coef):
+    """(coefficients with the velocity functions first, their number) for :func:`brownian_point`."""
+    first = [k for k in VELOCITY_FUNCTIONS if k < coef.shape[2]]
+    rest = [k for k in range(coef.shape[2]) if k not in first]
+    return np.ascontiguousarray(coef[:, :, first + rest]), len(first)
+
+
 @njit(cache=True)
-def brownian_point(x, px, py, pz, scoef, sgeom, mcoef, mgeom, same, f, sbuf, fac):
-    """One Brownian step's lookups: the coefficient table into ``sbuf`` (as
-    :func:`table_point`) and the mobility table's :func:`mobility_factors` into ``fac``,
-    with one fold and, when the two grids share their coordinates (``same``: every entry
-    of the geometries but the node counts equal), one coordinate computation."""
+def brownian_point(x, px, py, pz, vcoef, nv, nf, sgeom, mcoef, mgeom, same, f, sbuf, fac):
+    """One Brownian step's lookups: U and Omega of the coefficient table into ``sbuf[0:6]`` (as
+    :func:`table_point`; the stresslet slots are not filled) and the mobility table's
+    :func:`mobility_factors` into ``fac``, with one fold and, when the two grids share their
+    coordinates (``same``: every entry of the geometries but the node counts equal), one
+    coordinate computation.  ``vcoef``, ``nv``: :func:`velocity_coefficients` of a table
+    with ``nf`` stored functions; only those nv and the mobility and drift functions are
+    interpolated."""
     status, flip, c, eps, qy, qz = _fold(x, px, py, pz, sgeom)
     if status >= STATUS_OUTSIDE:
         return status
     s, chi = _coords(eps, c, sgeom)
-    _interp_at(s, chi, scoef, sgeom, sbuf)
-    _reconstruct(x, c, eps, flip, qy, qz, sgeom, scoef.shape[2], sbuf)
+    _interp_n(s, chi, vcoef, sgeom, f, nv)
+    for k in range(nf):
+        sbuf[k] = 0.0
+    sbuf[0], sbuf[1], sbuf[2] = f[0], f[1], f[2]
+    sbuf[6], sbuf[7], sbuf[8] = f[3], f[4], f[5]
+    if nv == 7:
+        sbuf[11] = f[6]
+    _reconstruct(x, c, eps, flip, qy, qz, sgeom, nf, sbuf)
     if not same:
         s, chi = _coords(eps, c, mgeom)
-    _interp_at(s, chi, mcoef, mgeom, f)
+    _interp_n(s, chi, mcoef, mgeom, f, 15)
     _factors(f, eps, c, flip, qy, qz, mgeom, fac)
     return status
 
