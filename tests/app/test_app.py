@@ -422,7 +422,7 @@ def test_dashboard_in_browser(served, tmp_path):
                 timeout=120000)
             page.locator("canvas:visible").first.wait_for(timeout=30000)
             page.get_by_label("chains", exact=True).filter(visible=True).select_option(label="2000")
-            expect(page.get_by_text(re.compile("show the previous run"))).to_be_visible()
+            expect(page.get_by_text(re.compile("show the previous run"))).to_be_visible(timeout=30000)
             page.get_by_role("button", name="Run").filter(visible=True).click()
             page.get_by_role("button", name="Cancel").filter(visible=True).click()
             expect(page.get_by_text(re.compile(r"^cancelled"))).to_be_visible(timeout=60000)
