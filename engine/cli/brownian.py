@@ -29,6 +29,8 @@ def add_brownian_arguments(parser):
 
 def run_brownian(args):
     """Run :func:`chainslit.brownian` for each --pe (see :func:`add_brownian_arguments`)."""
+    from tqdm.auto import tqdm
+
     import chainslit
     from chainslit.dynamics.brownian import default_t_max
     from chainslit.figures import style
@@ -39,8 +41,14 @@ def run_brownian(args):
     results = {}
     for pe in args.pe:
         t_max = args.t_max if args.t_max is not None else default_t_max(args.n, args.h, pe)
-        results[pe] = chainslit.brownian(source, pe, args.trajectories, t_max, seed=args.seed,
-                                         dt=args.dt, threads=args.threads, t_steady=args.t_steady)
+        with tqdm(total=args.trajectories, desc=f"Brownian Pe={pe:g}", unit="chain",
+                  leave=False) as bar:
+            def report(done, total, bar=bar):
+                bar.update(done - bar.n)
+
+            results[pe] = chainslit.brownian(source, pe, args.trajectories, t_max,
+                                             seed=args.seed, dt=args.dt, threads=args.threads,
+                                             t_steady=args.t_steady, progress=report)
     os.makedirs(args.out, exist_ok=True)
     style.write_csv(os.path.join(args.out, "steady.csv"), ("pe", "part", "quantity", "mean", "se"),
                     [(pe, *row) for pe, r in results.items() for row in r.steady_table()])
