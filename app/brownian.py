@@ -121,10 +121,8 @@ class BrownianView(param.Parameterized):
 
     def __init__(self, **params):
         super().__init__(**params)
-        self.systems = list(brownian_systems())
-        self.param.system.objects = {f"N = {n}, H = {h:g}": (n, h) for n, h in self.systems}
-        if self.systems:
-            self.system = (3, 4.5) if (3, 4.5) in self.systems else self.systems[0]
+        self.systems = []
+        self.root = pn.Column(pn.pane.Markdown("Loading the systems with mobility tables…"))
         self.result = None
         self.cancel_event = threading.Event()
         self.progress = pn.indicators.Progress(value=0, max=1000, width=220, visible=False)
@@ -213,9 +211,38 @@ class BrownianView(param.Parameterized):
                 + note)
             self.status.object = f"done in {info['seconds']:.1f} s"
 
-    def panel(self):
-        from chainslit.app.components import download_button
+    def load(self):
+        """Find the systems and fill the tab (once: the first time it is shown, so that a
+        session's creation does not read the mobility stores)."""
+        if self.systems:
+            return
+        self.systems = list(brownian_systems())
+        self.param.system.objects = {f"N = {n}, H = {h:g}": (n, h) for n, h in self.systems}
+        if self.systems:
+            self.system = (3, 4.5) if (3, 4.5) in self.systems else self.systems[0]
+        self.root.objects = [self._layout()]
 
+    def on_show(self):
+        self.load()
+
+    def panel(self):
+        """The tab: a placeholder until :meth:`on_show` loads it."""
+        return self.root
+
+    def _download(self):
+        import io
+
+        def callback():
+            frame = self.frame()
+            buf = io.StringIO()
+            (frame if frame is not None else pd.DataFrame()).to_csv(buf, index=False)
+            buf.seek(0)
+            return buf
+
+        return pn.widgets.FileDownload(callback=callback, filename="brownian.csv",
+                                       label="Download CSV", width=220)
+
+    def _layout(self):
         if not self.systems:
             return pn.pane.Markdown("No mobility tables found: build one with `chainslit "
                                     "tabulate --mobility --n N --h H`.")
@@ -225,7 +252,7 @@ class BrownianView(param.Parameterized):
             pn.widgets.Select.from_param(self.param.chains, width=220),
             pn.widgets.IntInput.from_param(self.param.seed, width=220),
             pn.Row(self.run_button, self.cancel_button), self.progress, self.status,
-            self.summary, download_button(self.frame, "brownian.csv"), width=350)
+            self.summary, self._download(), width=350)
         guide = pn.pane.Markdown(
             "Brownian chains (beyond the paper): Pe = γ̇/D_r⁰ with D_r⁰ the free chain's "
             "rotational diffusivity; the chains start from equilibrium when the shear starts. "

@@ -455,6 +455,7 @@ def test_brownian_view_frames_and_plots():
     _rendered(bview.transient_plot(frame, "Sxy", "γ̇t"))
     _rendered(bview.distribution_plot(dist, "height"))
     view = bview.BrownianView()
+    view.on_show()
     assert view.system in found
     view._show((n, h, 10.0, 64, 0), res)
     assert "total" in view.summary.object and "rejected wall steps" in view.summary.object
