@@ -1,34 +1,35 @@
-"""Views of the dashboard: one ``param`` class per view, each with ``panel()`` -> a layout.
+"""Pieces shared by the dashboard's views.
 
-Every view draws frames of :mod:`chainslit.app.data` with :mod:`chainslit.app.plots` and offers
-each plotted frame as CSV (``pn.widgets.FileDownload``).  Start-up ensembles
-are computed off the event loop, one after another, with a progress bar
-(:class:`EnsembleRunner`); finished ones are cached per (N, H, size, seed)
-for the whole server process.
+* :func:`batched` runs a view method as one document update;
+* :func:`download_button` offers a plotted frame as CSV;
+* :class:`LivePanes` updates HoloViews panes in place;
+* :class:`EnsembleRunner` computes start-up ensembles in a worker thread with a progress
+  bar and a Cancel button, and stops when its session closes;
+* :class:`AsyncRefresh` coalesces refresh requests;
+* :class:`SystemView` is a view over one (N, H): any N = 1…8 and any H/d > 1, the table
+  it uses named, and a missing table built on request (chainslit.app.builds).
 """
 import asyncio
 import functools
 import io
-import math
+import threading
 
 import holoviews as hv
-import numpy as np
 import pandas as pd
 import panel as pn
 import param
 
-from chainslit.app import data, plots
+from chainslit.app import builds, data
 
 DEFAULT_SYSTEM = (2, 4.0)
-"""System first shown by the views (if shipped)."""
+"""System first shown by the views."""
+
+POLL_MS = 500
+"""How often a view looks at a running table build (ms)."""
 
 
 def batched(method):
-    """Run a view method as one document update: ``pn.io.hold(freeze=True)``.
-
-    All tabs are rendered (see chainslit.app.main), so the session document is large
-    and every changed model would otherwise recompute its whole model graph.
-    """
+    """Run a view method as one document update: ``pn.io.hold(freeze=True)``."""
     @functools.wraps(method)
     def wrapper(self, *args, **kwargs):
         with pn.io.hold(freeze=True):
@@ -50,59 +51,34 @@ def download_button(frame_of, filename, label="Download CSV"):
                                    button_type="primary", width=220)
 
 
-class SystemView(param.Parameterized):
-    """A view over one shipped system: N and H chosen among the tables that exist.
+def on_close(callback):
+    """Call ``callback()`` when the current session closes (no-op outside a server)."""
+    if pn.state.curdoc is None:
+        return
+    try:
+        pn.state.on_session_destroyed(lambda context: callback())
+    except (AttributeError, RuntimeError):
+        pass
 
-    Parameters
-    ----------
-    systems : list of (n, h), the shipped tables (``chainslit.app.data.systems()``).
-    """
 
-    n = param.Selector(objects=[2], label="N (spheres in the chain)")
-    h = param.Selector(objects=[4.0], label="H/d (wall separation)")
-
-    def __init__(self, systems, **params):
-        super().__init__(**params)
-        self.systems = list(systems)
-        if not self.systems:
-            raise ValueError("systems: no shipped tables found (see tables/README.md)")
-        n0, h0 = DEFAULT_SYSTEM if DEFAULT_SYSTEM in self.systems else self.systems[0]
-        self.param.n.objects = sorted({m for m, _ in self.systems})
-        self.n = n0
-        self.param.h.objects = self._h_options(n0)
-        self.h = h0
-        self.param.watch(self._n_changed, "n")
-
-    def _h_options(self, n):
-        return {f"{h:g}": h for m, h in self.systems if m == n}
-
-    def _n_changed(self, event):
-        opts = self._h_options(event.new)
-        self.param.h.objects = opts
-        if self.h not in opts.values():
-            self.h = min(opts.values(), key=lambda v: abs(v - self.h))
-
-    def valid(self):
-        """Whether (n, h) is a shipped system (false for a moment while N changes)."""
-        return (self.n, self.h) in self.systems
-
-    def system_widgets(self):
-        """Select widgets of N and H."""
-        return [pn.widgets.Select.from_param(self.param.n, width=200),
-                pn.widgets.Select.from_param(self.param.h, width=200)]
-
-    def as_dict(self):
-        """The view's parameters as plain values."""
-        return {k: v for k, v in self.param.values().items() if k != "name"}
+def check_seed(value):
+    """A seed as an int >= 0, or a ValueError naming the seed."""
+    try:
+        seed = int(str(value).strip())
+    except ValueError:
+        raise ValueError(f"seed must be an integer >= 0, got {value!r}") from None
+    if seed < 0:
+        raise ValueError(f"seed must be an integer >= 0, got {value!r}")
+    return seed
 
 
 class LivePanes:
     """HoloViews panes showing DynamicMaps fed by one Pipe: new data updates them in place.
 
-    Rebuilding Bokeh figures costs about a second per view; sending data to
-    existing ones a tenth of that.  ``show(payload, makers, key)`` builds one
-    DynamicMap per pane (``maker(payload)`` draws it; ``overlay`` is laid over
-    each) the first time and whenever ``key`` changes, else sends ``payload``.
+    Rebuilding Bokeh figures costs about a second per view; sending data to existing ones
+    a tenth of that.  ``show(payload, makers, key)`` builds one DynamicMap per pane
+    (``maker(payload)`` draws it; ``overlay`` is laid over each) the first time and
+    whenever ``key`` changes, else sends ``payload``.
     """
 
     def __init__(self, count):
@@ -111,6 +87,8 @@ class LivePanes:
 
     def show(self, payload, makers, key=None, overlay=None):
         """Draw ``payload`` with one maker per pane (see the class docstring)."""
+        for pane in self.panes:
+            pane.visible = True
         if self.pipe is not None and key == self.key:
             self.pipe.send(payload)
             return
@@ -119,64 +97,96 @@ class LivePanes:
             dmap = hv.DynamicMap(lambda data, make=make: make(data), streams=[self.pipe])
             pane.object = dmap if overlay is None else dmap * overlay
 
+    def hide(self):
+        """Hide every pane (their content is stale)."""
+        for pane in self.panes:
+            pane.visible = False
+
 
 class EnsembleRunner:
-    """Computes start-up ensembles off the event loop, one after another, with progress.
+    """Computes start-up ensembles in a worker thread, one after another, with progress.
 
-    ``progress`` (a bar) and ``status`` (a line of text) are the indicators to
-    put in a layout; :meth:`run` must be awaited on the server's event loop.
-    ``seconds`` maps each ensemble computed by the last run to its wall time.
+    ``progress`` (a bar), ``cancel_button`` and ``status`` (a line) go in a layout;
+    :meth:`run` must be awaited on the server's event loop.  ``seconds`` maps each
+    ensemble computed by the last run to its wall time.  Cancel (the button, or the
+    session closing) stops the running ensemble within one wave of batches.
     """
 
     def __init__(self):
         self.progress = pn.indicators.Progress(value=0, max=1000, width=220, visible=False,
                                                bar_color="info")
         self.status = pn.pane.Markdown("", margin=(0, 10))
+        self.cancel_button = pn.widgets.Button(name="Cancel", width=100, visible=False,
+                                               button_type="warning")
+        self.cancel_event = threading.Event()
+        self.cancel_button.on_click(lambda event: self.cancel_event.set())
+        self.closed = False
+        self.cancelled = False
         self.seconds = {}
+        on_close(self.close)
+
+    def close(self):
+        """The session closed: stop the running ensemble and show nothing more."""
+        self.closed = True
+        self.cancel_event.set()
+
+    def widgets(self):
+        """Progress bar, Cancel button and status line."""
+        return [pn.Row(self.progress, self.cancel_button), self.status]
 
     async def run(self, keys, wanted=None):
         """Make sure the ensembles of ``keys`` (n, h, size, seed) exist; return them by key.
 
-        ``wanted()`` (optional) is asked before each new ensemble; when it
-        returns False the rest is skipped (their entries are None).
+        ``wanted()`` (optional) is asked before each new ensemble; when it returns False
+        the rest is skipped (their entries are None).  After a cancel the rest is
+        skipped too and ``cancelled`` is True.
         """
+        from chainslit.dynamics.ensembles import Cancelled
+
         missing = [k for k in keys if data.cached_ensemble(*k) is None]
         loop = asyncio.get_running_loop()
-        self.seconds = {}
+        self.seconds, self.cancelled = {}, False
+        self.cancel_event.clear()
         if missing:
             self.progress.value = 0
-            self.progress.visible = True
+            self.progress.visible = self.cancel_button.visible = True
         try:
             for i, key in enumerate(missing):
-                if wanted is not None and not wanted():
+                if (wanted is not None and not wanted()) or self.closed:
                     break
                 counter = {"done": 0, "total": 1}
 
                 def report(done, total, counter=counter):
                     counter.update(done=done, total=total)
 
-                fut = loop.run_in_executor(None, functools.partial(data.ensemble, *key,
-                                                                   progress=report))
+                fut = loop.run_in_executor(None, functools.partial(
+                    data.ensemble, *key, progress=report, cancel=self.cancel_event))
                 label = f"{data.system_label(key[0], key[1])}, {key[2]} trajectories"
                 while not fut.done():
                     frac = (i + counter["done"] / counter["total"]) / len(missing)
-                    self.progress.value = int(1000 * frac)
-                    self.status.object = (f"computing {label} ({i + 1} of {len(missing)}): "
-                                          f"{100 * frac:.0f} %")
+                    if not self.closed:
+                        self.progress.value = int(1000 * frac)
+                        self.status.object = (f"computing {label} ({i + 1} of {len(missing)}):"
+                                              f" {100 * frac:.0f} %")
                     await asyncio.wait([fut], timeout=0.15)
-                self.seconds[key] = fut.result()[1]
+                try:
+                    self.seconds[key] = fut.result()[1]
+                except Cancelled:
+                    self.cancelled = True
+                    break
         finally:
-            self.progress.visible = False
-            if missing:
-                self.status.object = ""
+            if not self.closed:
+                self.progress.visible = self.cancel_button.visible = False
+                if missing:
+                    self.status.object = "cancelled" if self.cancelled else ""
         return {k: data.cached_ensemble(*k) for k in keys}
 
 
 class AsyncRefresh:
     """Mixin: ``request()`` from any watcher runs ``async _refresh()`` once at a time.
 
-    A request that arrives while a refresh runs makes it run again with the
-    latest parameters when it ends.
+    A request that arrives while a refresh runs makes it run again with the latest
+    parameters when it ends.
     """
 
     _running = False
@@ -205,397 +215,158 @@ class AsyncRefresh:
             self._running = False
 
 
-# 1. orbit explorer
-class OrbitExplorer(SystemView):
-    """One orbit from an initial condition: angles, gap and stresslet in time, and the chain."""
+class SystemView(param.Parameterized):
+    """A view over one (N, H): N = 1…8, any H/d > 1 typed or picked, or no walls.
 
-    x0 = param.Number(2.0, bounds=(0.5, 3.5), step=0.01, label="x0/d (start height of the centre)")
-    theta0 = param.Number(80.0, bounds=(0.0, 180.0), step=1.0, label="θ0 [deg] (from vorticity z)")
-    phi0 = param.Number(90.0, bounds=(0.0, 360.0), step=1.0, label="φ0 [deg] (in x–y from x)")
-    periods = param.Selector(objects=[0.5, 1.0, 2.0, 3.0], default=1.0, label="periods")
-    t_now = param.Number(0.0, bounds=(0.0, 1.0), label="γ̇t of the chain drawing")
-    rtol = param.Number(1e-8, bounds=(1e-14, 1e-2), precedence=-1, doc="set by chainslit.app.tolerance")
-
-    def __init__(self, systems, **params):
-        super().__init__(systems, **params)
-        self._set_x_bounds()
-        self.x0 = 0.5 * self.h
-        self.orbit = None
-        self.x_used = None
-        self._shown = None
-        self._time = hv.streams.Stream.define("Time", t=0.0)()
-        self._marker = plots.time_marker(self._time)
-        self.summary = pn.pane.Markdown("", width=330)
-        self.alert = pn.pane.Alert("", alert_type="warning", visible=False, width=330)
-        self._curves, self._views = LivePanes(6), LivePanes(2)
-        self.param.watch(self._h_changed, "h")
-        self.param.watch(self.update, ["n", "h", "x0", "theta0", "phi0", "periods", "rtol"])
-        self.param.watch(self._draw_chain, "t_now")
-        self.update()
-
-    def _set_x_bounds(self):
-        self.param.x0.bounds = (0.5, float(self.h) - 0.5)
-
-    def _h_changed(self, event):
-        frac = (self.x0 - 0.5) / max(event.old - 1.0, 1e-9)
-        self._set_x_bounds()
-        self.x0 = round(0.5 + frac * (float(event.new) - 1.0), 3)
-
-    def orbit_frame(self):
-        """Frame of the current orbit (None before the first one)."""
-        return None if self.orbit is None else data.orbit_frame(self.orbit)
-
-    def chain_frame(self):
-        """Sphere centres of the chain at ``t_now``."""
-        if self.orbit is None:
-            return None
-        x, p = data.orbit_state(self.orbit, self.t_now)
-        return data.chain_frame(self.n, x, p)
-
-    @batched
-    def update(self, *events):
-        """Replay the orbit of the current parameters and redraw."""
-        key = (self.n, self.h, self.x0, self.theta0, self.phi0, self.periods, self.rtol)
-        if not self.valid() or key == self._shown:
-            return
-        self._shown = key
-        try:
-            orb, x_used = data.orbit(*key)  # (n, h, x0, theta0, phi0, periods, rtol)
-        except ValueError as exc:
-            self.alert.object = str(exc)
-            self.alert.visible = True
-            return
-        self.alert.visible = False
-        self.orbit, self.x_used = orb, x_used
-        frame = data.orbit_frame(orb)
-        title = f"{data.system_label(self.n, self.h)}"
-        self._curves.show((frame, title), [
-            lambda d, i=i: plots.orbit_panel(d[0], i, d[1] if i == 0 else "") for i in range(6)],
-            overlay=self._marker)
-        t_end = float(orb.t[-1])
-        self.param.t_now.bounds = (0.0, t_end)
-        self.t_now = min(self.t_now, t_end)
-        self._draw_chain()
-        period = orb.period
-        per = (f"γ̇T = {period:.6g} (p returns to itself; the configuration repeats after "
-               f"T/2 = {0.5 * period:.6g})" if math.isfinite(period) else "not closed")
-        clamp = "" if abs(x_used - self.x0) < 1e-9 else f" (clamped from {self.x0:g})"
-        self.summary.object = (f"**{data.system_label(self.n, self.h)}**  \n**period** {per}  \n"
-                               f"**ε_min** = {orb.eps_min:.3g} d  \n"
-                               f"**x0** = {x_used:.4g} d{clamp}  \n**status**: {orb.message}  \n"
-                               f"{len(orb.t)} steps in {1e3 * orb.seconds:.1f} ms, "
-                               f"rtol {self.rtol:g}  \n"
-                               f"{data.table_label(data.table(self.n, self.h))}")
-
-    @batched
-    def _draw_chain(self, *events):
-        frame = self.chain_frame()
-        if frame is None:
-            return
-        self._time.event(t=float(self.t_now))
-        self._views.show((frame, self.h, f"γ̇t = {self.t_now:.2f}:"),  # size depends on N, H
-                         [lambda d, v=v: plots.chain_view(d[0], d[1], v, d[2]) for v in "yz"],
-                         key=(self.n, self.h))
-
-    def panel(self):
-        """Layout of the view."""
-        controls = pn.Column(
-            *self.system_widgets(),
-            pn.widgets.FloatSlider.from_param(self.param.x0, width=300),
-            pn.widgets.FloatSlider.from_param(self.param.theta0, width=300),
-            pn.widgets.FloatSlider.from_param(self.param.phi0, width=300),
-            pn.widgets.Select.from_param(self.param.periods, width=200),
-            self.alert, self.summary,
-            download_button(self.orbit_frame, "orbit.csv", "Download orbit CSV"),
-            download_button(self.chain_frame, "chain.csv", "Download chain CSV"), width=340)
-        scrub = pn.widgets.FloatSlider.from_param(self.param.t_now, width=600, step=0.05)
-        curves = self._curves.panes
-        return pn.Column(pn.Row(controls, pn.Column(pn.Row(*self._views.panes), scrub)),
-                         pn.Row(*curves[:3]), pn.Row(*curves[3:]))
-
-
-# 2. period distribution
-class PeriodDistribution(AsyncRefresh, param.Parameterized):
-    """Period distributions p(T) of one or several systems overlaid (paper Fig. 6)."""
-
-    chosen = param.ListSelector(default=[], objects=[], label="systems")
-    size = param.Selector(objects=list(data.ENSEMBLE_SIZES), default=2000,
-                          label="trajectories per system")
-    seed = param.Integer(0, bounds=(0, None), label="seed")
-    relative = param.Boolean(False, label="histogram log10 γ̇(T − T_∞)")
-
-    def __init__(self, systems, **params):
-        super().__init__(**params)
-        self.labels = {data.system_label(n, h): (n, h) for n, h in systems}
-        self.param.chosen.objects = list(self.labels)
-        fig6 = [data.system_label(2, h) for h in (2.5, 4.0, 7.0)]
-        self.chosen = [s for s in fig6 if s in self.labels] or list(self.labels)[:1]
-        self.runner = EnsembleRunner()
-        self.frame = None
-        self.plot = pn.pane.HoloViews(plots.period_plot(data.period_frame({})), linked_axes=False)
-        self.param.watch(self.request, ["chosen", "size", "seed", "relative"])
-        pn.state.onload(self.request)
-
-    async def _refresh(self):
-        keys = [(*self.labels[s], self.size, self.seed) for s in self.chosen]
-        results = await self.runner.run(keys)
-        self._show(results)
-
-    @batched
-    def _show(self, results):
-        self.frame = data.period_frame({k[:2]: r for k, r in results.items()},
-                                       relative=self.relative)
-        self.plot.object = plots.period_plot(self.frame, relative=self.relative)
-        counts = ", ".join(f"{data.system_label(*k[:2])}: {r.kept} closed orbits"
-                           for k, r in results.items())
-        self.runner.status.object = counts or "choose at least one system"
-
-    def panel(self):
-        """Layout of the view."""
-        controls = pn.Column(
-            pn.widgets.MultiChoice.from_param(self.param.chosen, width=320),
-            pn.widgets.Select.from_param(self.param.size, width=200),
-            pn.widgets.IntInput.from_param(self.param.seed, width=200),
-            pn.widgets.Checkbox.from_param(self.param.relative),
-            self.runner.progress, self.runner.status,
-            download_button(lambda: self.frame, "periods.csv"), width=340)
-        return pn.Row(controls, self.plot)
-
-
-# 3. stress decay
-class StressDecay(AsyncRefresh, SystemView):
-    """Ensemble stress after the onset of shear, with early and late zooms (Figs. 15–17)."""
-
-    size = param.Selector(objects=list(data.ENSEMBLE_SIZES), default=2000, label="trajectories")
-    seed = param.Integer(0, bounds=(0, None), label="seed")
-
-    def __init__(self, systems, **params):
-        super().__init__(systems, **params)
-        self.runner = EnsembleRunner()
-        self.result = None
-        self.summary = pn.pane.Markdown("", width=330)
-        self._live = LivePanes(9)
-        self.plot = pn.Column(*[pn.Row(*self._live.panes[i:i + 3]) for i in (0, 3, 6)])
-        self.param.watch(self.request, ["n", "h", "size", "seed"])
-        pn.state.onload(self.request)
-
-    def frame(self):
-        """Frame of the shown ensemble (None before the first one)."""
-        return None if self.result is None else data.stress_frame(self.result)
-
-    async def _refresh(self):
-        if not self.valid():
-            return
-        key = (self.n, self.h, self.size, self.seed)
-        res = (await self.runner.run([key]))[key]
-        if (self.n, self.h, self.size, self.seed) != key:
-            return
-        self._show(key, res)
-
-    @batched
-    def _show(self, key, res):
-        self.result = res
-        median = float(np.median(res.periods)) if res.periods.size else math.nan
-        self._live.show((data.stress_frame(res), median, data.system_label(*key[:2])),
-                        [lambda d, i=i: plots.stress_panel(d[0], i // 3, i % 3, *d[1:])
-                         for i in range(9)])
-        secs = self.runner.seconds.get(key)
-        took = f"computed in {secs:.2f} s" if secs else "from the cache"
-        excl = ", ".join(f"{v} {k}" for k, v in res.excluded.items()) or "none"
-        self.runner.status.object = took
-        self.summary.object = (
-            f"**{data.system_label(*key[:2])}**, seed {key[3]}  \n"
-            f"**kept** {res.kept} of {key[2]} (excluded: {excl})  \n"
-            f"**⟨S_xy⟩/S_INF at t = 0**: {res.sxy_t0[0]:.4f} ± {res.sxy_t0[1]:.4f}  \n"
-            f"**long time**: {res.sxy_long[0]:.4f} ± {res.sxy_long[1]:.4f}  \n"
-            f"**S1, S2 oscillation amplitudes /S_INF**: {res.s1_amplitude:.4f}, "
-            f"{res.s2_amplitude:.4f}  \n**median period** γ̇T = {median:.4g}  \n"
-            f"{data.table_label(data.table(*key[:2]))}")
-
-    def panel(self):
-        """Layout of the view."""
-        controls = pn.Column(
-            *self.system_widgets(),
-            pn.widgets.Select.from_param(self.param.size, width=200),
-            pn.widgets.IntInput.from_param(self.param.seed, width=200),
-            self.runner.progress, self.runner.status, self.summary,
-            download_button(self.frame, "stress.csv"), width=340)
-        return pn.Row(controls, self.plot)
-
-
-# 4. confinement summary
-class ConfinementSummary(AsyncRefresh, param.Parameterized):
-    """Stress against confinement H/(N d) over all shipped chains (paper Figs. 18–19).
-
-    The ensembles of every chain system (N >= 2) are computed when the view
-    is first shown (:meth:`on_show`) and whenever size or seed change; the
-    plot grows as they finish.
+    ``h`` is the validated wall separation; :meth:`ready` says whether a table exists
+    for (n, h).  When none exists the view shows what a coarse build costs and a
+    **Build** button; the coarse table is used as soon as it is complete, and the
+    default-resolution table is then built in the background and replaces it.
+    Subclasses implement :meth:`table_changed` (redraw on the table now in use) and
+    :meth:`mark_stale` (hide outputs that no longer match the inputs).
     """
 
-    size = param.Selector(objects=list(data.ENSEMBLE_SIZES), default=2000,
-                          label="trajectories per system")
-    seed = param.Integer(0, bounds=(0, None), label="seed")
+    n = param.Selector(objects=list(range(1, data.MAX_N + 1)), default=2,
+                       label="N (spheres in the chain)")
+    h_text = param.String("4", label="H/d (wall separation)")
+    no_walls = param.Boolean(False, label=f"no walls (H/d = {data.NO_WALLS_H:g})")
+    h = param.Number(4.0, precedence=-1, doc="validated H/d (set from h_text / no_walls)")
 
     def __init__(self, systems, **params):
         super().__init__(**params)
-        self.chains = [(n, h) for n, h in systems if n >= 2]
-        self.runner = EnsembleRunner()
-        self.frame = None
-        self.plot = pn.pane.HoloViews(None, linked_axes=False)
-        self.count = pn.pane.Markdown("", width=320)
-        self._shown = False
-        self.param.watch(self._changed, ["size", "seed"])
-        self._redraw()
+        self.systems = list(systems)
+        n0, h0 = DEFAULT_SYSTEM if DEFAULT_SYSTEM in self.systems or not self.systems else \
+            self.systems[0]
+        self.n, self.h, self.h_text = n0, float(h0), f"{h0:g}"
+        self.system_error = ""
+        self.table_note = pn.pane.Markdown("", width=330)
+        self.build_button = pn.widgets.Button(name="Build coarse table", width=160,
+                                              button_type="primary", visible=False)
+        self.build_cancel = pn.widgets.Button(name="Cancel build", width=120, visible=False,
+                                              button_type="warning")
+        self.build_progress = pn.indicators.Progress(value=0, max=1000, width=300,
+                                                     visible=False)
+        self.build_button.on_click(self._build)
+        self.build_cancel.on_click(self._cancel_build)
+        self._h_input = pn.widgets.AutocompleteInput.from_param(
+            self.param.h_text, options=self._h_options(n0), restrict=False, min_characters=0,
+            case_sensitive=False, width=200)
+        self._poll = None
+        self._table_path = None
+        self.param.watch(self._system_changed, ["n", "h_text", "no_walls"])
 
-    def on_show(self):
-        """Called when the view's tab is selected: compute what is missing."""
-        self._shown = True
-        self.request()
+    def _h_options(self, n):
+        return [f"{h:g}" for m, h in self.systems if m == n]
 
-    def _changed(self, *events):
-        self._redraw()
-        if self._shown:
-            self.request()
-
-    @batched
-    def _redraw(self, *events):
-        frame = data.confinement_frame(self.size, self.seed)
-        keep = np.array([(n, h) in self.chains for n, h in zip(frame["N"], frame["H"])],
-                        dtype=bool)
-        self.frame = frame.loc[keep].reset_index(drop=True)
-        self.plot.object = plots.confinement_plot(self.frame)
-        self.count.object = (f"{len(self.frame)} of {len(self.chains)} systems computed "
-                             f"({self.size} trajectories, seed {self.seed})")
-
-    async def _refresh(self):
-        keys = [(n, h, self.size, self.seed) for n, h in self.chains]
-        for i in range(0, len(keys), 4):  # redraw as groups of systems finish
-            await self.runner.run(keys[i:i + 4], wanted=self.still_wanted)
-            if not self.still_wanted():
-                return
-            self._redraw()
-
-    def panel(self):
-        """Layout of the view."""
-        controls = pn.Column(
-            pn.widgets.Select.from_param(self.param.size, width=200),
-            pn.widgets.IntInput.from_param(self.param.seed, width=200),
-            self.count, self.runner.progress, self.runner.status,
-            pn.pane.Markdown("Normalised by N ⟨S_sphere^H⟩, the mean stresslet of N free "
-                             "spheres in the same slit (paper Eqs. 20–22).", width=320),
-            download_button(lambda: self.frame, "confinement.csv"), width=340)
-        return pn.Row(controls, self.plot)
-
-
-# 5. table explorer
-class TableExplorer(SystemView):
-    """Shipped coefficients: a response over (theta, phi) at a height; a function over (x, c)."""
-
-    quantity = param.Selector(objects=list(data.QUANTITIES), default="S_xy",
-                              label="quantity over (θ, φ)")
-    x = param.Number(2.0, bounds=(0.5, 3.5), step=0.01, label="centre height x/d")
-    function = param.Selector(objects=["s12"], default="s12", label="stored function over (x, c)")
-    log_gap = param.Boolean(True, label="vertical axis: log10 of the gap")
-
-    def __init__(self, systems, **params):
-        super().__init__(systems, **params)
-        self.angles = pn.pane.HoloViews(None, linked_axes=False)
-        self.functions = pn.pane.HoloViews(None, linked_axes=False)
-        self._shown = {}
-        self._h_changed()
-        self.param.watch(self._h_changed, ["n", "h"])
-        self.param.watch(self.update_angles, ["n", "h", "quantity", "x"])
-        self.param.watch(self.update_functions, ["n", "h", "function", "log_gap"])
-        self.update_angles()
-        self.update_functions()
-
-    def _h_changed(self, *events):
-        if not self.valid():
+    def _system_changed(self, *events):
+        self._h_input.options = self._h_options(self.n)
+        try:
+            text = f"{data.NO_WALLS_H:g}" if self.no_walls else self.h_text
+            _, h = data.check_system(self.n, text)
+        except ValueError as exc:
+            self.system_error = str(exc)
+            self.show_table_state()
+            self.mark_stale(self.system_error)
             return
-        self.param.x.bounds = (0.501, float(self.h) - 0.501)
-        self.x = round(0.5 * float(self.h), 3)
-        names = data.stored_functions(data.table(self.n, self.h))
-        self.param.function.objects = names
-        if self.function not in names:
-            self.function = "s12" if "s12" in names else names[0]
+        self.system_error = ""
+        if h != self.h:
+            self.h = h          # the views watch h
+        else:
+            self.show_table_state()
 
-    def angle_frame(self):
-        """Frame of the (theta, phi) map."""
-        return data.angle_frame(data.table(self.n, self.h), self.x, self.quantity)
+    def valid(self):
+        """Whether the inputs name a system that has a table."""
+        return not self.system_error and data.find_table(self.n, self.h) is not None
 
-    def function_frame(self):
-        """Frame of the (x, c) map."""
-        return data.function_frame(data.table(self.n, self.h), self.function)
+    ready = valid
 
-    @batched
-    def update_angles(self, *events):
-        """Redraw the (theta, phi) map."""
-        key = (self.n, self.h, self.quantity, self.x)
-        if self.valid() and key != self._shown.get("angles"):
-            self._shown["angles"] = key
-            label = data.QUANTITIES[self.quantity][0]
-            self.angles.object = plots.angle_map(
-                self.angle_frame(), label,
-                title=f"{data.system_label(self.n, self.h)}, x/d = {self.x:g}")
+    def system_widgets(self):
+        """N, H and no-walls inputs, the table line and the build controls."""
+        return [pn.widgets.Select.from_param(self.param.n, width=200), self._h_input,
+                pn.widgets.Checkbox.from_param(self.param.no_walls), self.table_note,
+                pn.Row(self.build_button, self.build_cancel), self.build_progress]
 
-    @batched
-    def update_functions(self, *events):
-        """Redraw the (x, c) map."""
-        key = (self.n, self.h, self.function, self.log_gap)
-        if self.valid() and key != self._shown.get("functions"):
-            self._shown["functions"] = key
-            self.functions.object = plots.function_map(
-                self.function_frame(), data.function_label(self.function), self.log_gap,
-                title=f"{data.system_label(self.n, self.h)}: {self.function} at the nodes")
+    def as_dict(self):
+        """The view's parameters as plain values."""
+        return {k: v for k, v in self.param.values().items() if k != "name"}
 
-    def panel(self):
-        """Layout of the view."""
-        left = pn.Column(
-            *self.system_widgets(),
-            pn.widgets.Select.from_param(self.param.quantity, width=200),
-            pn.widgets.FloatSlider.from_param(self.param.x, width=300),
-            download_button(self.angle_frame, "angles.csv", "Download (θ, φ) CSV"),
-            pn.widgets.Select.from_param(self.param.function, width=200),
-            pn.widgets.Checkbox.from_param(self.param.log_gap),
-            download_button(self.function_frame, "functions.csv", "Download (x, c) CSV"),
-            pn.pane.Markdown("Stored functions (chainslit.chain.orient): the body-frame responses to "
-                             "the strains E_A (u1, u2, w3, s11, s12, s22) and E_B (u3, w1, w2, "
-                             "s13, s23) at tilt cosine c = p_x; x ≤ H/2 and c ≥ 0 give the "
-                             "rest by symmetry.", width=320), width=340)
-        return pn.Row(left, pn.Column(self.angles, self.functions))
+    # ---------------------------------------------------------------- table state
+    def show_table_state(self):
+        """Update the table line and build controls; returns whether a table is ready."""
+        build = None if self.system_error else builds.current(self.n, self.h)
+        running = build is not None and build.state == "running"
+        self.build_cancel.visible = self.build_progress.visible = running
+        if running:
+            self.build_progress.value = int(1000 * build.fraction())
+            self._watch_build()
+        if self.system_error:
+            self.table_note.object = f"**{self.system_error}**"
+            self.build_button.visible = False
+            return False
+        tab = data.find_table(self.n, self.h)
+        if tab is None:
+            if running:
+                self.table_note.object = f"No table yet: {build.describe()}."
+                self.build_button.visible = False
+            else:
+                seconds = builds.estimate_seconds(self.n, self.h, "coarse")
+                last = f" ({build.describe()})" if build is not None else ""
+                self.table_note.object = (
+                    f"**No table for {data.system_label(self.n, self.h)}**{last}. Build a "
+                    f"coarse slit-fts table (about {seconds:.0f} s on this server), used as "
+                    "soon as it is complete; the default-resolution table then follows in "
+                    "the background.")
+                self.build_button.visible = True
+            return False
+        self.build_button.visible = False
+        if data.is_coarse_build(tab) and builds.current(self.n, self.h, "default") is None:
+            build = builds.start(self.n, self.h, "default")      # refine in the background
+            running = True
+            self.build_cancel.visible = self.build_progress.visible = True
+            self._watch_build()
+        note = data.table_label(tab)
+        if running:
+            note += f"  \n*{build.describe()}; the views switch to it when it is done.*"
+        self.table_note.object = note
+        return True
 
-
-# 6. speed–accuracy
-class SpeedAccuracy(param.Parameterized):
-    """Cost against accuracy of the models, from ``chainslit bench`` output if it exists."""
-
-    reload = param.Event(label="Reload bench.csv")
-
-    def __init__(self, **params):
-        super().__init__(**params)
-        self.frame = None
-        self.note = pn.pane.Markdown("", width=600)
-        self.plot = pn.pane.HoloViews(None, linked_axes=False, visible=False)
-        self.param.watch(self.update, "reload")
-        self.update()
-
-    @batched
-    def update(self, *events):
-        """Read the benchmark CSV and redraw (or say it is not measured yet)."""
-        path = data.bench_path()
-        self.frame = data.bench_frame(path)
-        if self.frame is None:
-            self.note.object = (f"**Not measured yet**: no benchmark data at `{path}`. "
-                                "Run `make bench` (or `chainslit bench --quick --out bench-out`)"
-                                " and press Reload.")
-            self.plot.visible = False
+    def _build(self, *events):
+        if self.system_error:
             return
-        self.note.object = f"From `{path}` ({len(self.frame)} rows)."
-        self.plot.object = plots.speed_accuracy_plot(self.frame)
-        self.plot.visible = True
+        builds.start(self.n, self.h, "coarse")
+        self.show_table_state()
 
-    def panel(self):
-        """Layout of the view."""
-        return pn.Column(pn.Row(pn.widgets.Button.from_param(self.param.reload, width=200),
-                                download_button(lambda: self.frame, "bench.csv")),
-                         self.note, self.plot)
+    def _cancel_build(self, *events):
+        build = builds.current(self.n, self.h)
+        if build is not None:
+            build.cancel()
+        self.show_table_state()
+
+    def _watch_build(self):
+        if self._poll is None and pn.state.curdoc is not None:
+            self._poll = pn.state.add_periodic_callback(self._tick, period=POLL_MS)
+
+    def _tick(self):
+        ready = self.show_table_state()
+        build = builds.current(self.n, self.h) if not self.system_error else None
+        if ready:
+            tab = data.find_table(self.n, self.h)
+            if str(tab.path) != self._table_path:
+                self._table_path = str(tab.path)
+                self.table_changed()
+        if build is None or build.state != "running":
+            if self._poll is not None:
+                self._poll.stop()
+                self._poll = None
+
+    def current_table(self):
+        """The table in use (None when there is none); remembers its path."""
+        tab = None if self.system_error else data.find_table(self.n, self.h)
+        self._table_path = None if tab is None else str(tab.path)
+        return tab
+
+    def table_changed(self):
+        """A (better) table became available for the current system: redraw."""
+
+    def mark_stale(self, reason):
+        """The inputs have no valid output: hide or mark what is shown."""

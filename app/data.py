@@ -10,9 +10,10 @@ angular velocities in gammadot, stresslets over S_INF = 5 pi/12 eta gammadot d^3
 
 Caching (one server process, shared by all sessions):
 
-* tables are opened once per (N, H) with ``pn.cache``;
-* orbits are cached per (N, H, x0, theta0, phi0, periods, rtol) with ``pn.cache``;
-* start-up ensembles are cached per (N, H, size, seed) in a dict guarded by a
+* the table of each (N, H) is looked up once, and again whenever an app build
+  finishes (:func:`find_table`, chainslit.app.builds);
+* orbits are cached per (table, x0, theta0, phi0, periods, rtol) with ``pn.cache``;
+* start-up ensembles are cached per (N, H, size, seed, table) in a dict guarded by a
   lock (their computation reports progress, which ``pn.cache`` cannot key on).
 """
 import math
@@ -37,13 +38,17 @@ N_TIMES = 2001
 """Samples of the ensemble means on [0, T_MAX]."""
 
 ENSEMBLE_SIZES = (1000, 2000, 10000)
-"""Ensemble sizes offered by the views (200 is the default: about a second)."""
+"""Ensemble sizes offered by the views (2000 is the default)."""
 
 BENCH_ENV = "CHAINSLIT_BENCH_CSV"
 """Environment variable naming the benchmark CSV (default ``bench-out/bench.csv``)."""
 
+ENSEMBLE_THREADS = max(1, (os.cpu_count() or 2) - 1)
+"""Numba threads of one dashboard ensemble: one core stays free for the server."""
+
 _ENSEMBLES = {}
 _SUMMARIES = {}
+_TABLES = {}
 _LOCK = threading.Lock()
 
 
@@ -51,7 +56,7 @@ _LOCK = threading.Lock()
 # tables
 # --------------------------------------------------------------------------
 def systems(path=None):
-    """(N, H) of every complete shipped table, sorted.
+    """(N, H) of every complete slit-fts table in the lookup order (shipped or built), sorted.
 
     Parameters
     ----------
@@ -74,10 +79,75 @@ def system_label(n, h):
     return f"N={int(n)}, H/d={float(h):g}"
 
 
-@pn.cache(max_items=64)
+MAX_N = 8
+"""Longest chain the views offer."""
+
+NO_WALLS_H = 100.0
+"""Wall separation standing in for "no walls" (the shipped H/d = 100 tables)."""
+
+
+def check_system(n, h):
+    """(n, h) as (int, float), or a ValueError naming N or H/d."""
+    try:
+        n_val = int(n)
+    except (TypeError, ValueError):
+        raise ValueError(f"N must be an integer 1–{MAX_N}, got {n!r}") from None
+    if not 1 <= n_val <= MAX_N or n_val != float(n):
+        raise ValueError(f"N must be an integer 1–{MAX_N}, got {n!r}")
+    try:
+        h_val = float(str(h).strip())
+    except ValueError:
+        raise ValueError(f"H/d must be a number > 1 (the walls are 1 d apart at contact), "
+                         f"got {h!r}") from None
+    if not math.isfinite(h_val) or h_val <= 1.0:
+        raise ValueError(f"H/d must be a number > 1 (the walls are 1 d apart at contact), "
+                         f"got {h!r}")
+    if h_val > 1000.0:
+        raise ValueError(f"H/d must be at most 1000 (use {NO_WALLS_H:g} for no walls), "
+                         f"got {h!r}")
+    return n_val, h_val
+
+
+def find_table(n, h):
+    """The table the views use for (n, h), or None when none exists yet.
+
+    The best table of the lookup order (``chainslit.open_table``: a converged,
+    certified one first, then slit-fts), else the app's own coarse build
+    (chainslit.app.builds).  Looked up again whenever a build finishes.
+    """
+    from chainslit.app import builds
+    from chainslit.tables.table import Table, TableNotFoundError
+
+    key = (int(n), float(h))
+    gen = builds.generation()
+    with _LOCK:
+        hit = _TABLES.get(key)
+    if hit is not None and hit[0] == gen:
+        return hit[1]
+    try:
+        tab = chainslit.open_table(*key)
+    except TableNotFoundError:
+        path = builds.coarse_table_path(*key)
+        tab = Table(path) if path is not None else None
+    with _LOCK:
+        _TABLES[key] = (gen, tab)
+    return tab
+
+
 def table(n, h):
-    """The shipped table of (n, h) (``chainslit.open_table``), opened once per process."""
-    return chainslit.open_table(int(n), float(h))
+    """The table of (n, h) the views use (:func:`find_table`); TableNotFoundError if none."""
+    from chainslit.tables.table import TableNotFoundError
+
+    tab = find_table(n, h)
+    if tab is None:
+        raise TableNotFoundError(f"no table for {system_label(n, h)} yet: build one from the "
+                                 "view, or with `chainslit tabulate`")
+    return tab
+
+
+def is_coarse_build(tab):
+    """Whether a table is the app's own coarse build."""
+    return Path(tab.path).parent.name == "coarse"
 
 
 def table_label(tab):
@@ -92,7 +162,8 @@ def table_label(tab):
         summary = (tab.meta.get("interpolation_error") or {}).get("summary") or {}
         far = summary.get("gap >= 1e-3")
         what = f"{tab.model}" + (f", interpolation error {far:.1e}" if far is not None else "")
-    return f"table: {what}; {g.n_gap}×{g.n_tilt} nodes"
+    where = ", coarse app build" if is_coarse_build(tab) else ""
+    return f"table: {what}; {g.n_gap}×{g.n_tilt} nodes{where}"
 
 
 def stored_functions(tab):
@@ -133,9 +204,8 @@ def height_range(n, h, p):
     return lo, hi
 
 
-@pn.cache(max_items=128)
 def orbit(n, h, x0, theta_deg, phi_deg, periods=1.0, rtol=1e-8):
-    """Replay one orbit from the shipped table (``chainslit.replay``).
+    """Replay one orbit from the table of (n, h) (``chainslit.replay``), cached.
 
     Parameters
     ----------
@@ -150,21 +220,57 @@ def orbit(n, h, x0, theta_deg, phi_deg, periods=1.0, rtol=1e-8):
     (Orbit, float)
         The orbit and the start height actually used.
     """
+    tab = table(n, h)
+    return _orbit(str(tab.path), int(n), float(h), float(x0), float(theta_deg), float(phi_deg),
+                  float(periods), float(rtol))
+
+
+@pn.cache(max_items=128)
+def _orbit(path, n, h, x0, theta_deg, phi_deg, periods, rtol):
+    """:func:`orbit` of the table at ``path`` (the cache key names the table)."""
     p0 = orientation(math.radians(theta_deg), math.radians(phi_deg))
     lo, hi = height_range(n, h, p0)
     x_used = min(max(float(x0), lo), hi)
     orb = chainslit.replay(table(n, h), x_used, p0, 5000.0, periods=periods, rtol=rtol,
-                        atol=min(1e-10, 1e-2 * float(rtol)))
+                           atol=min(1e-10, 1e-2 * float(rtol)))
     return orb, x_used
 
 
+CLAMP_TOLERANCE = 1e-6
+"""A start height moved by less than this (d) is not reported as clamped."""
+
+LOG_ROLLING = 1e-6
+"""|(p_x, p_y)| below this along a whole orbit: the chain log-rolls about z (the round-off
+of a start along z grows to about 3e-9 over a period of the table replay)."""
+
+
+def is_log_rolling(orb):
+    """Whether p stays along the vorticity axis z (to :data:`LOG_ROLLING`) for the whole orbit."""
+    return bool(np.max(np.hypot(orb.p[:, 0], orb.p[:, 1])) < LOG_ROLLING)
+
+
 def orbit_frame(orb):
-    """Orbit samples: t, x, p, theta/phi (deg), gap (d), S_xy, S1, S2 over S_INF."""
+    """Orbit samples: t, x, p, theta/phi (deg), gap (d), S_xy, S1, S2 over S_INF.
+
+    A log-rolling chain (p along z, :func:`is_log_rolling`) is a fixed point: p and the
+    stresslets are shown at their symmetric values (theta 0, S constant), phi, which is
+    undefined there, as NaN; ``frame.attrs["log_rolling"]`` says so.
+    """
     s = orb.S / S_INF
-    return pd.DataFrame({
+    frame = pd.DataFrame({
         "t": orb.t, "x": orb.r[:, 0], "px": orb.p[:, 0], "py": orb.p[:, 1], "pz": orb.p[:, 2],
         "theta_deg": np.degrees(orb.theta), "phi_deg": np.degrees(orb.phi), "gap": orb.gap,
         "Sxy": s[:, 0, 1], "S1": s[:, 1, 1] - s[:, 0, 0], "S2": s[:, 0, 0] - s[:, 2, 2]})
+    rolling = is_log_rolling(orb)
+    if rolling:
+        frame[["px", "py"]] = 0.0
+        frame["pz"] = np.sign(frame["pz"].iloc[0])
+        frame["theta_deg"] = 0.0 if frame["pz"].iloc[0] > 0 else 180.0
+        frame["phi_deg"] = np.nan
+        for col in ("Sxy", "S1", "S2"):
+            frame[col] = float(frame[col].mean())
+    frame.attrs["log_rolling"] = rolling
+    return frame
 
 
 def chain_frame(n, x, p):
@@ -189,13 +295,15 @@ def orbit_state(orb, t):
 # start-up ensembles
 # --------------------------------------------------------------------------
 def _key(n, h, size, seed):
-    return int(n), float(h), int(size), int(seed)
+    tab = find_table(n, h)
+    return int(n), float(h), int(size), int(seed), None if tab is None else str(tab.path)
 
 
 def cached_ensemble(n, h, size, seed=0):
-    """The cached ``Startup`` of (n, h, size, seed), or None."""
+    """The cached ``Startup`` of (n, h, size, seed) on the current table of (n, h), or None."""
+    key = _key(n, h, size, seed)
     with _LOCK:
-        return _ENSEMBLES.get(_key(n, h, size, seed))
+        return _ENSEMBLES.get(key)
 
 
 def ensemble(n, h, size, seed=0, progress=None, cancel=None):
@@ -203,7 +311,7 @@ def ensemble(n, h, size, seed=0, progress=None, cancel=None):
 
     Parameters
     ----------
-    n, h : the system (a shipped table).
+    n, h : the system (its table: :func:`table`).
     size : int >= 2, trajectories before exclusions; seed : int >= 0.
     progress : callable(done, total), optional, called after every wave of batches
         (done and total in trajectories).
@@ -225,7 +333,7 @@ def ensemble(n, h, size, seed=0, progress=None, cancel=None):
             return _ENSEMBLES[key], 0.0
     start = time.perf_counter()
     res = startup(table(n, h), key[2], T_MAX, key[3], n_times=N_TIMES, progress=progress,
-                  cancel=cancel)
+                  cancel=cancel, threads=ENSEMBLE_THREADS)
     seconds = time.perf_counter() - start
     with _LOCK:
         _ENSEMBLES[key] = res
@@ -281,7 +389,7 @@ def summary_row(n, h, res):
     """One row of the confinement summary (paper Eqs. 20–22), cached per ensemble."""
     from chainslit.dynamics.ensembles import confinement_summary
 
-    key = (int(n), float(h), int(res.info["trajectories"]), int(res.info["seed"]))
+    key = _key(n, h, int(res.info["trajectories"]), int(res.info["seed"]))
     with _LOCK:
         if key in _SUMMARIES:
             return _SUMMARIES[key]
@@ -302,10 +410,11 @@ def confinement_systems(path=None):
     return [(n, h) for n, h in systems(path) if n >= 2]
 
 
-def confinement_frame(size, seed=0, path=None):
-    """Confinement summary rows of every chain system whose ensemble is cached."""
+def confinement_frame(size, seed=0, path=None, chains=None):
+    """Confinement summary rows of the chain systems (default: every chain table) whose
+    ensemble is cached."""
     rows = []
-    for n, h in confinement_systems(path):
+    for n, h in confinement_systems(path) if chains is None else chains:
         res = cached_ensemble(n, h, size, seed)
         if res is not None:
             rows.append(summary_row(n, h, res))

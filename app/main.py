@@ -13,19 +13,38 @@ DEFAULT_PORT = 5006
 DEFAULT_ADDRESS = "127.0.0.1"
 
 VIEWS = ("Orbit explorer", "Period distribution", "Stress decay", "Confinement summary",
-         "Table explorer", "Speed–accuracy", "Brownian chains")
+         "Table explorer", "Speed–accuracy", "Calculator", "Brownian chains", "Guide")
 """Tab titles, in order."""
+
+THREADS = 4
+"""Panel's callback threads (``pn.config.nthreads``): widget callbacks and the first view's
+construction run off the server's event loop."""
 
 INTRO = """\
 ## chainslit: rigid sphere chains in shear between two walls
 Chains of N touching spheres of diameter d between walls at x = 0 and x = H; the upper
 wall moves with γ̇H along the flow y, z is the vorticity axis. Units: lengths in d, time as
 γ̇t, velocities in γ̇d, stresslets over S_INF = 5π/12 ηγ̇d³ (the free sphere);
-S1 = S_yy − S_xx, S2 = S_xx − S_zz. Shipped tables ({count}): {systems}."""
+S1 = S_yy − S_xx, S2 = S_xx − S_zz. Any N = 1–8 and H/d > 1: a missing table is built on
+request. Tables that exist ({count}): {systems}. The **Guide** tab explains every view."""
+
+
+def view_makers(systems):
+    """One constructor per tab of :data:`VIEWS` (None for the guide, which is static text)."""
+    from chainslit.app import brownian, calculator, ensembles, explore, orbit
+
+    return [lambda: orbit.OrbitExplorer(systems), lambda: ensembles.PeriodDistribution(systems),
+            lambda: ensembles.StressDecay(systems),
+            lambda: ensembles.ConfinementSummary(systems),
+            lambda: explore.TableExplorer(systems), explore.SpeedAccuracy,
+            calculator.Calculator, brownian.BrownianView, None]
 
 
 def create_app(tolerance=None):
     """Build one session's dashboard: a header, the tolerance control and one tab per view.
+
+    Session creation builds the first view only (its figures are plain Bokeh, about 0.3 s);
+    every other view is built the first time its tab is shown.
 
     Parameters
     ----------
@@ -38,37 +57,38 @@ def create_app(tolerance=None):
     """
     import panel as pn
 
-    from chainslit.app import brownian, components, data
+    from chainslit.app import data, guide
     from chainslit.app import tolerance as tol
 
     pn.extension()
     systems = data.systems()
-    if not systems:
-        return pn.Column(pn.pane.Markdown("## chainslit\nNo complete tables in tables/ yet: "
-                                          "build them with `chainslit tabulate` "
-                                          "(see tables/README.md)."))
     names = "; ".join(f"N={n}: H/d " + ", ".join(f"{h:g}" for m, h in systems if m == n)
-                      for n in sorted({m for m, _ in systems}))
+                      for n in sorted({m for m, _ in systems})) or "none yet"
     header = pn.pane.Markdown(INTRO.format(count=len(systems), systems=names),
                               sizing_mode="stretch_width")
-    views = (components.OrbitExplorer(systems), components.PeriodDistribution(systems),
-             components.StressDecay(systems), components.ConfinementSummary(systems),
-             components.TableExplorer(systems), components.SpeedAccuracy(),
-             brownian.BrownianView())
     control = tol.ToleranceControl(tolerance)
-    links = [tol.link(control, view) for view in views]
+    makers = view_makers(systems)
     # Not dynamic=True: with Panel 1.9.4, updating a Markdown pane of a hidden dynamic tab
-    # (e.g. an ensemble's progress text) re-patches the document's shared stylesheets to
-    # cdn.holoviz.org, which breaks the page offline; rendering every tab keeps them local.
-    tabs = pn.Tabs(*[(title, view.panel() if ln is None else pn.Column(ln.line, view.panel()))
-                     for title, view, ln in zip(VIEWS, views, links)])
+    # re-patches the document's shared stylesheets to cdn.holoviz.org, which breaks the page
+    # offline; a built tab keeps its content.
+    slots = [pn.Column(pn.pane.Markdown(guide.GUIDE, width=900) if make is None else
+                       pn.pane.Markdown("*loading this view…*")) for make in makers]
+    views = [None] * len(makers)
+    tabs = pn.Tabs(*zip(VIEWS, slots))
 
-    def shown(event):
-        hook = getattr(views[event.new], "on_show", None)
+    def build(i):
+        if makers[i] is None:
+            return
+        if views[i] is None:
+            views[i] = view = makers[i]()
+            ln = tol.link(control, view)
+            slots[i].objects = [view.panel() if ln is None else pn.Column(ln.line, view.panel())]
+        hook = getattr(views[i], "on_show", None)
         if hook is not None:
             hook()
 
-    tabs.param.watch(shown, "active")
+    tabs.param.watch(lambda event: build(event.new), "active")
+    build(tabs.active)      # the first view: about 0.3 s, the rest when their tabs are shown
     return pn.Column(header, control.panel(), tabs, sizing_mode="stretch_width")
 
 
@@ -85,20 +105,20 @@ def serve(port=DEFAULT_PORT, address=DEFAULT_ADDRESS, origins=(), show=False, to
     """
     import panel as pn
 
-    from chainslit.app import data
+    from chainslit.app import builds, data
 
-    systems = data.systems()
-    if systems:  # open the first table and load the compiled orbit stepper once
-        from chainslit.dynamics.orbits import replay
-
-        replay(data.table(*systems[0]), 0.5 * systems[0][1], (0.0, 1.0, 0.0), 1.0)
+    pn.config.nthreads = THREADS
+    create_app(tolerance)  # warm every cache the first view uses (tables, orbit stepper)
     hosts = {f"{address}:{port}", f"localhost:{port}", f"127.0.0.1:{port}", *origins}
 
     def session():
         return create_app(tolerance)
 
-    pn.serve(session, port=port, address=address, websocket_origin=sorted(hosts),
-             show=show, title="chainslit dashboard")
+    try:
+        pn.serve(session, port=port, address=address, websocket_origin=sorted(hosts),
+                 show=show, title="chainslit dashboard")
+    finally:
+        builds.stop_all()
 
 
 if __name__.startswith("bokeh"):

@@ -24,11 +24,19 @@ COLORS = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#e3
 _ORBIT_PANELS = (
     ("theta_deg", "θ  [deg]", False),
     ("phi_deg", "φ (unwrapped)  [deg]", False),
-    ("gap", "chain gap ε  [d]", True),
+    ("p", "p components", False),
+    ("gap", "chain gap ε  [d]  (log scale)", True),
+    ("x", "centre height x  [d]  (drift)", False),
     ("Sxy", "S_xy / S_INF", False),
     ("S1", "S1 / S_INF", False),
     ("S2", "S2 / S_INF", False),
 )
+"""Panels of :func:`orbit_plots`: frame column, axis label, log scale."""
+
+P_COLORS = {"px": "#d62728", "py": "#2ca02c", "pz": "#1f77b4"}
+
+LOG_TICKS = (1e-6, 1e-5, 1e-4, 1e-3, 1e-2, 0.1, 0.2, 0.5, 1, 2, 5, 10, 20, 50, 100)
+"""Ticks of logarithmic axes, so that each decade (and the range 1–10) is labelled."""
 
 
 def _small(elem, **opts):
@@ -38,19 +46,43 @@ def _small(elem, **opts):
     return elem.opts(**base)
 
 
-def orbit_panel(frame, index, title=""):
-    """Panel ``index`` of :func:`orbit_plots` (0 theta, 1 phi, 2 gap, 3 S_xy, 4 S1, 5 S2).
+def log_ticks(lo, hi):
+    """The :data:`LOG_TICKS` within [lo, hi] (all of them if fewer than two fall inside)."""
+    inside = [t for t in LOG_TICKS if lo <= t <= hi]
+    return inside if len(inside) >= 2 else list(LOG_TICKS)
 
-    Framewise, so a DynamicMap of it rescales its axes with every new orbit.
+
+def orbit_panel(frame, index, title="", kept=()):
+    """Panel ``index`` of :func:`orbit_plots` (see :data:`_ORBIT_PANELS`).
+
+    ``kept``: (label, frame) of orbits kept for comparison, drawn in colour under the
+    current orbit (black).  Framewise, so a DynamicMap of it rescales its axes with every
+    new orbit.  A log-rolling orbit (``frame.attrs["log_rolling"]``) draws no φ.
     """
     col, label, log = _ORBIT_PANELS[index]
+    tdim = hv.Dimension("t", label=T_LABEL)
+    if col == "p":
+        items = [hv.Curve(frame, tdim, hv.Dimension(c, label=label), label=c).opts(
+            color=P_COLORS[c], line_width=1.2) for c in ("px", "py", "pz")]
+        return _small(hv.Overlay(items), title=title, framewise=True, legend_position="right",
+                      ylim=(-1.05, 1.05))
+    items = []
+    for i, (name, old) in enumerate(kept):
+        sub = old[old[col] > 0] if log else old
+        items.append(hv.Curve(sub, tdim, hv.Dimension(col, label=label), label=name).opts(
+            color=COLORS[i % len(COLORS)], line_width=1.0, alpha=0.8))
     data = frame[frame[col] > 0] if log else frame
-    curve = hv.Curve(data, hv.Dimension("t", label=T_LABEL), hv.Dimension(col, label=label))
-    return _small(curve, logy=log, color="black", line_width=1.2, title=title, framewise=True)
+    items.append(hv.Curve(data, tdim, hv.Dimension(col, label=label),
+                          label="current" if kept else "").opts(color="black", line_width=1.2))
+    opts = {"logy": log, "title": title, "framewise": True, "show_legend": bool(kept) and
+            index == 0, "legend_position": "right"}
+    if log and len(data):
+        opts["yticks"] = log_ticks(float(data[col].min()), float(data[col].max()))
+    return _small(hv.Overlay(items), **opts)
 
 
-def orbit_plots(frame, marker=None, title=""):
-    """theta, phi, gap (log), S_xy, S1, S2 along one orbit (Orbit explorer).
+def orbit_plots(frame, marker=None, title="", kept=()):
+    """θ, φ, p, gap (log), x, S_xy, S1, S2 along one orbit (Orbit explorer).
 
     S1 = S_yy - S_xx and S2 = S_xx - S_zz, all over S_INF.
 
@@ -60,12 +92,14 @@ def orbit_plots(frame, marker=None, title=""):
     marker : HoloViews element or DynamicMap, optional, overlaid on every panel
         (e.g. an ``hv.VLine`` at the chain drawing's time).
     title : str, title of the first panel.
+    kept : (label, frame) of orbits overlaid for comparison.
 
     Returns
     -------
-    hv.Layout of six curves (:func:`orbit_panel`) against gammadot t.
+    hv.Layout of the :func:`orbit_panel` curves against gammadot t.
     """
-    panels = [orbit_panel(frame, i, title if i == 0 else "") for i in range(len(_ORBIT_PANELS))]
+    panels = [orbit_panel(frame, i, title if i == 0 else "", kept)
+              for i in range(len(_ORBIT_PANELS))]
     if marker is not None:
         panels = [panel * marker for panel in panels]
     return hv.Layout(panels).cols(3).opts(shared_axes=False)
@@ -159,9 +193,15 @@ def period_plot(frame, relative=False):
                                                                     line_dash="dashed"))
     if not items:
         items = [hv.Curve([], xdim, ydim)]
+    opts = {}
+    if not relative and len(frame):
+        # the free-space T_inf lies below every confined period: widen the axis to show it
+        lo = min(float(frame["T"].min()), float(frame["T_inf"].min()))
+        hi = max(float(frame["T"].max()), float(frame["T_inf"].max()))
+        opts["xlim"] = (lo - 0.05 * (hi - lo), hi + 0.05 * (hi - lo))
     return hv.Overlay(items).opts(width=2 * WIDTH, height=int(1.4 * HEIGHT), show_grid=True,
                                   legend_position="top_right",
-                                  title="period distribution (dashed: free-space T_∞)")
+                                  title="period distribution (dashed: free-space T_∞)", **opts)
 
 
 STRESS_ROWS = (
@@ -274,11 +314,22 @@ def confinement_plot(frame):
         if empty:
             items = [hv.Curve([(1.0, 0.0), (10.0, 0.0)], xdim, "value").opts(alpha=0.0)]
         wide = key == "short"
+        ticks = (log_ticks(float(frame["H_over_N"].min()), float(frame["H_over_N"].max()))
+                 if len(frame) else list(LOG_TICKS))
         out.append(hv.Overlay(items).opts(
             width=int((2.0 if wide else 1.3) * WIDTH), height=int(1.3 * HEIGHT), logx=True,
-            padding=0.08, show_grid=True, title=titles[key],
+            padding=0.08, show_grid=True, title=titles[key], xticks=_with_ends(ticks, frame),
             legend_position="right" if wide else "top_right", show_legend=wide))
     return hv.Layout(out).cols(1 if len(out) == 1 else 2).opts(shared_axes=False)
+
+
+def _with_ends(ticks, frame):
+    """Log ticks plus finer ones (1.1, 1.2, 1.5 …) when the data span less than a decade."""
+    if len(frame) and float(frame["H_over_N"].max()) < 10 * float(frame["H_over_N"].min()):
+        extra = [1.1, 1.2, 1.3, 1.5, 2, 3, 4, 5, 7]
+        lo, hi = float(frame["H_over_N"].min()), float(frame["H_over_N"].max())
+        ticks = sorted(set(ticks) | {t for t in extra if 0.9 * lo <= t <= 1.1 * hi})
+    return ticks
 
 
 def angle_map(frame, label, title=""):

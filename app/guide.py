@@ -1,0 +1,46 @@
+"""The dashboard's guide: what each tab shows and what its quantities mean (also in the
+README, section "The dashboard")."""
+
+GUIDE = """\
+### What each tab shows
+- **Orbit explorer**: one chain released at height x0 with orientation (θ0, φ0) (θ from the
+  vorticity axis z, φ in the flow-gradient plane x–y from x). Curves against γ̇t: θ, φ, the
+  components of p, the **chain gap ε** (the smallest sphere–wall gap, log scale), the centre
+  height **x** (the drift across the slit), and the stresslet S_xy, S1, S2. The drawing shows
+  the chain to scale at the time of the lower slider. **Keep for comparison** overlays up to
+  five orbits. The summary gives the **period T** (p returns to itself; the configuration
+  repeats after T/2) and **ε_min**, the smallest gap along the orbit. A chain along z
+  log-rolls: it is a fixed point, φ is undefined, and the stresslet is constant.
+- **Period distribution** (paper Fig. 6): the periods of an ensemble of chains started from
+  random heights and orientations; the dashed lines are the free-space Jeffery periods **T∞**.
+- **Stress decay** (Figs. 15–17): the mean stresslet of that ensemble after the shear
+  starts, with its standard error (grey band): S_xy, **N1 ∝ ⟨S1⟩ = ⟨S_yy − S_xx⟩** and
+  **N2 ∝ ⟨S2⟩ = ⟨S_xx − S_zz⟩**. The oscillations decay because the periods differ (phase
+  mixing). S1 and S2 vanish at t = 0 and on time average by the flow-reversal symmetry.
+  S_xz and S_yz (paper Fig. 13) vanish in the mean by the reflection symmetry z → −z, so
+  they are not plotted.
+- **Confinement summary** (Figs. 18–19): ⟨S_xy⟩ at t = 0 and at long times, and the first
+  N1/N2 oscillation amplitudes, over N ⟨S_sphere^H⟩ (N free spheres in the same slit),
+  against H/(N d). Either every table that exists, or a **sweep** of slits you choose; a
+  sweep builds the coarse tables it lacks first.
+- **Table explorer**: the tabulated coefficients — any response over (θ, φ) at a height
+  (grey: the chain would overlap a wall), and each stored body-frame function over the
+  height (or log gap) and the tilt cosine c = p_x.
+- **Speed–accuracy**: cost per call against the measured error of every model
+  (`chainslit bench`).
+- **Calculator**: U, U′ = U − x e_y, Ω, S, S1, S2 of one configuration from any model
+  (free, superposition, slit-fts, slit-multipole with its order L), the call's cost, and
+  the model's measured error in the nearest benchmark scene.
+- **Brownian chains**: Brownian dynamics at Péclet number Pe = γ̇/D_r⁰ (beyond the paper).
+
+### Systems and tables
+Any N = 1–8 and any H/d > 1 (type it; the list offers the tables that exist), or no walls
+(H/d = 100). Every view names the table it uses: model, nodes and its measured or
+certified error. When none exists, **Build coarse table** builds a 32 × 40-node slit-fts
+table (seconds for N ≤ 2, about a minute for N = 5) that the views use at once; the
+default-resolution table follows in the background and replaces it.
+
+### Units
+Lengths in sphere diameters d, time as γ̇t, velocities in γ̇d, Ω in γ̇, stresslets over
+S_INF = 5π/12 ηγ̇d³ (the free sphere's).
+"""
