@@ -151,6 +151,6 @@ class Calculator(param.Parameterized):
             pn.widgets.FloatInput.from_param(self.param.phi, width=200, step=1.0),
             pn.widgets.Select.from_param(self.param.model, width=200),
             pn.widgets.IntInput.from_param(self.param.order, width=200),
-            pn.widgets.Button.from_param(self.param.compute, width=120, button_type="primary"),
+            pn.widgets.Button.from_param(self.param.compute, width=120, color="primary"),
             download_button(lambda: self.frame, "response.csv"), width=340)
         return pn.Row(controls, pn.Column(self.summary, self.result))

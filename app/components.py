@@ -48,7 +48,7 @@ def download_button(frame_of, filename, label="Download CSV"):
         return buf
 
     return pn.widgets.FileDownload(callback=callback, filename=filename, label=label,
-                                   button_type="primary", width=220)
+                                   color="primary", width=220)
 
 
 def on_close(callback):
@@ -116,8 +116,8 @@ class EnsembleRunner:
         self.progress = pn.indicators.Progress(value=0, max=1000, width=220, visible=False,
                                                bar_color="info")
         self.status = pn.pane.Markdown("", margin=(0, 10))
-        self.cancel_button = pn.widgets.Button(name="Cancel", width=100, visible=False,
-                                               button_type="warning")
+        self.cancel_button = pn.widgets.Button(label="Cancel", width=100, visible=False,
+                                               color="warning")
         self.cancel_event = threading.Event()
         self.cancel_button.on_click(lambda event: self.cancel_event.set())
         self.closed = False
@@ -240,10 +240,10 @@ class SystemView(param.Parameterized):
         self.n, self.h, self.h_text = n0, float(h0), f"{h0:g}"
         self.system_error = ""
         self.table_note = pn.pane.Markdown("", width=330)
-        self.build_button = pn.widgets.Button(name="Build coarse table", width=160,
-                                              button_type="primary", visible=False)
-        self.build_cancel = pn.widgets.Button(name="Cancel build", width=120, visible=False,
-                                              button_type="warning")
+        self.build_button = pn.widgets.Button(label="Build coarse table", width=160,
+                                              color="primary", visible=False)
+        self.build_cancel = pn.widgets.Button(label="Cancel build", width=120, visible=False,
+                                              color="warning")
         self.build_progress = pn.indicators.Progress(value=0, max=1000, width=300,
                                                      visible=False)
         self.build_button.on_click(self._build)

@@ -313,7 +313,7 @@ class ConfinementSummary(SeedMixin, AsyncRefresh):
             pn.widgets.FloatInput.from_param(self.param.ratio_to, width=200, step=0.1),
             pn.widgets.IntInput.from_param(self.param.points, width=200),
             pn.widgets.Button.from_param(self.param.run_sweep, width=150,
-                                         button_type="primary"),
+                                         color="primary"),
             self.count, *self.runner.widgets(),
             pn.pane.Markdown("Normalised by N ⟨S_sphere^H⟩, the mean stresslet of N free "
                              "spheres in the same slit (paper Eqs. 20–22). A sweep builds "

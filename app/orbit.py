@@ -35,8 +35,8 @@ class OrbitExplorer(SystemView):
         self.summary = pn.pane.Markdown("", width=330)
         self.alert = pn.pane.Alert("", alert_type="warning", visible=False, width=330)
         self._curves, self._views = OrbitFigures(), ChainFigures()
-        self.keep_button = pn.widgets.Button(name="Keep for comparison", width=160)
-        self.clear_button = pn.widgets.Button(name="Clear kept", width=110, disabled=True)
+        self.keep_button = pn.widgets.Button(label="Keep for comparison", width=160)
+        self.clear_button = pn.widgets.Button(label="Clear kept", width=110, disabled=True)
         self.keep_button.on_click(self._keep)
         self.clear_button.on_click(self._clear)
         self.downloads = [download_button(self.orbit_frame, "orbit.csv", "Download orbit CSV"),

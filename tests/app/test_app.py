@@ -22,7 +22,7 @@ import pytest
 pytest.importorskip("panel")
 hv = pytest.importorskip("holoviews")
 
-from chainslit.app import components, data, plots, tolerance  # noqa: E402
+from chainslit.app import builds, data, ensembles, orbit, orbitplots, plots, tolerance  # noqa: E402,I001
 from chainslit.cli.main import main as cli_main  # noqa: E402
 from chainslit.measure import lookup  # noqa: E402
 
@@ -57,7 +57,7 @@ def test_orbit_plots_and_chain_drawing(system):
     frame = data.orbit_frame(orb)
     assert {"t", "theta_deg", "phi_deg", "gap", "Sxy", "S1", "S2"} <= set(frame.columns)
     layout = plots.orbit_plots(frame, marker=hv.VLine(1.0), title="t")
-    assert isinstance(layout, hv.Layout) and len(layout) == 6
+    assert isinstance(layout, hv.Layout) and len(layout) == len(plots._ORBIT_PANELS) == 8
     clock = hv.streams.Stream.define("Time", t=0.0)()
     moving = plots.orbit_plots(frame, marker=plots.time_marker(clock))
     _rendered(moving)
@@ -208,13 +208,14 @@ def app_speed_data(speed_data):
 
 def test_tolerance_picks_the_orbit_rtol(system, app_speed_data):
     control = tolerance.ToleranceControl()
-    view = components.OrbitExplorer([system])
+    view = orbit.OrbitExplorer([system])
     link = tolerance.link(control, view)
     assert view.rtol == tolerance.DEFAULT_RTOL and not link.line.visible
     control.text = "1e-4"
     pick = lookup.pick_orbit(1e-4)
     assert pick["source"] == "table" and view.rtol == pick["rtol"] == 1e-6
-    assert view._shown[-1] == pick["rtol"] and "rtol 1e-06" in view.summary.object
+    assert view._shown[6] == pick["rtol"] and "rtol 1e-6," not in link.line.object
+    assert "rtol 1e-6  \n" in view.summary.object   # written as the banner writes it
     assert link.line.visible and link.line.alert_type == "info"
     assert link.line.object.startswith("tolerance 1e-4 → picked rtol=1e-6 (table, measured "
                                        "error 5e-6, cost 0.7 ms): ")
@@ -236,8 +237,8 @@ def test_tolerance_picks_the_orbit_rtol(system, app_speed_data):
 def test_tolerance_picks_the_ensemble_size(system, app_speed_data):
     n, h = system
     control = tolerance.ToleranceControl("0.06")
-    views = [components.StressDecay([system]), components.PeriodDistribution([system]),
-             components.ConfinementSummary([system])]
+    views = [ensembles.StressDecay([system]), ensembles.PeriodDistribution([system]),
+             ensembles.ConfinementSummary([system])]
     links = [tolerance.link(control, v) for v in views]  # one control shared by three views
     pick = lookup.pick_ensemble(0.06)
     for view, link in zip(views, links):

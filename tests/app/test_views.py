@@ -1,0 +1,162 @@
+"""Dashboard views without a browser: systems and on-demand builds, stale outputs, validation,
+log-rolling orbits, the calculator, confinement sweeps and the plot details."""
+import math
+import time
+
+import numpy as np
+import pytest
+
+pytest.importorskip("panel")
+hv = pytest.importorskip("holoviews")
+
+import chainslit  # noqa: E402
+from chainslit.app import builds, calculator, components, data, ensembles, orbit, plots  # noqa: E402
+from chainslit.app import orbitplots  # noqa: E402
+
+
+@pytest.fixture(scope="module")
+def shipped():
+    found = data.systems()
+    if (2, 4.0) not in found:
+        pytest.skip("the shipped N=2, H/d=4 table is missing")
+    return found
+
+
+def test_check_system_names_the_argument():
+    assert data.check_system(3, "5.25") == (3, 5.25)
+    for n, h, word in ((0, 4, "N must"), (9, 4, "N must"), (2, "abc", "H/d must"),
+                       (2, "1.0", "H/d must"), (2, "nan", "H/d must"), (2, "5000", "H/d must")):
+        with pytest.raises(ValueError, match=word):
+            data.check_system(n, h)
+    with pytest.raises(ValueError, match="seed must be an integer >= 0, got '-1'"):
+        components.check_seed("-1")
+    assert components.check_seed(" 7 ") == 7
+
+
+def test_invalid_inputs_clear_every_orbit_output(shipped):
+    view = orbit.OrbitExplorer(shipped)
+    assert view.orbit is not None and all(p.visible for p in view._curves.panes)
+    view.n, view.h_text = 4, "3"          # N=4 at H/d=3 is shipped; a steep tilt cannot fit
+    view.theta0, view.phi0 = 90.0, 0.0      # p along x: the chain is longer than the slit
+    assert view.alert.visible and "does not fit" in view.alert.object
+    assert view.orbit is None and view.orbit_frame() is None
+    assert not any(p.visible for p in view._curves.panes + view._views.panes)
+    assert all(b.disabled for b in view.downloads) and "No orbit shown" in view.summary.object
+    view.phi0 = 90.0                        # flat again: everything comes back
+    assert view.orbit is not None and all(p.visible for p in view._curves.panes)
+    view.h_text = "abc"
+    assert "H/d must be a number" in view.table_note.object and view.orbit is None
+    assert "No orbit shown" in view.summary.object
+
+
+def test_missing_table_offers_a_build_with_its_cost(shipped):
+    view = orbit.OrbitExplorer(shipped)
+    view.h_text = "4.37"                    # no table: nothing shown, a build offered
+    assert view.orbit is None and view.build_button.visible
+    assert "No table for N=2, H/d=4.37" in view.table_note.object
+    seconds = builds.estimate_seconds(2, 4.37, "coarse")
+    assert f"about {seconds:.0f} s" in view.table_note.object and 1.0 < seconds < 120.0
+
+
+def test_coarse_build_is_found_and_cancel_leaves_no_table(tmp_path, monkeypatch):
+    monkeypatch.setenv("CHAINSLIT_TABLES", str(tmp_path))
+    h = 3.37
+    assert data.find_table(1, h) is None
+    build = builds.start(1, h, "coarse")
+    assert builds.start(1, h, "coarse") is build           # one build per table, shared
+    deadline = time.monotonic() + 120
+    while build.state == "running" and time.monotonic() < deadline:
+        time.sleep(0.2)
+    assert build.state == "done", build.describe()
+    tab = data.find_table(1, h)
+    assert tab is not None and data.is_coarse_build(tab)
+    assert "coarse app build" in data.table_label(tab)
+    # the coarse table reproduces the engine it was built from
+    _, _, s = tab.response(np.array([1.2]), np.array([[0.0, 1.0, 0.0]]))
+    direct = chainslit.chain_response(1, h, 1.2, (0.0, 1.0, 0.0))
+    np.testing.assert_allclose(s[0], direct.S, atol=2e-3 * abs(direct.S[0, 1]))
+    slow = builds.start(3, 7.37, "coarse")
+    time.sleep(1.0)
+    slow.cancel()
+    slow.process.join(10)
+    assert slow.state == "cancelled" and not slow.process.is_alive()
+    assert data.find_table(3, 7.37) is None and "cancelled" in slow.describe()
+
+
+def test_log_rolling_orbit_is_flat_and_noted(shipped):
+    orb, _ = data.orbit(2, 4.0, 2.0, 0.0, 90.0)
+    frame = data.orbit_frame(orb)
+    assert frame.attrs["log_rolling"] and frame["phi_deg"].isna().all()
+    assert (frame["theta_deg"] == 0.0).all() and frame["Sxy"].nunique() == 1
+    # the constant is the symmetric value: the stresslet of the chain along z
+    _, _, s = data.table(2, 4.0).response(np.array([2.0]), np.array([[0, 0, 1.0]]))
+    assert frame["Sxy"].iloc[0] == pytest.approx(s[0, 0, 1] / (5 * math.pi / 12),
+                                                 rel=1e-6)
+    view = orbit.OrbitExplorer(shipped)
+    view.theta0 = 0.0
+    assert "log-rolling" in view.summary.object
+    tilted = data.orbit_frame(data.orbit(2, 4.0, 2.0, 30.0, 90.0)[0])
+    assert not tilted.attrs["log_rolling"] and tilted["phi_deg"].notna().all()
+
+
+def test_start_height_at_the_slider_end_is_not_reported_clamped(shipped):
+    view = orbit.OrbitExplorer(shipped)
+    view.theta0 = 0.0                    # upright in z: reach 1/2, the slider's end is allowed
+    view.x0 = 3.5
+    assert "clamped" not in view.summary.object
+    view.theta0, view.phi0 = 60.0, 0.0   # tilted in x: reach 0.93, the same x0 is moved
+    assert "clamped from 3.5" in view.summary.object
+
+
+def test_overlay_of_kept_orbits(shipped):
+    view = orbit.OrbitExplorer(shipped)
+    for theta in (20.0, 40.0, 60.0, 80.0, 100.0, 120.0):
+        view.theta0 = theta
+        view._keep()
+    assert len(view.kept) == orbitplots.MAX_KEPT          # the oldest is dropped
+    figs = view._curves
+    assert all(len(ks.data["t"]) > 0 for ks in figs.kept[0])
+    assert "kept:" in figs.figures[0].title.text
+    view._clear()
+    assert not view.kept and all(len(ks.data["t"]) == 0 for ks in figs.kept[0])
+
+
+def test_seed_is_validated_in_the_ensemble_views(shipped):
+    view = ensembles.StressDecay(shipped, size=1000)
+    view.seed_text = "-3"
+    assert "seed must be an integer >= 0, got '-3'" in view.summary.object
+    assert view.result is None and not any(p.visible for p in view._live.panes)
+
+
+def test_calculator_matches_the_engine():
+    frame, seconds = calculator.response_frame(3, 5.0, 2.5, 80.0, 30.0, "slit-multipole", 3)
+    p = (math.sin(math.radians(80)) * math.cos(math.radians(30)),
+         math.sin(math.radians(80)) * math.sin(math.radians(30)), math.cos(math.radians(80)))
+    ref = chainslit.chain_response(3, 5.0, 2.5, p, model="slit-multipole", L=3)
+    val = dict(zip(frame["quantity"], frame["value"]))
+    assert val["U'_y"] == pytest.approx(ref.U[1] - 2.5, abs=1e-12) and seconds > 0
+    assert val["S1 = S_yy − S_xx"] == pytest.approx((ref.S[1, 1] - ref.S[0, 0]) /
+                                                    (5 * math.pi / 12), abs=1e-12)
+    with pytest.raises(ValueError, match=r"^x: the chain's centre must lie in"):
+        calculator.response_frame(3, 5.0, 0.6, 80.0, 0.0, "slit-fts")
+    err = calculator.measured_error(5, 7.0, "slit-multipole", 4)
+    assert err["scene"] == "N=5 H=7 centre" and 0 < err["error"] < 0.1
+
+
+def test_sweep_systems_and_axes():
+    got = ensembles.sweep_systems([2, 3], 1.1, 4.0, 3)
+    assert got[0] == (2, 2.2) and (3, 12.0) in got and len(got) == 6
+    with pytest.raises(ValueError, match="H/d = 0.8"):
+        ensembles.sweep_systems([2], 0.4, 1.0, 2)
+    with pytest.raises(ValueError, match="N: choose"):
+        ensembles.sweep_systems([], 1.1, 2.0, 2)
+    assert plots.log_ticks(1.1, 9.0) == [2, 5]
+    frame = data.period_frame({})
+    assert plots.period_plot(frame) is not None
+
+
+def test_period_axis_shows_the_free_period(shipped):
+    res, _ = data.ensemble(2, 4.0, 1000, seed=0)
+    frame = data.period_frame({(2, 4.0): res})
+    lo, hi = plots.period_plot(frame).opts.get().kwargs["xlim"]
+    assert lo < frame["T_inf"].iloc[0] < frame["T"].min() < hi
