@@ -96,9 +96,11 @@ class Calculator(param.Parameterized):
         self.param.watch(self._stale, ["n", "h_text", "x", "theta", "phi", "model", "order"])
 
     def _stale(self, *events):
-        if self.frame is not None:
-            self.summary.object = ("*The table shows the previous configuration; press "
-                                   "**Compute** for the new one.*")
+        name = f"{self.model} L={self.order}" if self.model == "slit-multipole" else self.model
+        what = f"next: {name} at x/d = {self.x:g}, θ = {self.theta:g}°, φ = {self.phi:g}°"
+        self.summary.object = (f"*The table shows the previous configuration; {what}: press "
+                               "**Compute**.*" if self.frame is not None else
+                               f"*{what}: press **Compute**.*")
 
     def _inputs(self):
         n, h = data.check_system(self.n, self.h_text)

@@ -16,6 +16,10 @@ VIEWS = ("Orbit explorer", "Period distribution", "Stress decay", "Confinement s
          "Table explorer", "Speed–accuracy", "Calculator", "Brownian chains", "Guide")
 """Tab titles, in order."""
 
+SESSION_LIFETIME_MS = 5000
+"""A session whose browser is gone is discarded this long after (checked every second);
+its running ensemble is then cancelled (chainslit.app.components.on_close)."""
+
 THREADS = 4
 """Panel's callback threads (``pn.config.nthreads``): widget callbacks and the first view's
 construction run off the server's event loop."""
@@ -40,11 +44,24 @@ def view_makers(systems):
             calculator.Calculator, brownian.BrownianView, None]
 
 
+def on_loop(fn):
+    """Run ``fn`` in a later tick of the session's event loop (now, outside a server)."""
+    import panel as pn
+
+    doc = pn.state.curdoc
+    if doc is not None and doc.session_context is not None:
+        doc.add_next_tick_callback(fn)
+    else:
+        fn()
+
+
 def create_app(tolerance=None):
     """Build one session's dashboard: a header, the tolerance control and one tab per view.
 
-    Session creation builds the first view only (its figures are plain Bokeh, about 0.3 s);
-    every other view is built the first time its tab is shown.
+    Session creation only lays out the tabs: the first view is built right after the page
+    has loaded (``pn.state.onload``; its figures are plain Bokeh, about 0.3 s), every other
+    one the first time its tab is shown.  (Building a view while the session is created
+    left later tab changes unsent with Panel 1.9.4.)
 
     Parameters
     ----------
@@ -82,14 +99,37 @@ def create_app(tolerance=None):
         if views[i] is None:
             views[i] = view = makers[i]()
             ln = tol.link(control, view)
-            slots[i].objects = [view.panel() if ln is None else pn.Column(ln.line, view.panel())]
+            content = view.panel() if ln is None else pn.Column(ln.line, view.panel())
+            # attached in a later tick: a layout change made inside the tab's own change
+            # event does not reach the browser (Panel 1.9.4)
+            slots[i].objects = [content]
         hook = getattr(views[i], "on_show", None)
         if hook is not None:
             hook()
 
     tabs.param.watch(lambda event: build(event.new), "active")
-    build(tabs.active)      # the first view: about 0.3 s, the rest when their tabs are shown
+    pn.state.onload(lambda: build(tabs.active))
     return pn.Column(header, control.panel(), tabs, sizing_mode="stretch_width")
+
+
+def quiet_closed_sockets():
+    """Drop the "Task exception was never retrieved" tracebacks of updates queued for a
+    browser that has gone (WebSocketClosedError): its session is discarded a few seconds
+    later (:data:`SESSION_LIFETIME_MS`) and its runs are cancelled; every other error is
+    reported as before."""
+    import asyncio
+
+    from tornado.iostream import StreamClosedError
+    from tornado.websocket import WebSocketClosedError
+
+    loop = asyncio.get_event_loop()
+
+    def handler(loop, context):
+        if isinstance(context.get("exception"), (WebSocketClosedError, StreamClosedError)):
+            return
+        loop.default_exception_handler(context)
+
+    loop.set_exception_handler(handler)
 
 
 def serve(port=DEFAULT_PORT, address=DEFAULT_ADDRESS, origins=(), show=False, tolerance=None):
@@ -105,10 +145,11 @@ def serve(port=DEFAULT_PORT, address=DEFAULT_ADDRESS, origins=(), show=False, to
     """
     import panel as pn
 
-    from chainslit.app import builds, data
+    from chainslit.app import builds
 
     pn.config.nthreads = THREADS
     create_app(tolerance)  # warm every cache the first view uses (tables, orbit stepper)
+    quiet_closed_sockets()
     hosts = {f"{address}:{port}", f"localhost:{port}", f"127.0.0.1:{port}", *origins}
 
     def session():
@@ -116,7 +157,9 @@ def serve(port=DEFAULT_PORT, address=DEFAULT_ADDRESS, origins=(), show=False, to
 
     try:
         pn.serve(session, port=port, address=address, websocket_origin=sorted(hosts),
-                 show=show, title="chainslit dashboard")
+                 show=show, title="chainslit dashboard",
+                 unused_session_lifetime_milliseconds=SESSION_LIFETIME_MS,
+                 check_unused_sessions_milliseconds=1000)
     finally:
         builds.stop_all()
 

@@ -7,6 +7,8 @@ page's first plot and every slider step stay fast for all sessions.  Same axes, 
 units as :mod:`chainslit.app.plots` (time as gammadot t, lengths in d, stresslets over
 S_INF).
 """
+import threading
+
 import numpy as np
 import panel as pn
 from bokeh.layouts import gridplot
@@ -17,6 +19,17 @@ from chainslit.app.plots import _ORBIT_PANELS, COLORS, HEIGHT, P_COLORS, T_LABEL
 
 MAX_KEPT = 5
 """Orbits kept for comparison (one line per figure each)."""
+
+
+def on_document(fn):
+    """Run ``fn`` (which changes Bokeh models) under the session document's lock: on a
+    worker thread it is scheduled on the server's event loop, else run now."""
+    doc = pn.state.curdoc
+    if doc is not None and doc.session_context is not None and \
+            threading.current_thread() is not threading.main_thread():
+        doc.add_next_tick_callback(fn)
+    else:
+        fn()
 
 
 def _figure(ylabel, log=False, title="", width=WIDTH, height=HEIGHT):
@@ -64,6 +77,11 @@ class OrbitFigures:
 
     def update(self, frame, title="", kept=()):
         """Show one orbit frame (chainslit.app.data.orbit_frame) and the kept (label, frame)."""
+        for pane in self.panes:
+            pane.visible = True
+        on_document(lambda: self._update(frame, title, kept))
+
+    def _update(self, frame, title, kept):
         for i, ((col, _, log), src) in enumerate(zip(_ORBIT_PANELS, self.current)):
             if col == "p":
                 src.data = {"t": frame["t"].to_numpy(), **{c: frame[c].to_numpy()
@@ -76,13 +94,14 @@ class OrbitFigures:
         self.figures[0].title.text = title + (
             "  (kept: " + "; ".join(f"{COLORS[j % len(COLORS)]} {k[0]}" for j, k in
                                     enumerate(kept)) + ")" if kept else "")
-        for pane in self.panes:
-            pane.visible = True
 
     def set_time(self, t):
         """Move the time markers to gammadot t."""
-        for span in self.marker:
-            span.location = float(t)
+        def move():
+            for span in self.marker:
+                span.location = float(t)
+
+        on_document(move)
 
     def hide(self):
         """Hide every figure (their content is stale)."""
@@ -125,6 +144,11 @@ class ChainFigures:
 
     def update(self, frame, h, title=""):
         """Draw a chain frame (chainslit.app.data.chain_frame) in a slit of width h."""
+        for pane in self.panes:
+            pane.visible = True
+        on_document(lambda: self._update(frame, h, title))
+
+    def _update(self, frame, h, title):
         n = len(frame)
         half = 0.5 * n + 0.75
         span = min(float(h) + 0.6, max(8.0, 2 * half))
@@ -139,8 +163,6 @@ class ChainFigures:
             fig.y_range.start, fig.y_range.end = low, low + side
             name = "side view, upper wall moves +y →" if view == "y" else "end view, z: vorticity"
             fig.title.text = f"{title} {name}".strip()
-        for pane in self.panes:
-            pane.visible = True
 
     def hide(self):
         """Hide both drawings."""

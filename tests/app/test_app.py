@@ -1,28 +1,14 @@
-"""Dashboard tests: pure plotting functions on the shipped tables, and one browser run.
-
-The end-to-end test serves the app (``python -m engine serve``) on a free port
-and drives Debian's chromium with Playwright (never Playwright's own browser
-download); it is skipped when either is missing.
-"""
-import hashlib
+"""Dashboard tests: data frames, pure plotting functions and the tolerance control on the
+shipped tables (the browser runs are in test_browser.py)."""
 import math
-import os
-import re
-import shutil
-import socket
-import subprocess
-import sys
-import time
-import urllib.request
 
 import numpy as np
-import pandas as pd
 import pytest
 
 pytest.importorskip("panel")
 hv = pytest.importorskip("holoviews")
 
-from chainslit.app import builds, data, ensembles, orbit, orbitplots, plots, tolerance  # noqa: E402,I001
+from chainslit.app import data, ensembles, orbit, plots, tolerance  # noqa: E402,I001
 from chainslit.cli.main import main as cli_main  # noqa: E402
 from chainslit.measure import lookup  # noqa: E402
 
@@ -259,183 +245,6 @@ def test_tolerance_picks_the_ensemble_size(system, app_speed_data):
     assert "picked 20000 trajectories" in capped["text"] and "capped at 10000" in capped["text"]
     assert tolerance.ensemble_setting("off", 10000) == {"value": None, "text": "", "ok": True}
     assert data.cached_ensemble(n, h, 40, 0) is not None
-
-
-# --------------------------------------------------------------------------
-# end to end: the served app in chromium
-# --------------------------------------------------------------------------
-def _free_port():
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
-@pytest.fixture(scope="module")
-def served(tmp_path_factory):
-    """URL of the dashboard served in a subprocess, and its start time (s)."""
-    pytest.importorskip("playwright.sync_api", reason="playwright is not installed")
-    if shutil.which("chromium") is None:
-        pytest.skip("Debian's chromium is not on PATH (apt-get install -y chromium)")
-    tmp = tmp_path_factory.mktemp("serve")
-    bench = tmp / "bench.csv"
-    bench.write_text("scene,model,ms_per_call,max_error_vs_reference\n"
-                     "N=2 H=4 centre,free,0.1,0.5\nN=2 H=4 centre,superposition,0.4,0.05\n"
-                     "N=2 H=4 centre,slit-fts,5.0,1e-9\n")
-    port = _free_port()
-    env = dict(os.environ, CHAINSLIT_BENCH_CSV=str(bench), OPENBLAS_NUM_THREADS="1",
-               OMP_NUM_THREADS="1")
-    log = open(tmp / "server.log", "w")
-    start = time.perf_counter()
-    proc = subprocess.Popen([sys.executable, "-m", "chainslit", "serve", "--port", str(port),
-                             "--tolerance", "1e-4"],
-                            cwd=tmp, env=env, stdout=log, stderr=subprocess.STDOUT)
-    url = f"http://127.0.0.1:{port}/"
-    try:
-        while True:
-            try:
-                with urllib.request.urlopen(url, timeout=5) as resp:
-                    if resp.status == 200:
-                        break
-            except OSError:
-                pass
-            if proc.poll() is not None or time.perf_counter() - start > 30:
-                pytest.fail(f"the server did not start: {(tmp / 'server.log').read_text()}")
-            time.sleep(0.2)
-        yield url, time.perf_counter() - start
-    finally:
-        proc.terminate()
-        try:
-            proc.wait(timeout=10)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            proc.wait()
-        log.close()
-
-
-def _canvas_hash(page):
-    """sha1 over screenshots of every visible canvas."""
-    digest = hashlib.sha1()
-    canvases = page.locator("canvas:visible")
-    for i in range(canvases.count()):
-        digest.update(canvases.nth(i).screenshot())
-    return digest.hexdigest()
-
-
-def _canvas_changes(page, old, seconds=15.0):
-    """Whether the visible canvases differ from hash ``old`` within ``seconds``."""
-    end = time.perf_counter() + seconds
-    while time.perf_counter() < end:
-        if _canvas_hash(page) != old:
-            return True
-        page.wait_for_timeout(250)
-    return False
-
-
-def _show_tab(page, title, ready_text, timeout=60000):
-    page.get_by_text(title, exact=True).click()
-    page.get_by_text(ready_text).filter(visible=True).first.wait_for(timeout=timeout)
-    page.locator("canvas:visible").first.wait_for(timeout=timeout)
-
-
-def test_dashboard_in_browser(served, tmp_path):
-    from playwright.sync_api import expect, sync_playwright
-
-    url, start_seconds = served
-    assert start_seconds < 10.0, f"server took {start_seconds:.1f} s to start"
-    host = url.split("//")[1].split("/")[0]
-    failed, bad_status, foreign, errors = [], [], [], []
-    with sync_playwright() as p:
-        browser = p.chromium.launch(executable_path=shutil.which("chromium"),
-                                    args=CHROMIUM_ARGS)
-        try:
-            page = browser.new_page(viewport={"width": 1500, "height": 1100},
-                                    accept_downloads=True)
-            page.on("requestfailed", lambda r: failed.append(f"{r.url} {r.failure}"))
-            page.on("response", lambda r: r.status >= 400 and bad_status.append(
-                f"{r.status} {r.url}"))
-            page.on("request", lambda r: host not in r.url and not r.url.startswith(
-                ("data:", "blob:")) and foreign.append(r.url))
-            page.on("console", lambda m: m.type == "error" and errors.append(m.text))
-            page.on("pageerror", lambda e: errors.append(str(e)))
-            page.goto(url)
-
-            # 1. orbit explorer: plots, an initial condition and H change them, download
-            summary = page.get_by_text("period γ̇T").first
-            summary.wait_for(timeout=30000)
-            page.locator("canvas:visible").first.wait_for(timeout=30000)
-            picked = page.get_by_text(re.compile(r"^tolerance 1e-4 → picked rtol=\S+ \(table"))
-            expect(picked).to_be_visible()  # from serve --tolerance 1e-4
-            box = page.get_by_label("tolerance (measured error)")  # shared by the views
-            expect(box).to_have_value("1e-4")
-            box.fill("abc")
-            box.press("Enter")
-            expect(page.get_by_text("tolerance must be a number > 0, got 'abc'; tolerance not "
-                                    "applied: rtol=1e-8")).to_be_visible(timeout=15000)
-            box.fill("1e-4")
-            box.press("Enter")
-            expect(picked).to_be_visible(timeout=15000)
-            before_text, before_plot = summary.inner_text(), _canvas_hash(page)
-            theta = page.locator(".noUi-handle").filter(visible=True).nth(1)  # x0, theta0, ...
-            theta.focus()
-            for _ in range(5):
-                page.keyboard.press("ArrowRight")
-            expect(page.get_by_text(re.compile(r"θ0 \[deg\].*: 85"))).to_be_visible()
-            expect(summary).not_to_have_text(before_text, timeout=15000)
-            assert _canvas_changes(page, before_plot)
-            scrubbed = _canvas_hash(page)  # the time slider moves the chain and the markers
-            page.locator(".noUi-handle").filter(visible=True).nth(3).focus()
-            for _ in range(3):
-                page.keyboard.press("PageUp")
-            assert _canvas_changes(page, scrubbed)
-            h_select = page.get_by_label("H/d (wall separation)").filter(visible=True)
-            options = h_select.locator("option").all_inner_texts()
-            current = h_select.input_value()
-            other = next(o for o in options if o != current)
-            h_select.select_option(label=other)
-            expect(summary).to_contain_text(f"H/d={other}", timeout=15000)
-            with page.expect_download() as info:
-                page.get_by_text("Download orbit CSV").click()
-            csv_path = tmp_path / "orbit.csv"
-            info.value.save_as(csv_path)
-            orbit_csv = pd.read_csv(csv_path)
-            assert len(orbit_csv) > 10 and {"t", "Sxy", "gap"} <= set(orbit_csv.columns)
-            assert np.isfinite(orbit_csv["Sxy"]).all()
-
-            # 2-6. every other view renders a plot
-            _show_tab(page, "Period distribution", "closed orbits")
-            _show_tab(page, "Stress decay", "kept")
-            stress = page.get_by_text(re.compile(r"kept \d+ of \d+")).filter(visible=True).first
-            before = stress.inner_text()
-            h_select = page.get_by_label("H/d (wall separation)").filter(visible=True)
-            other = next(o for o in h_select.locator("option").all_inner_texts()
-                         if o != h_select.input_value())
-            h_select.select_option(label=other)
-            expect(stress).to_contain_text(f"H/d={other}", timeout=30000)
-            assert stress.inner_text() != before
-            _show_tab(page, "Confinement summary", re.compile(r"[1-9]\d* of \d+ systems computed"))
-            _show_tab(page, "Table explorer", "Download (x, c) CSV")
-            _show_tab(page, "Speed–accuracy", "3 rows")
-            # Brownian chains: a small run shows its steady values; a larger one is cancelled
-            page.get_by_text("Brownian chains", exact=True).click()
-            page.get_by_label("chains", exact=True).filter(visible=True).select_option(label="250")
-            page.get_by_role("button", name="Run").filter(visible=True).click()
-            page.get_by_text(re.compile(r"steady \(t ≥")).filter(visible=True).first.wait_for(
-                timeout=120000)
-            page.locator("canvas:visible").first.wait_for(timeout=30000)
-            page.get_by_label("chains", exact=True).filter(visible=True).select_option(label="2000")
-            expect(page.get_by_text(re.compile("show the previous run"))).to_be_visible(timeout=30000)
-            page.get_by_role("button", name="Run").filter(visible=True).click()
-            page.get_by_role("button", name="Cancel").filter(visible=True).click()
-            expect(page.get_by_text(re.compile(r"^cancelled"))).to_be_visible(timeout=60000)
-            # back to views updated while hidden: their resources must still be local
-            _show_tab(page, "Stress decay", "kept")
-            _show_tab(page, "Confinement summary", "systems computed")
-        finally:
-            browser.close()
-    assert not failed, failed
-    assert not bad_status, bad_status
-    assert not foreign, f"requests outside the local server: {foreign}"
-    assert not errors, errors
 
 
 def test_brownian_view_frames_and_plots():

@@ -10,8 +10,16 @@ pytest.importorskip("panel")
 hv = pytest.importorskip("holoviews")
 
 import chainslit  # noqa: E402
-from chainslit.app import builds, calculator, components, data, ensembles, orbit, plots  # noqa: E402
-from chainslit.app import orbitplots  # noqa: E402
+from chainslit.app import (  # noqa: E402
+    builds,
+    calculator,
+    components,
+    data,
+    ensembles,
+    orbit,
+    orbitplots,  # noqa: E402
+    plots,
+)
 
 
 @pytest.fixture(scope="module")
