@@ -161,7 +161,8 @@ class EnsembleRunner:
 
                 fut = loop.run_in_executor(None, functools.partial(
                     data.ensemble, *key, progress=report, cancel=self.cancel_event))
-                label = f"{data.system_label(key[0], key[1])}, {key[2]} trajectories"
+                label = (f"{data.system_label(key[0], key[1])}, {key[2]} trajectories, "
+                         f"seed {key[3]}")
                 while not fut.done():
                     frac = (i + counter["done"] / counter["total"]) / len(missing)
                     if not self.closed:

@@ -27,6 +27,7 @@ import pandas as pd
 import panel as pn
 
 import chainslit
+from chainslit.app import workers
 from chainslit.chain.geometry import S_INF, orientation
 from chainslit.chain.orient import FUNCTION_NAMES
 from chainslit.tables.table import available_tables
@@ -332,8 +333,12 @@ def ensemble(n, h, size, seed=0, progress=None, cancel=None):
                 progress(1, 1)
             return _ENSEMBLES[key], 0.0
     start = time.perf_counter()
-    res = startup(table(n, h), key[2], T_MAX, key[3], n_times=N_TIMES, progress=progress,
-                  cancel=cancel, threads=ENSEMBLE_THREADS)
+    if workers.active():     # the served app: a niced worker process
+        res = workers.run(key[4], key[2], T_MAX, key[3], N_TIMES, progress=progress,
+                          cancel=cancel)
+    else:
+        res = startup(table(n, h), key[2], T_MAX, key[3], n_times=N_TIMES, progress=progress,
+                      cancel=cancel, threads=ENSEMBLE_THREADS)
     seconds = time.perf_counter() - start
     with _LOCK:
         _ENSEMBLES[key] = res

@@ -9,7 +9,11 @@ GUIDE = """\
   height **x** (the drift across the slit), and the stresslet S_xy, S1, S2. The drawing shows
   the chain to scale at the time of the lower slider. **Keep for comparison** overlays up to
   five orbits. The summary gives the **period T** (p returns to itself; the configuration
-  repeats after T/2) and **ε_min**, the smallest gap along the orbit. A chain along z
+  repeats after T/2), **ε_min**, the smallest gap along the orbit, and the **S3 check**: the
+  rotation by π about the wall normal with the flow reversed maps every orbit onto its own
+  time reverse, so an orbit is symmetric in time about each crossing of the flow–vorticity
+  plane (p_x = 0) and consecutive crossings are exactly T/2 apart; the summary shows the
+  orbit's deviation from that symmetry and T from the half period. A chain along z
   log-rolls: it is a fixed point, φ is undefined, and the stresslet is constant.
 - **Period distribution** (paper Fig. 6): the periods of an ensemble of chains started from
   random heights and orientations; the dashed lines are the free-space Jeffery periods **T∞**.

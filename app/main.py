@@ -145,10 +145,13 @@ def serve(port=DEFAULT_PORT, address=DEFAULT_ADDRESS, origins=(), show=False, to
     """
     import panel as pn
 
-    from chainslit.app import builds
+    from chainslit.app import builds, data, workers
 
     pn.config.nthreads = THREADS
     create_app(tolerance)  # warm every cache the first view uses (tables, orbit stepper)
+    systems = data.systems()
+    if systems:              # ensembles go to niced worker processes, warmed in the background
+        workers.warm(data.table(*systems[0]).path)
     quiet_closed_sockets()
     hosts = {f"{address}:{port}", f"localhost:{port}", f"127.0.0.1:{port}", *origins}
 
@@ -162,6 +165,7 @@ def serve(port=DEFAULT_PORT, address=DEFAULT_ADDRESS, origins=(), show=False, to
                  check_unused_sessions_milliseconds=1000)
     finally:
         builds.stop_all()
+        workers.stop()
 
 
 if __name__.startswith("bokeh"):

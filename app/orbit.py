@@ -142,7 +142,8 @@ class OrbitExplorer(SystemView):
                    "constant at its symmetric value")
         elif math.isfinite(period):
             per = (f"γ̇T = {period:.6g} (p returns to itself; the configuration repeats after "
-                   f"T/2 = {0.5 * period:.6g})")
+                   f"T/2 = {0.5 * period:.6g}); S3 check: 2 × first half period "
+                   f"{orb.period_from_half:.6g}, time-reversal error {orb.symmetry_error:.1e}")
         else:
             per = "not closed"
         clamp = ("" if abs(x_used - self.x0) < data.CLAMP_TOLERANCE else

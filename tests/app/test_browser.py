@@ -214,11 +214,34 @@ def _launch(p):
     return p.chromium.launch(executable_path=shutil.which("chromium"), args=CHROMIUM_ARGS)
 
 
-def _cpu_seconds(pid):
-    """User + system CPU time of a process (s), from /proc."""
+def _stat(pid):
     with open(f"/proc/{pid}/stat") as f:
-        fields = f.read().rsplit(")", 1)[1].split()
-    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+        return f.read().rsplit(")", 1)[1].split()
+
+
+def _cpu_seconds(pid):
+    """User + system CPU time (s) of a process and all its descendants (the server's
+    ensemble workers and table builds), from /proc."""
+    parent = {}
+    for entry in os.listdir("/proc"):
+        if entry.isdigit():
+            try:
+                parent[int(entry)] = int(_stat(entry)[1])
+            except (OSError, IndexError, ValueError):
+                continue
+    tree, grew = {pid}, True
+    while grew:
+        more = {p for p, pp in parent.items() if pp in tree} - tree
+        tree |= more
+        grew = bool(more)
+    total = 0
+    for p in tree:
+        try:
+            fields = _stat(p)
+        except OSError:
+            continue
+        total += int(fields[11]) + int(fields[12])
+    return total / os.sysconf("SC_CLK_TCK")
 
 
 def _cpu_over(pid, seconds=1.0):
@@ -336,7 +359,8 @@ def test_several_users_at_once(served):
             user.get_by_label("seed (integer ≥ 0)").filter(visible=True).fill("11")
             user.get_by_label("trajectories", exact=True).filter(visible=True).select_option(
                 "10000")
-            busy = user.get_by_text(re.compile(r"computing N=2, H/d=4, 10000")).first
+            busy = user.get_by_text(re.compile(r"computing N=2, H/d=4, 10000 trajectories, "
+                                               r"seed 11")).first
             expect(busy).to_be_visible(timeout=15000)
             summary = third.get_by_text("period γ̇T").first
             theta = third.locator(".noUi-handle").filter(visible=True).nth(1)
@@ -357,10 +381,12 @@ def test_several_users_at_once(served):
             # cancel frees the CPU within 1 s
             user.get_by_label("seed (integer ≥ 0)").filter(visible=True).fill("12")
             user.keyboard.press("Enter")
-            expect(busy).to_be_visible(timeout=15000)
+            expect(user.get_by_text(re.compile(r"computing N=2, H/d=4, 10000 trajectories, "
+                                               r"seed 12")).first).to_be_visible(timeout=30000)
             user.get_by_role("button", name="Cancel").filter(visible=True).click()
             clicked = time.perf_counter()
-            expect(user.get_by_text("cancelled").first).to_be_visible(timeout=5000)
+            expect(user.get_by_text("No ensemble shown: cancelled").first).to_be_visible(
+                timeout=10000)
             time.sleep(max(0.0, clicked + 1.0 - time.perf_counter()))
             idle = _cpu_over(proc.pid)
             print(f"server CPU in the second after the cancel: {idle:.2f} s per s")

@@ -168,3 +168,39 @@ def test_period_axis_shows_the_free_period(shipped):
     frame = data.period_frame({(2, 4.0): res})
     lo, hi = plots.period_plot(frame).opts.get().kwargs["xlim"]
     assert lo < frame["T_inf"].iloc[0] < frame["T"].min() < hi
+
+
+def test_worker_ensembles_match_and_cancel(shipped):
+    import threading
+
+    from chainslit.app import workers
+    from chainslit.dynamics.ensembles import Cancelled, startup
+
+    path = data.table(2, 4.0).path
+    try:
+        ticks = []
+        got = workers.run(path, 300, 40.0, 4, 41, progress=lambda d, t: ticks.append((d, t)))
+        ref = startup(data.table(2, 4.0), 300, 40.0, 4, n_times=41)
+        np.testing.assert_array_equal(got.Sxy, ref.Sxy)       # bit-identical to in-process
+        np.testing.assert_array_equal(got.periods, ref.periods)
+        assert ticks and ticks[-1][1] == 300
+        stop = threading.Event()
+        stop.set()
+        with pytest.raises(Cancelled):
+            workers.run(path, 20000, 1000.0, 5, 101, cancel=stop)
+    finally:
+        workers.stop()
+    assert not workers.active()
+
+
+def test_sweep_builds_missing_tables_in_parallel(shipped, tmp_path, monkeypatch):
+    import asyncio
+
+    monkeypatch.setenv("CHAINSLIT_TABLES", str(tmp_path))
+    view = ensembles.ConfinementSummary(shipped)
+    view.chains = ensembles.sweep_systems([2], 1.331, 1.371, 2)   # H/d = 2.662, 2.742
+    assert all(data.find_table(*s) is None for s in view.chains)
+    assert asyncio.run(view._tables())
+    assert all(data.find_table(*s) is not None for s in view.chains)
+    first, second = sorted(view.builds, key=lambda b: b.started)
+    assert second.started < first.finished        # they ran at the same time
