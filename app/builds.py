@@ -100,6 +100,9 @@ def estimate_seconds(n, h, stage):
 
 def _child(n, h, stage, out):
     """Body of a build process (module level, so that spawn can import it)."""
+    from chainslit.app.workers import orphan_guard
+
+    orphan_guard()
     try:
         os.nice(10)
     except OSError:

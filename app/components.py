@@ -28,11 +28,25 @@ POLL_MS = 500
 """How often a view looks at a running table build (ms)."""
 
 
+_VIEW_LOCKS = threading.Lock()
+
+
+def view_lock(view):
+    """The re-entrant lock of one view (created on first use)."""
+    with _VIEW_LOCKS:
+        lock = view.__dict__.get("_view_lock")
+        if lock is None:
+            lock = view.__dict__["_view_lock"] = threading.RLock()
+        return lock
+
+
 def batched(method):
-    """Run a view method as one document update: ``pn.io.hold(freeze=True)``."""
+    """Run a view method as one document update (``pn.io.hold(freeze=True)``), one at a time
+    per view: widget callbacks run on a thread pool, and two updates of one view running at
+    once could leave the outputs of older inputs on screen."""
     @functools.wraps(method)
     def wrapper(self, *args, **kwargs):
-        with pn.io.hold(freeze=True):
+        with view_lock(self), pn.io.hold(freeze=True):
             return method(self, *args, **kwargs)
 
     return wrapper
@@ -259,6 +273,7 @@ class SystemView(param.Parameterized):
     def _h_options(self, n):
         return [f"{h:g}" for m, h in self.systems if m == n]
 
+    @batched
     def _system_changed(self, *events):
         self._h_input.options = self._h_options(self.n)
         try:

@@ -20,10 +20,6 @@ SESSION_LIFETIME_MS = 5000
 """A session whose browser is gone is discarded this long after (checked every second);
 its running ensemble is then cancelled (chainslit.app.components.on_close)."""
 
-THREADS = 4
-"""Panel's callback threads (``pn.config.nthreads``): widget callbacks and the first view's
-construction run off the server's event loop."""
-
 INTRO = """\
 ## chainslit: rigid sphere chains in shear between two walls
 Chains of N touching spheres of diameter d between walls at x = 0 and x = H; the upper
@@ -143,16 +139,20 @@ def serve(port=DEFAULT_PORT, address=DEFAULT_ADDRESS, origins=(), show=False, to
     show : bool, open a browser tab.
     tolerance : float, optional, initial value of the tolerance control (None: off).
     """
+    import signal
+    import sys
+
     import panel as pn
 
     from chainslit.app import builds, data, workers
 
-    pn.config.nthreads = THREADS
+    pn.config.nthreads = None  # callbacks stay on the event loop, in order (docs/dashboard.md)
     create_app(tolerance)  # warm every cache the first view uses (tables, orbit stepper)
     systems = data.systems()
     if systems:              # ensembles go to niced worker processes, warmed in the background
         workers.warm(data.table(*systems[0]).path)
     quiet_closed_sockets()
+    signal.signal(signal.SIGTERM, lambda signum, frame: sys.exit(0))  # run the finally below
     hosts = {f"{address}:{port}", f"localhost:{port}", f"127.0.0.1:{port}", *origins}
 
     def session():

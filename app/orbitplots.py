@@ -73,7 +73,9 @@ class OrbitFigures:
             self.current.append(src)
             self.figures.append(fig)
         self.grid = gridplot(self.figures, ncols=3, merge_tools=True, toolbar_location="right")
-        self.panes = [pn.pane.Bokeh(self.grid)]
+        # shown and hidden through a Panel layout: the visibility of a Bokeh pane holding a
+        # grid of figures does not reliably reach its children (Panel 1.9.4)
+        self.panes = [pn.Column(pn.pane.Bokeh(self.grid))]
 
     def update(self, frame, title="", kept=()):
         """Show one orbit frame (chainslit.app.data.orbit_frame) and the kept (label, frame)."""
@@ -140,7 +142,7 @@ class ChainFigures:
             self.spheres.append(spheres)
             self.axes.append(axis)
             self.walls.append(walls)
-        self.panes = [pn.pane.Bokeh(fig) for fig in self.figures]
+        self.panes = [pn.Row(*[pn.pane.Bokeh(fig) for fig in self.figures])]
 
     def update(self, frame, h, title=""):
         """Draw a chain frame (chainslit.app.data.chain_frame) in a slit of width h."""

@@ -10,6 +10,7 @@ result (a ``Startup``, a few hundred kB) comes back pickled.  Outside a server
 """
 import concurrent.futures
 import multiprocessing
+import multiprocessing.managers
 import os
 import threading
 
@@ -20,7 +21,23 @@ WORKERS = os.cpu_count() or 2
 """Ensembles that run at once."""
 
 
+def orphan_guard():
+    """In a child process: exit as soon as the parent (the server) is gone, so that a killed
+    server leaves no workers behind."""
+    import time
+
+    parent = os.getppid()
+
+    def watch():
+        while os.getppid() == parent:
+            time.sleep(1.0)
+        os._exit(0)
+
+    threading.Thread(target=watch, daemon=True).start()
+
+
 def _init():
+    orphan_guard()
     try:
         os.nice(10)
     except OSError:
@@ -44,7 +61,9 @@ def start():
     with _LOCK:
         if "pool" not in _STATE:
             ctx = multiprocessing.get_context("spawn")
-            _STATE["manager"] = ctx.Manager()
+            manager = multiprocessing.managers.SyncManager(ctx=ctx)
+            manager.start(initializer=orphan_guard)
+            _STATE["manager"] = manager
             _STATE["pool"] = concurrent.futures.ProcessPoolExecutor(
                 max_workers=WORKERS, mp_context=ctx, initializer=_init)
         return _STATE["pool"]

@@ -279,14 +279,14 @@ def test_build_a_table_from_the_app_and_stale_outputs(served):
                 page.keyboard.press("ArrowRight")
             expect(page.get_by_text("No orbit shown").first).to_be_visible(timeout=15000)
             expect(page.get_by_text(re.compile("does not fit in H/d = 3")).first).to_be_visible()
-            assert page.locator("canvas:visible").count() == 0
+            expect(page.locator("canvas:visible")).to_have_count(0, timeout=15000)
             assert page.get_by_text("Download orbit CSV").first.is_disabled()
             # a system with no table: the app says what it builds, builds it, uses it
             page.get_by_label("N (spheres in the chain)").filter(visible=True).select_option("1")
             _set_h(page, "4.41")
             expect(page.get_by_text(re.compile(r"No table for N=1, H/d=4\.41.*about \d+ s"))
                    .first).to_be_visible(timeout=15000)
-            assert page.locator("canvas:visible").count() == 0
+            expect(page.locator("canvas:visible")).to_have_count(0, timeout=15000)
             page.get_by_role("button", name="Build coarse table").click()
             page.get_by_text("period γ̇T").first.wait_for(timeout=120000)
             expect(page.get_by_text(re.compile(r"coarse app build")).first).to_be_visible()
@@ -356,7 +356,9 @@ def test_several_users_at_once(served):
             reloader = _open(contexts[1], url)
             user = _open(contexts[0], url)
             _show_tab(user, "Stress decay", "kept")
-            user.get_by_label("seed (integer ≥ 0)").filter(visible=True).fill("11")
+            seed = user.get_by_label("seed (integer ≥ 0)").filter(visible=True)
+            seed.fill("11")
+            seed.press("Enter")
             user.get_by_label("trajectories", exact=True).filter(visible=True).select_option(
                 "10000")
             busy = user.get_by_text(re.compile(r"computing N=2, H/d=4, 10000 trajectories, "
