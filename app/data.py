@@ -56,6 +56,13 @@ _LOCK = threading.Lock()
 # --------------------------------------------------------------------------
 # tables
 # --------------------------------------------------------------------------
+SYSTEMS_TTL = 30.0
+"""Seconds a listing of the tables is reused (reading every store's attributes takes about
+0.3 s, on the event loop of every new session); an app build finishing renews it at once."""
+
+_SYSTEMS = {}
+
+
 def systems(path=None):
     """(N, H) of every complete slit-fts table in the lookup order (shipped or built), sorted.
 
@@ -63,16 +70,28 @@ def systems(path=None):
     ----------
     path : str or Path, optional
         Directory of stores (default: the shipped tables/ or ``CHAINSLIT_TABLES``).
-        Read at every call: tables that finish building appear without a restart.
+        Read again after :data:`SYSTEMS_TTL` seconds or when an app build finishes: tables
+        that finish building appear without a restart.
 
     Returns
     -------
     list of (int, float)
     """
-    out = {(int(e["n"]), float(e["h"])) for e in available_tables(path)
-           if e.get("status") == "complete" and e.get("model") == "slit-fts"
-           and not e.get("options")}
-    return sorted(out)
+    from chainslit.app import builds
+
+    key = (None if path is None else str(path), os.environ.get("CHAINSLIT_TABLES"))
+    now = time.monotonic()
+    with _LOCK:
+        hit = _SYSTEMS.get(key)
+    if hit is not None and hit[0] == builds.generation() and now - hit[1] < SYSTEMS_TTL:
+        return list(hit[2])
+    gen = builds.generation()
+    out = sorted({(int(e["n"]), float(e["h"])) for e in available_tables(path)
+                  if e.get("status") == "complete" and e.get("model") == "slit-fts"
+                  and not e.get("options")})
+    with _LOCK:
+        _SYSTEMS[key] = (gen, now, out)
+    return list(out)
 
 
 def system_label(n, h):

@@ -395,7 +395,12 @@ def test_several_users_at_once(served):
             assert idle < 0.5, idle
 
             # an abandoned run (the confinement summary of every chain table) stops
-            _show_tab(user, "Confinement summary", re.compile("computing"))
+            _show_tab(user, "Confinement summary", re.compile("systems computed"))
+            seed = user.get_by_label("seed (integer ≥ 0)").filter(visible=True)
+            seed.fill("13")          # a seed no earlier test used: every system is computed
+            seed.press("Enter")
+            user.get_by_text(re.compile("computing")).filter(visible=True).first.wait_for(
+                timeout=30000)
             assert _cpu_over(proc.pid) > 0.5             # it is running
             contexts[0].close()
             quiet = None
