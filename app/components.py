@@ -101,8 +101,6 @@ class LivePanes:
 
     def show(self, payload, makers, key=None, overlay=None):
         """Draw ``payload`` with one maker per pane (see the class docstring)."""
-        for pane in self.panes:
-            pane.visible = True
         if self.pipe is not None and key == self.key:
             self.pipe.send(payload)
             return
@@ -110,11 +108,6 @@ class LivePanes:
         for pane, make in zip(self.panes, makers):
             dmap = hv.DynamicMap(lambda data, make=make: make(data), streams=[self.pipe])
             pane.object = dmap if overlay is None else dmap * overlay
-
-    def hide(self):
-        """Hide every pane (their content is stale)."""
-        for pane in self.panes:
-            pane.visible = False
 
 
 class EnsembleRunner:

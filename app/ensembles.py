@@ -118,7 +118,7 @@ class StressDecay(SeedMixin, AsyncRefresh, SystemView):
     def mark_stale(self, reason):
         """Hide the plots and say why."""
         self.result = None
-        self._live.hide()
+        self.plot.visible = False         # through the layout (see chainslit.app.orbitplots)
         self.summary.object = "**No ensemble shown**" + (f": {reason}" if reason else
                                                          ": no table for this system yet.")
 
@@ -143,6 +143,7 @@ class StressDecay(SeedMixin, AsyncRefresh, SystemView):
     @batched
     def _show(self, key, res):
         self.result = res
+        self.plot.visible = True
         median = float(np.median(res.periods)) if res.periods.size else math.nan
         self._live.show((data.stress_frame(res), median, data.system_label(*key[:2])),
                         [lambda d, i=i: plots.stress_panel(d[0], i // 3, i % 3, *d[1:])

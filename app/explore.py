@@ -30,6 +30,7 @@ class TableExplorer(SystemView):
         self.functions = pn.pane.HoloViews(None, linked_axes=False)
         self._shown = {}
         self.stale = pn.pane.Markdown("", width=600)
+        self.maps = pn.Column(self.angles, self.functions)   # hidden as one layout
         self._h_changed()
         self.param.watch(self._h_changed, ["n", "h"])
         self.param.watch(self.update_angles, ["n", "h", "quantity", "x"])
@@ -40,7 +41,7 @@ class TableExplorer(SystemView):
     def mark_stale(self, reason):
         """No table for the inputs: hide both maps and say why."""
         self._shown = {}
-        self.angles.visible = self.functions.visible = False
+        self.maps.visible = False
         self.stale.object = "**No maps shown**" + (f": {reason}" if reason else
                                                   ": no table for this system yet.")
 
@@ -56,7 +57,7 @@ class TableExplorer(SystemView):
             return
         self.current_table()
         self.stale.object = ""
-        self.angles.visible = self.functions.visible = True
+        self.maps.visible = True
         self.param.x.bounds = (0.501, float(self.h) - 0.501)
         self.x = round(0.5 * float(self.h), 3)
         names = data.stored_functions(data.table(self.n, self.h))
@@ -112,7 +113,7 @@ class TableExplorer(SystemView):
                              "the strains E_A (u1, u2, w3, s11, s12, s22) and E_B (u3, w1, w2, "
                              "s13, s23) at tilt cosine c = p_x; x ≤ H/2 and c ≥ 0 give the "
                              "rest by symmetry.", width=320), width=340)
-        return pn.Row(left, pn.Column(self.stale, self.angles, self.functions))
+        return pn.Row(left, pn.Column(self.stale, self.maps))
 
 
 # speed–accuracy

@@ -55,14 +55,12 @@ class OrbitFigures:
                              legend_label=c)
                 fig.legend.location = "top_right"
                 fig.y_range = Range1d(-1.05, 1.05)
-                self.kept.append([])
+                self.kept.append(None)
             else:
-                kept = []
-                for i in range(MAX_KEPT):
-                    ks = ColumnDataSource({"t": [], "y": []})
-                    fig.line("t", "y", source=ks, color=COLORS[i % len(COLORS)], line_width=1.0,
-                             alpha=0.8)
-                    kept.append(ks)
+                # every kept orbit in one renderer (a line renderer costs about 10 ms to build)
+                kept = ColumnDataSource({"xs": [], "ys": [], "color": []})
+                fig.multi_line("xs", "ys", source=kept, line_color="color", line_width=1.0,
+                               line_alpha=0.8)
                 self.kept.append(kept)
                 src = ColumnDataSource({"t": [], "y": []})
                 fig.line("t", "y", source=src, color="black", line_width=1.2)
@@ -90,9 +88,9 @@ class OrbitFigures:
                                                           for c in ("px", "py", "pz")}}
             else:
                 src.data = _series(frame, col, log)
-                for j, ks in enumerate(self.kept[i]):
-                    ks.data = (_series(kept[j][1], col, log) if j < len(kept) else
-                               {"t": [], "y": []})
+                lines = [_series(old, col, log) for _, old in kept]
+                self.kept[i].data = {"xs": [d["t"] for d in lines], "ys": [d["y"] for d in lines],
+                                     "color": [COLORS[j % len(COLORS)] for j in range(len(kept))]}
         self.figures[0].title.text = title + (
             "  (kept: " + "; ".join(f"{COLORS[j % len(COLORS)]} {k[0]}" for j, k in
                                     enumerate(kept)) + ")" if kept else "")

@@ -355,15 +355,21 @@ def test_several_users_at_once(served):
             third = _open(contexts[2], url)
             reloader = _open(contexts[1], url)
             user = _open(contexts[0], url)
-            _show_tab(user, "Stress decay", "kept")
-            seed = user.get_by_label("seed (integer ≥ 0)").filter(visible=True)
-            seed.fill("11")
-            seed.press("Enter")
-            user.get_by_label("trajectories", exact=True).filter(visible=True).select_option(
+
+            def computing(seed):
+                """Start the confinement summary at 10⁴ trajectories per system with a new
+                seed: about a minute of 10⁴ ensembles, one system after another."""
+                box = user.get_by_label("seed (integer ≥ 0)").filter(visible=True)
+                box.fill(str(seed))
+                box.press("Enter")
+                busy = user.get_by_text(re.compile(
+                    rf"computing N=\d, H/d=[\d.]+, 10000 trajectories, seed {seed}")).first
+                expect(busy).to_be_visible(timeout=60000)
+
+            _show_tab(user, "Confinement summary", re.compile("systems computed"))
+            user.get_by_label("trajectories per system").filter(visible=True).select_option(
                 "10000")
-            busy = user.get_by_text(re.compile(r"computing N=2, H/d=4, 10000 trajectories, "
-                                               r"seed 11")).first
-            expect(busy).to_be_visible(timeout=15000)
+            computing(11)
             summary = third.get_by_text("period γ̇T").first
             theta = third.locator(".noUi-handle").filter(visible=True).nth(1)
             steps = []
@@ -375,32 +381,23 @@ def test_several_users_at_once(served):
                 third.keyboard.press("ArrowRight")
                 expect(summary).not_to_have_text(before, timeout=10000)
                 steps.append(time.perf_counter() - start)
-            print(f"slider steps during a 10^4 ensemble and reloads: "
+            print(f"slider steps during 10^4 ensembles and reloads: "
                   f"{', '.join(f'{s:.2f}' for s in steps)} s")
             # each step arrived (within the 10 s of the expectation above); the 1 s target is
-            # reported, not asserted: it is missed on the 2-core CI machine (0.8-1.8 s)
+            # reported, not asserted: the machine is shared with the browsers
 
-            # cancel frees the CPU within 1 s
-            user.get_by_label("seed (integer ≥ 0)").filter(visible=True).fill("12")
-            user.keyboard.press("Enter")
-            expect(user.get_by_text(re.compile(r"computing N=2, H/d=4, 10000 trajectories, "
-                                               r"seed 12")).first).to_be_visible(timeout=30000)
+            # cancel frees the CPU within 1 s (the server and its worker processes)
             user.get_by_role("button", name="Cancel").filter(visible=True).click()
             clicked = time.perf_counter()
-            expect(user.get_by_text("No ensemble shown: cancelled").first).to_be_visible(
+            expect(user.get_by_text("cancelled").filter(visible=True).first).to_be_visible(
                 timeout=10000)
             time.sleep(max(0.0, clicked + 1.0 - time.perf_counter()))
             idle = _cpu_over(proc.pid)
             print(f"server CPU in the second after the cancel: {idle:.2f} s per s")
             assert idle < 0.5, idle
 
-            # an abandoned run (the confinement summary of every chain table) stops
-            _show_tab(user, "Confinement summary", re.compile("systems computed"))
-            seed = user.get_by_label("seed (integer ≥ 0)").filter(visible=True)
-            seed.fill("13")          # a seed no earlier test used: every system is computed
-            seed.press("Enter")
-            user.get_by_text(re.compile("computing")).filter(visible=True).first.wait_for(
-                timeout=30000)
+            # an abandoned run stops when its session closes
+            computing(12)
             assert _cpu_over(proc.pid) > 0.5             # it is running
             contexts[0].close()
             quiet = None

@@ -123,17 +123,18 @@ def test_overlay_of_kept_orbits(shipped):
         view._keep()
     assert len(view.kept) == orbitplots.MAX_KEPT          # the oldest is dropped
     figs = view._curves
-    assert all(len(ks.data["t"]) > 0 for ks in figs.kept[0])
+    assert len(figs.kept[0].data["xs"]) == orbitplots.MAX_KEPT
+    assert all(len(t) > 0 for t in figs.kept[0].data["xs"])
     assert "kept:" in figs.figures[0].title.text
     view._clear()
-    assert not view.kept and all(len(ks.data["t"]) == 0 for ks in figs.kept[0])
+    assert not view.kept and len(figs.kept[0].data["xs"]) == 0
 
 
 def test_seed_is_validated_in_the_ensemble_views(shipped):
     view = ensembles.StressDecay(shipped, size=1000)
     view.seed_text = "-3"
     assert "seed must be an integer >= 0, got '-3'" in view.summary.object
-    assert view.result is None and not any(p.visible for p in view._live.panes)
+    assert view.result is None and not view.plot.visible
 
 
 def test_calculator_matches_the_engine():
