@@ -86,8 +86,11 @@ def test_coarse_build_is_found_and_cancel_leaves_no_table(tmp_path, monkeypatch)
     slow = builds.start(3, 7.37, "coarse")
     time.sleep(1.0)
     slow.cancel()
-    slow.process.join(10)
-    assert slow.state == "cancelled" and not slow.process.is_alive()
+    deadline = time.monotonic() + 10       # the build's own thread reaps the process
+    while slow.finished is None and time.monotonic() < deadline:
+        time.sleep(0.1)
+    assert slow.state == "cancelled" and slow.finished is not None
+    assert not slow.process.is_alive()
     assert data.find_table(3, 7.37) is None and "cancelled" in slow.describe()
 
 
