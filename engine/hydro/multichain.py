@@ -49,14 +49,22 @@ def rotation(deg, frame):
     rotation-invariant space of degree <= deg components, so U is unitary and
     G_lab = U^H G_loc U.
     """
-    labels = mp.basis_labels(deg)
-    u_loc, w, th_loc, ph_loc = mp._sphere_rule(deg + 3, 2 * deg + 6)
+    labels, u_loc, w, loc = _rotation_rule(deg)
     u_lab = u_loc @ frame.T
     th = np.arccos(np.clip(u_lab[:, 0], -1.0, 1.0))
     ph = np.arctan2(u_lab[:, 2], u_lab[:, 1])
     lab = mp.basis_values(labels, th, ph)                              # (nb, n, 3)
-    loc = mp.basis_values(labels, th_loc, ph_loc) @ frame.T            # vectors to lab
-    return np.einsum("n,anj,bnj->ab", w, loc.conj(), lab)
+    loc = (loc @ frame.T).conj() * w[None, :, None]                    # vectors to lab
+    nb = len(labels)
+    return loc.reshape(nb, -1) @ lab.reshape(nb, -1).T
+
+
+@functools.lru_cache(maxsize=16)
+def _rotation_rule(deg):
+    """The quadrature of :func:`rotation` and the local basis on it (frame-independent)."""
+    labels = tuple(mp.basis_labels(deg))
+    u_loc, w, th_loc, ph_loc = mp._sphere_rule(deg + 3, 2 * deg + 6)
+    return labels, u_loc, w, mp.basis_values(labels, th_loc, ph_loc)
 
 
 @functools.lru_cache(maxsize=256)

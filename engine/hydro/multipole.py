@@ -97,11 +97,23 @@ def basis_labels(deg, M=None):
             for l in range(abs(s - mu), deg + 1)]
 
 
+@functools.lru_cache(maxsize=64)
+def _label_arrays(labels):
+    """(l (k,), m (k,), which (nb,), e_mu (nb, 3)): the distinct (l, m) of ``labels``, the
+    index of each label's among them and its vector e_mu."""
+    lm = sorted({(l, m) for _, l, m in labels})
+    index = {v: i for i, v in enumerate(lm)}
+    return (np.array([v[0] for v in lm]), np.array([v[1] for v in lm]),
+            np.array([index[(l, m)] for _, l, m in labels]),
+            np.array([E_MU[mu] for mu, _, _ in labels]))
+
+
 def basis_values(labels, th, ph):
-    """Basis functions e_mu Y_lm at points (theta, phi) about e_x: (nb, n, 3) complex."""
-    y = np.array([sph_harm_y(l, m, th, ph) for _, l, m in labels])
-    ev = np.array([E_MU[mu] for mu, _, _ in labels])
-    return y[:, :, None] * ev[:, None, :]
+    """Basis functions e_mu Y_lm at points (theta, phi) about e_x: (nb, n, 3) complex.
+    Each distinct Y_lm is evaluated once, all in one vectorised call."""
+    ls, ms, which, ev = _label_arrays(tuple(labels))
+    y = sph_harm_y(ls[:, None], ms[:, None], np.asarray(th)[None, :], np.asarray(ph)[None, :])
+    return y[which][:, :, None] * ev[:, None, :]
 
 
 @functools.lru_cache(maxsize=64)

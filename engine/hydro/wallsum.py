@@ -173,14 +173,92 @@ def bessel_table(nmax, z, j0z, j1z):
     return out
 
 
+@njit(cache=True)
+def _moments_at(k, xc, h, s, lv, fact, c, dp, dm, a):
+    """multipole._moments for one k and both kinds: (E (nb,), X (nb,)) of wall side s."""
+    nb = lv.size
+    e = np.empty(nb, dtype=np.complex128)
+    xr = np.empty(nb, dtype=np.complex128)
+    pref = math.exp(-k * xc) if s < 0 else math.exp(k * (xc - h))
+    ak = a * k
+    for b in range(nb):
+        lb = lv[b]
+        eb = a * a * ak ** lb / fact[lb] * c[b]
+        xb = a ** 3 * ak ** (lb + 1) / fact[lb + 1] * dp[b]
+        if lb > 0:
+            xb += a ** 3 * ak ** (lb - 1) / fact[lb - 1] * dm[b]
+        e[b] = pref * eb
+        xr[b] = pref * (xc * eb + xb)
+    return e, xr
+
+
+@njit(cache=True)
+def small_k_fields(k, x, h, a, lv, fact, cm, cp, dpm, dpp, dmm, dmp, ex, qc, tc):
+    """multipole.wall_source and wall_target (two walls) at a few k nodes, compiled:
+    (W (nk, 10, nb), T (nk, nb, 10)) of a sphere at height x.  The poloidal 4 x 4 system
+    is solved per k with partial pivoting on the combined moments, as in the reference
+    (these are the nodes with kH < SMALL_KH, where it is nearly singular)."""
+    nb = lv.size
+    w = np.zeros((k.size, 10, nb), dtype=np.complex128)
+    t = np.zeros((k.size, nb, 10), dtype=np.complex128)
+    mat = np.zeros((4, 4), dtype=np.complex128)
+    rhs = np.zeros((4, nb), dtype=np.complex128)
+    for j in range(k.size):
+        kk = k[j]
+        em, xm = _moments_at(kk, x, h, -1, lv, fact, cm, dpm, dmm, a)
+        ep, xp = _moments_at(kk, x, h, 1, lv, fact, cp, dpp, dmp, a)
+        q4 = 1.0 / (4.0 * kk)
+        e = math.exp(-kk * h)
+        kh = kk * h
+        mat[0, 0], mat[0, 1], mat[0, 2], mat[0, 3] = e, 0.0, 1.0, 0.0
+        mat[1, 0], mat[1, 1], mat[1, 2], mat[1, 3] = e, e, -1.0, 1.0
+        mat[2, 0], mat[2, 1], mat[2, 2], mat[2, 3] = 1.0, kh, e, kh * e
+        mat[3, 0], mat[3, 1], mat[3, 2], mat[3, 3] = 1.0, 1.0 + kh, -e, e * (1.0 - kh)
+        for b in range(nb):
+            b1 = h * ep[b] - xp[b]
+            rhs[0, b] = -q4 * (em[b] * ex[b] + kk * xm[b] * (ex[b] + 1j * qc[b]))
+            rhs[1, b] = 1j * q4 * (em[b] * qc[b] + kk * xm[b] * (-qc[b] + 1j * ex[b]))
+            rhs[2, b] = -q4 * (ep[b] * ex[b] + kk * b1 * (ex[b] - 1j * qc[b]))
+            rhs[3, b] = 1j * q4 * (ep[b] * qc[b] + kk * b1 * (-qc[b] - 1j * ex[b]))
+        sol = np.linalg.solve(mat, rhs)
+        den = 1.0 - e * e
+        for b in range(nb):
+            a_, b_, c_, d_ = sol[0, b], sol[1, b], sol[2, b], sol[3, b]
+            ut0 = q4 * 2.0 * em[b] * tc[b]
+            uth = q4 * 2.0 * ep[b] * tc[b]
+            w[j, 0, b], w[j, 1, b], w[j, 2, b], w[j, 3, b] = c_, kk * d_, a_, kk * b_
+            w[j, 4, b], w[j, 5, b] = 1j * (d_ - c_), -1j * kk * d_
+            w[j, 6, b], w[j, 7, b] = 1j * (a_ + b_), 1j * kk * b_
+            w[j, 8, b], w[j, 9, b] = -(ut0 - e * uth) / den, -(uth - e * ut0) / den
+            ce, cq, ct = np.conj(ex[b]), np.conj(qc[b]), np.conj(tc[b])
+            tm, tx, tp, txp = np.conj(em[b]), np.conj(xm[b]), np.conj(ep[b]), np.conj(xp[b])
+            t[j, b, 0], t[j, b, 1], t[j, b, 2], t[j, b, 3] = tm * ce, tx * ce, tp * ce, txp * ce
+            t[j, b, 4], t[j, b, 5], t[j, b, 6], t[j, b, 7] = tm * cq, tx * cq, tp * cq, txp * cq
+            t[j, b, 8], t[j, b, 9] = tm * ct, tp * ct
+    return w, t
+
+
+def _small_fields(bt, k, x, h, a):
+    """(source W, target T) of a sphere at height x on the small-k nodes (compiled)."""
+    c = bt["consts"]
+    return small_k_fields(np.ascontiguousarray(k), float(x), float(h), float(a), bt["lvals"],
+                          c["fact"], c["c-"], c["c+"], c["dp-"], c["dp+"], c["dm-"], c["dm+"],
+                          *bt["frame"])
+
+
 @functools.lru_cache(maxsize=64)
 def basis_tables(deg):
     """Sphere-independent constants of the all-sector basis of degree ``deg``:
     labels' sector and degree, frame components (e_x, q, t) at q-angle 0 and
     the wall moments' constants c, d_plus, d_minus of multipole.basis_data."""
     sd = mp.basis_data(deg)
-    return {"sd": sd, "sector": sd["sector"].astype(np.int64),
-            "lvals": sd["lvals"].astype(np.int64),
+    lv = sd["lvals"].astype(np.int64)
+    consts = {"fact": np.array([math.factorial(j) for j in range(int(lv.max()) + 2)], dtype=float)}
+    for s, tag in ((-1, "-"), (1, "+")):
+        consts["c" + tag] = np.ascontiguousarray(sd["c"][s], dtype=complex)
+        consts["dp" + tag] = np.ascontiguousarray(sd["d_plus"][s], dtype=complex)
+        consts["dm" + tag] = np.ascontiguousarray(sd["d_minus"][s], dtype=complex)
+    return {"sd": sd, "sector": sd["sector"].astype(np.int64), "lvals": lv, "consts": consts,
             "frame": np.stack([np.asarray(v, dtype=complex) for v in mp._frame(sd)])}
 
 
@@ -352,8 +430,7 @@ def wall_blocks(deg, centres, h, pairs, a=A_RADIUS, tol_scale=1.0):
         rules[rho] = (group, k, wk, small)
     # the few small-k nodes of all groups: each sphere's per-k fields once, on their union
     k_small = np.concatenate([r[1][r[3]] for r in rules.values()])
-    fields = {i: (mp.wall_source(sd, k_small, x[i], h, a), mp.wall_target(sd, k_small, x[i], h, a))
-              for i in used} if k_small.size else {}
+    fields = {i: _small_fields(bt, k_small, x[i], h, a) for i in used} if k_small.size else {}
     out, lo = {}, 0
     for rho, (group, k, wk, small) in rules.items():
         m_small = int(small.sum())

@@ -79,7 +79,8 @@ def interpolate_onto(values, coarse, fine):
 
 
 def build_converged(n, h, base=None, L=None, out=None, nodes=None, scheduler=None, workers=None,
-                    certify_table=True, count=200, near=50, seed=0, progress=True):
+                    certify_table=True, count=200, near=50, seed=0, progress=True,
+                    check_samples=1000):
     """Build (or resume) the converged table of (n, h) from the slit-fts table ``base``.
 
     Parameters
@@ -91,10 +92,12 @@ def build_converged(n, h, base=None, L=None, out=None, nodes=None, scheduler=Non
     scheduler, workers : the executor (chainslit.tables.executors.executor).
     certify_table, count, near, seed : measure and store the certificate (see
     :func:`certify`).
+    check_samples : random configurations of the interpolation error against the
+    table's own model, slit-multipole(L) (0: not measured; see :func:`interpolation_error`).
 
     Returns
     -------
-    dict: path, seconds, certificate (or None).
+    dict: path, seconds, certificate (or None), errors (interpolation error or None).
     """
     start = time.perf_counter()
     out = Path(out) if out is not None else tablestore.build_dir()
@@ -118,12 +121,39 @@ def build_converged(n, h, base=None, L=None, out=None, nodes=None, scheduler=Non
             diff = built["slit-multipole"] - built["slit-fts"]
             values = fts.values + interpolate_onto(diff, coarse, fts.grid)
             _write(path, fts, values, options, coarse, base, time.perf_counter() - start)
+        errors = None
+        if check_samples and not Table(path).meta.get("interpolation_error"):
+            errors = interpolation_error(path, check_samples, seed, ex, progress=progress)
         cert = None
         if certify_table:
             cert = certify(path, count=count, near=near, seed=seed, ex=ex, progress=progress)
     tablestore.consolidate(path)
     tablestore.write_manifest(path.parent)
-    return {"path": path, "seconds": time.perf_counter() - start, "certificate": cert}
+    return {"path": path, "seconds": time.perf_counter() - start, "certificate": cert,
+            "errors": errors}
+
+
+def interpolation_error(path, count=1000, seed=0, scheduler="serial", progress=True, write=True):
+    """Interpolation error of a converged store against its own model, slit-multipole(L).
+
+    The same measurement as every other table's (chainslit.tables.check.measure_errors,
+    ``count`` random configurations); with the certificate it splits the total error
+    into the grid's part (this) and the truncation in L (the rest).  write: store it as
+    the attribute ``interpolation_error`` (consolidated; the manifest too when it lists
+    the store).  scheduler: as :func:`chainslit.tables.executors.executor` (an open
+    executor or a Client too).
+    """
+    from chainslit.tables.check import measure_errors
+
+    path = Path(path)
+    with executor(scheduler) as ex:
+        errors = measure_errors(path, count=count, seed=seed, executor=ex, progress=progress)
+    if write:
+        tablestore.update_attrs(path, {"interpolation_error": errors})
+        tablestore.consolidate(path)
+        if tablestore.verify_checksum(path)[0]:
+            tablestore.write_manifest(path.parent)
+    return errors
 
 
 def _write(path, fts, values, options, coarse, base, seconds):

@@ -97,3 +97,27 @@ def test_one_sphere_in_a_slit_at_high_order_is_the_per_sector_one():
             fast = mc.chain_resistance(L, np.array([[x, 0.0, 0.0]]), [1.0, 0.0, 0.0], h)
             ref = mp.resistance(L, x, h)
             assert np.abs(fast - ref).max() < 1e-10 * np.abs(ref).max()
+
+
+@pytest.mark.parametrize("deg, x, h", [(1, 0.5001, 1.2), (3, 2.0, 7.0), (9, 0.7, 3.5)])
+def test_compiled_small_k_fields_match_the_reference(deg, x, h):
+    """The compiled source and target fields of the kH < SMALL_KH nodes against
+    multipole.wall_source / wall_target (numpy, the reference); measured <= 4e-15 relative."""
+    bt = ws.basis_tables(deg)
+    k = np.geomspace(1e-4, ws.SMALL_KH, 7) / h
+    w, t = ws._small_fields(bt, k, x, h, 0.5)
+    w_ref, t_ref = mp.wall_source(bt["sd"], k, x, h), mp.wall_target(bt["sd"], k, x, h)
+    assert np.abs(w - w_ref).max() <= 1e-13 * np.abs(w_ref).max()
+    assert np.abs(t - t_ref).max() <= 1e-13 * np.abs(t_ref).max()
+
+
+def test_vectorised_basis_values_match_per_label_harmonics():
+    """multipole.basis_values (one call for all distinct Y_lm) against scipy per label."""
+    from scipy.special import sph_harm_y
+
+    labels = mp.basis_labels(4)
+    th, ph = np.linspace(0.1, 3.0, 9), np.linspace(-3.0, 6.0, 9)
+    got = mp.basis_values(labels, th, ph)
+    for b, (mu, l, m) in enumerate(labels):
+        ref = sph_harm_y(l, m, th, ph)[:, None] * mp.E_MU[mu][None, :]
+        assert np.abs(got[b] - ref).max() < 1e-15
