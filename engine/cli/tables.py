@@ -93,6 +93,8 @@ def _print_errors(errors):
             print(f"  nearest-sphere normal velocity, {label:<26} max rel {entry['max_rel']:.3g}"
                   f"  (n={entry['count']})")
     print(f"  targets met: {'yes' if errors['pass'] else 'NO'}")
+    if errors.get("role"):
+        print(f"  ({errors['role']})")
 
 
 def _tabulate_command(args):
@@ -278,7 +280,6 @@ def _info(path, as_json):
         print(f"{label:<10}{text}")
     if cons:
         _print_certificate(attrs.get("certificate"))
-        return 0
     _print_errors(attrs.get("interpolation_error"))
     return 0
 
@@ -306,6 +307,12 @@ def _check(path, args):
                        workers=args.workers, write=args.write, cache=False)
         print("measured now:")
         _print_certificate(cert)
+        from chainslit.tables.converged import interpolation_error
+
+        print(f"interpolation error against its own model (L={table.options.get('L')}), "
+              f"{args.samples} samples:")
+        _print_errors(interpolation_error(path, args.samples, args.seed, args.scheduler,
+                                          progress=True, write=args.write, workers=args.workers))
         if args.write:
             if listed:
                 tablestore.write_manifest(path.parent)

@@ -419,19 +419,35 @@ def _gauss_legendre(order):
     return np.polynomial.legendre.leggauss(order)
 
 
-def graded_panels(kmax, s_min, rho, h, order, tol_scale, floor, cap):
-    """Gauss–Legendre panels on [0, kmax] of width min(max(k, 0.5/H, floor/s_min),
-    cap/s_min, 2 pi/rho) / tol_scale: (nodes, weights)."""
-    inv_h = 0.5 / h if np.isfinite(h) else 0.0
-    edges = [0.0]
+@njit(cache=True)
+def _panel_edges(kmax, s_min, rho, inv_h, tol_scale, floor, cap):
+    """Edges of :func:`graded_panels` (the grading loop, compiled)."""
+    count = 1
     k = 0.0
-    while k < kmax:
+    while k < kmax:                      # count first, then fill (no list growth)
         w = min(max(k, inv_h, floor / s_min), cap / s_min)
         if rho > 0:
             w = min(w, 2.0 * math.pi / rho)
         k = min(k + w / tol_scale, kmax)
-        edges.append(k)
-    edges = np.asarray(edges)
+        count += 1
+    edges = np.empty(count)
+    edges[0] = 0.0
+    k = 0.0
+    for i in range(1, count):
+        w = min(max(k, inv_h, floor / s_min), cap / s_min)
+        if rho > 0:
+            w = min(w, 2.0 * math.pi / rho)
+        k = min(k + w / tol_scale, kmax)
+        edges[i] = k
+    return edges
+
+
+def graded_panels(kmax, s_min, rho, h, order, tol_scale, floor, cap):
+    """Gauss–Legendre panels on [0, kmax] of width min(max(k, 0.5/H, floor/s_min),
+    cap/s_min, 2 pi/rho) / tol_scale: (nodes, weights)."""
+    inv_h = 0.5 / h if np.isfinite(h) else 0.0
+    edges = _panel_edges(float(kmax), float(s_min), float(rho), inv_h, float(tol_scale),
+                         float(floor), float(cap))
     gx, gw = _GL12 if order == 12 else _gauss_legendre(order)
     lo, hi = edges[:-1, None], edges[1:, None]
     nodes = (0.5 * (hi - lo) * gx + 0.5 * (hi + lo)).ravel()

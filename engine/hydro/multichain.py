@@ -107,7 +107,7 @@ def galerkin_matrix(L, centres, p, h, walls="slit", a=A_RADIUS, tol_scale=1.0):
     nb, n = len(sd["labels"]), len(centres)
     g = np.zeros((n * nb, n * nb), dtype=complex)
     self_free = a ** 3 * (sd["free"] + np.outer(sd["null"], sd["null"].conj()))
-    frame = axis_frame(p)
+    frame = axis_frame(p) if n > 1 else None
     umat = rotation(deg, frame) if n > 1 else None
     pairs = [(t, s) for t in range(n) for s in range(t + 1)]
     hh = h if walls == "slit" else math.inf

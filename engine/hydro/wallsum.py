@@ -352,6 +352,19 @@ def _assemble(integrals, cb_index, phase, n0, sec, lv, t_idx, t_val, s_idx, s_va
             out[a, b] += ph * acc
 
 
+@functools.lru_cache(maxsize=2)
+def _couplings(two):
+    """(cb, cb_index): the flat (c, beta) entries of wall_response that are not identically
+    zero (read off at generic k and H, where no entry vanishes by accident; an entry
+    kept that vanishes at some k only costs a zero) and their column index (-1: none)."""
+    nsrc = len(SOURCE_PRIMS) if two else 5
+    om = wall_response(np.array([0.37, 1.3, 4.1]), 2.7 if two else 0.0, two)[:, :, :nsrc]
+    cb = np.flatnonzero(np.abs(om).max(0).ravel() > 0)
+    cb_index = np.full(om.shape[1] * om.shape[2], -1, dtype=np.int64)
+    cb_index[cb] = np.arange(cb.size)
+    return cb, cb_index
+
+
 def _wall_factors(k, x, h):
     """p(k, x) of both walls: (nk, 2), e^{-k x} (lower) and e^{k (x - h)} (upper; 0 for one wall)."""
     hi = np.exp(k * (x - h)) if math.isfinite(h) else np.zeros_like(k)
@@ -441,11 +454,12 @@ def wall_blocks(deg, centres, h, pairs, a=A_RADIUS, tol_scale=1.0):
         if k.size == 0:
             out.update(near)
             continue
-        kpow = k[None, :] ** mpow[:, None] * (wk * k / (2.0 * math.pi))[None, :]   # (n_m, nk)
+        kpow = np.empty((mpow.size, k.size))                       # W_k k^m, (n_m, nk)
+        kpow[0] = wk * k / (2.0 * math.pi)
+        for m in range(1, mpow.size):
+            np.multiply(kpow[m - 1], k, out=kpow[m])
         omega = wall_response(k, float(h) if two else 0.0, two)[:, :, :len(sprims)]
-        cb = np.flatnonzero(np.abs(omega).max(0).ravel() > 0)       # couplings (c, beta) present
-        cb_index = np.full(omega.shape[1] * omega.shape[2], -1, dtype=np.int64)
-        cb_index[cb] = np.arange(cb.size)
+        cb, cb_index = _couplings(two)                               # couplings (c, beta) present
         omega = omega.reshape(len(k), -1)[:, cb]
         if rho == 0.0:                                   # J_n(0) = delta_n0
             orders = np.zeros(1, dtype=np.int64)

@@ -133,7 +133,8 @@ def build_converged(n, h, base=None, L=None, out=None, nodes=None, scheduler=Non
             "errors": errors}
 
 
-def interpolation_error(path, count=1000, seed=0, scheduler="serial", progress=True, write=True):
+def interpolation_error(path, count=1000, seed=0, scheduler="serial", progress=True, write=True,
+                        workers=None):
     """Interpolation error of a converged store against its own model, slit-multipole(L).
 
     The same measurement as every other table's (chainslit.tables.check.measure_errors,
@@ -146,8 +147,10 @@ def interpolation_error(path, count=1000, seed=0, scheduler="serial", progress=T
     from chainslit.tables.check import measure_errors
 
     path = Path(path)
-    with executor(scheduler) as ex:
+    with executor(scheduler, workers) as ex:
         errors = measure_errors(path, count=count, seed=seed, executor=ex, progress=progress)
+    errors["role"] = ("the grid's part of the total error; a converged table is held to its "
+                      "certificate's targets, the bands' targets are the slit-fts tables'")
     if write:
         tablestore.update_attrs(path, {"interpolation_error": errors})
         tablestore.consolidate(path)

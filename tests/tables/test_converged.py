@@ -42,7 +42,8 @@ def pair(tmp_path_factory):
     rep = tablebuild.build_table(2, 3.0, resolution="gap=16,tilt=12,tile=8", out=out,
                                  scheduler="serial", check_samples=0, progress=False)
     conv = converged.build_converged(2, 3.0, base=rep["path"], L=3, out=out, nodes=(10, 8),
-                                     scheduler="serial", certify_table=False, progress=False)
+                                     scheduler="serial", certify_table=False, progress=False,
+                                     check_samples=40)
     cert = converged.certify(conv["path"], L_ref=4, count=200, near=50, seed=1,
                              scheduler="serial", progress=False)
     return rep["path"], conv["path"], cert
@@ -88,6 +89,26 @@ def test_store_records_the_construction_and_the_certificate(pair):
     entry = next(e for e in json.loads((conv.parent / "manifest.json").read_text())["tables"]
                  if e["name"] == conv.name)
     assert entry["certificate"]["errors"] == cert["errors"]
+
+
+def test_converged_store_carries_its_own_interpolation_error(pair, capsys):
+    """The grid's part of the error, measured against the table's own model (slit-multipole
+    L = 3), bounds the table's error at new random configurations (within 2x: 40 samples)."""
+    from chainslit.tables.check import components
+
+    _, conv, _ = pair
+    err = tablestore.read_attrs(conv, consolidated=True)["interpolation_error"]
+    assert err["samples"] >= 40 and "certificate" in err["role"]
+    entry = next(e for e in json.loads((conv.parent / "manifest.json").read_text())["tables"]
+                 if e["name"] == conv.name)
+    assert entry["max_error"] == err["summary"]
+    x, p = _samples(2, 3.0, 12, 5)
+    ref = components(x, *Direct(2, 3.0, "slit-multipole", L=3).response(x, p))
+    got = components(x, *Table(conv).response(x, p))
+    worst = (np.abs(got - ref) / np.array(err["scales"])).max()
+    assert worst <= 2 * err["bands"]["gap >= 1e-3"]["max"]
+    again = converged.interpolation_error(conv, 40, write=False, progress=False)
+    assert again["summary"] == err["summary"]
 
 
 def test_certificate_samples_cover_the_gap_ranges():
@@ -138,7 +159,9 @@ def test_a_shipped_store_opens_in_xarray_with_labelled_axes():
     for name in ("c", "x", "eps"):
         assert name in ds.coords and "units" in ds[name].attrs
     x_nodes, c_nodes, _ = table.grid.nodes()
-    np.testing.assert_array_equal(ds["x"].values, x_nodes)
+    # stored when the table was built; the transcendental functions of another CPU may differ
+    # in the last bit, so the node heights are compared to rounding, not bitwise
+    np.testing.assert_allclose(ds["x"].values, x_nodes, rtol=4e-15, atol=0)
     got = ds["values"].sel(function="s12").values
     np.testing.assert_array_equal(got, table.values[:, :, table.meta["stored_functions"].index("s12")])
 

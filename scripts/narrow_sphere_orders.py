@@ -1,0 +1,79 @@
+"""How far the multipole order must go for one sphere in a nearly closed slit.
+
+    python scripts/narrow_sphere_orders.py [--h 1.01] [--orders 10 12 14 16 18 20] [--out DIR]
+
+One sphere at three heights (2%, 20% and 100% of the way from a wall gap to the
+midplane, x = 1/2 + f (H - 1)/2) in the slit H, slit-multipole at each order L:
+S_xy (eta gammadot d^3), Omega_z (gammadot), U_y - x (gammadot d), and the change of
+S_xy between successive orders relative to the largest |S_xy|.  The tail beyond
+the last order is estimated from the last two changes as a power law in L
+(change ~ L^-q; tail = sum of the continued changes), which is how far the last
+order still is from the converged value; the certificate of the converged tables
+needs that distance below 1e-3.  Writes DIR/narrow_sphere_H{h}.md.
+"""
+import argparse
+import math
+import time
+from pathlib import Path
+
+from chainslit.chain.registry import chain_response
+
+FRACTIONS = (0.02, 0.2, 1.0)
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--h", type=float, default=1.01)
+    parser.add_argument("--orders", type=int, nargs="+", default=[10, 12, 14, 16, 18, 20])
+    parser.add_argument("--out", default=None)
+    args = parser.parse_args(argv)
+    h = args.h
+    xs = [0.5 + 0.5 * (h - 1.0) * f for f in FRACTIONS]
+    rows = []
+    for L in args.orders:
+        start = time.perf_counter()
+        res = [chain_response(1, h, x, (0.0, 0.0, 1.0), "slit-multipole", L=L) for x in xs]
+        sec = (time.perf_counter() - start) / len(xs)
+        rows.append((L, sec, [r.S[0, 1] for r in res], [r.Omega[2] for r in res],
+                     [r.U[1] - x for r, x in zip(res, xs)]))
+        print(f"L={L}: {sec:.1f} s per call, S_xy {rows[-1][2]}", flush=True)
+    scale = max(abs(v) for v in rows[-1][2])
+    lines = [f"# One sphere at H = {h:g}: slit-multipole against the order L", "",
+             f"`python scripts/narrow_sphere_orders.py --h {h:g} --orders "
+             + " ".join(map(str, args.orders)) + "`", "",
+             "Heights x = " + ", ".join(f"{x:.5f}" for x in xs) + " (d); S_xy in η γ̇ d³, "
+             "Ω_z in γ̇, U_y − x in γ̇d; ΔS = largest change of S_xy from the previous order "
+             "over the three heights, relative to max |S_xy|.", "",
+             "| L | s per call | S_xy | Ω_z | U_y − x | ΔS |", "|---|---|---|---|---|---|"]
+    changes = []
+    for i, (L, sec, s, om, u) in enumerate(rows):
+        d = "" if i == 0 else max(abs(a - b) for a, b in zip(s, rows[i - 1][2])) / scale
+        if d != "":
+            changes.append((L, d))
+        lines.append(f"| {L} | {sec:.1f} | " + ", ".join(f"{v:.5f}" for v in s) + " | "
+                     + ", ".join(f"{v:.5f}" for v in om) + " | "
+                     + ", ".join(f"{v:.5f}" for v in u) + " | "
+                     + ("" if d == "" else f"{d:.1e}") + " |")
+    if len(changes) >= 2:
+        (l1, d1), (l2, d2) = changes[-2], changes[-1]
+        q = math.log(d1 / d2) / math.log(l2 / l1)
+        step = l2 - l1
+        if q > 1.0:
+            tail = sum(d2 * (l2 / (l2 + step * j)) ** q for j in range(1, 100000))
+            lines += ["", f"The last changes fall like L^-{q:.2f}; continued at that rate, the sum "
+                      f"of all further changes beyond L = {l2} is {tail:.1e} of max |S_xy| (a "
+                      f"power-law estimate, not a bound)."]
+        else:
+            lines += ["", f"The last changes fall like L^-{q:.2f}: too slowly for the sum of "
+                      f"further changes to be estimated."]
+    text = "\n".join(lines) + "\n"
+    print(text)
+    if args.out:
+        dest = Path(args.out) / f"narrow_sphere_H{h:g}.md"
+        dest.write_text(text)
+        print(f"written {dest}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
