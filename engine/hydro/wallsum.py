@@ -135,6 +135,32 @@ def wall_response(k, h, two_walls):
 
 
 @njit(cache=True)
+def wall_response_columns(k, h, two_walls, rows, cols):
+    """The entries (rows[i], cols[i]) of :func:`wall_response` at each k: (nk, len(rows)),
+    without the full (nk, nc, 10) array (the couplings a block sum needs)."""
+    nsel = rows.size
+    res = np.empty((k.size, nsel), dtype=np.complex128)
+    nc = 10 if two_walls else 5
+    npr = 10 if two_walls else 5
+    full = np.zeros((nc, 10), dtype=np.complex128)
+    p = np.zeros(10, dtype=np.complex128)
+    out = np.zeros(nc, dtype=np.complex128)
+    inv = np.zeros((4, 4))
+    for j in range(k.size):
+        if two_walls:
+            _poloidal_inverse(k[j] * h, inv)
+        for b in range(npr):
+            p[:] = 0.0
+            p[b] = 1.0
+            _reflect(k[j], h, two_walls, inv, p, out)
+            for c in range(nc):
+                full[c, b] = out[c]
+        for i in range(nsel):
+            res[j, i] = full[rows[i], cols[i]]
+    return res
+
+
+@njit(cache=True)
 def bessel_table(nmax, z, j0z, j1z):
     """J_0..J_nmax at z >= 0: (nmax + 1, nz).  Forward recurrence from J_0, J_1 (given)
     where z > nmax (stable there), Miller's backward recurrence normalised by
@@ -458,9 +484,9 @@ def wall_blocks(deg, centres, h, pairs, a=A_RADIUS, tol_scale=1.0):
         kpow[0] = wk * k / (2.0 * math.pi)
         for m in range(1, mpow.size):
             np.multiply(kpow[m - 1], k, out=kpow[m])
-        omega = wall_response(k, float(h) if two else 0.0, two)[:, :, :len(sprims)]
         cb, cb_index = _couplings(two)                               # couplings (c, beta) present
-        omega = omega.reshape(len(k), -1)[:, cb]
+        omega = wall_response_columns(k, float(h) if two else 0.0, two, cb // len(sprims),
+                                      cb % len(sprims))
         if rho == 0.0:                                   # J_n(0) = delta_n0
             orders = np.zeros(1, dtype=np.int64)
             bes = np.ones((1, len(k)))

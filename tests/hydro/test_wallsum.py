@@ -121,3 +121,17 @@ def test_vectorised_basis_values_match_per_label_harmonics():
     for b, (mu, l, m) in enumerate(labels):
         ref = sph_harm_y(l, m, th, ph)[:, None] * mp.E_MU[mu][None, :]
         assert np.abs(got[b] - ref).max() < 1e-15
+
+
+@pytest.mark.parametrize("two", [True, False])
+def test_response_columns_are_the_entries_of_the_full_wall_response(two):
+    """The compact per-coupling response equals the full one's entries, and the cached
+    coupling pattern holds every entry that is non-zero at the nodes of a real k rule."""
+    k, _ = mp.k_rule(0.9, 3.0 if two else math.inf, 3)
+    h = 3.0 if two else 0.0
+    nsrc = len(ws.SOURCE_PRIMS) if two else 5
+    full = ws.wall_response(k, h, two)[:, :, :nsrc].reshape(len(k), -1)
+    cb, cb_index = ws._couplings(two)
+    got = ws.wall_response_columns(k, h, two, cb // nsrc, cb % nsrc)
+    assert np.array_equal(got, full[:, cb])
+    assert not np.any(full[:, cb_index < 0])
