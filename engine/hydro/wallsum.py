@@ -135,26 +135,63 @@ def wall_response(k, h, two_walls):
 
 
 @njit(cache=True)
+def _drives(k, h, two_walls, out):
+    """The wall data each primitive beta drives, into out (10, 6): rows beta, columns
+    (u_n, u_l, u_t at the lower wall, the same at the upper) of :func:`_reflect`, per unit
+    primitive (its linear map written out)."""
+    q4 = 0.25 / k
+    qk = q4 * k
+    out[:, :] = 0.0
+    out[0, 0] = q4
+    out[1, 1] = q4
+    out[2, 2] = 2.0 * q4
+    out[3, 0], out[3, 1] = qk, 1j * qk
+    out[4, 0], out[4, 1] = 1j * qk, -qk
+    if two_walls:
+        out[5, 3], out[5, 4] = q4 + qk * h, -1j * qk * h
+        out[6, 3], out[6, 4] = -1j * qk * h, q4 - qk * h
+        out[7, 5] = 2.0 * q4
+        out[8, 3], out[8, 4] = -qk, 1j * qk
+        out[9, 3], out[9, 4] = 1j * qk, qk
+
+
+@njit(cache=True)
 def wall_response_columns(k, h, two_walls, rows, cols):
     """The entries (rows[i], cols[i]) of :func:`wall_response` at each k: (nk, len(rows)),
-    without the full (nk, nc, 10) array (the couplings a block sum needs)."""
+    without the full (nk, nc, 10) array (the couplings a block sum needs).  The same
+    linear maps as :func:`_reflect`, applied to all primitives at once per k."""
     nsel = rows.size
     res = np.empty((k.size, nsel), dtype=np.complex128)
     nc = 10 if two_walls else 5
     npr = 10 if two_walls else 5
     full = np.zeros((nc, 10), dtype=np.complex128)
-    p = np.zeros(10, dtype=np.complex128)
-    out = np.zeros(nc, dtype=np.complex128)
+    dr = np.zeros((10, 6), dtype=np.complex128)
     inv = np.zeros((4, 4))
     for j in range(k.size):
+        kk = k[j]
+        _drives(kk, h, two_walls, dr)
         if two_walls:
-            _poloidal_inverse(k[j] * h, inv)
+            _poloidal_inverse(kk * h, inv)
+            e = math.exp(-kk * h)
+            den = 1.0 - e * e
         for b in range(npr):
-            p[:] = 0.0
-            p[b] = 1.0
-            _reflect(k[j], h, two_walls, inv, p, out)
-            for c in range(nc):
-                full[c, b] = out[c]
+            un0, ul0, ut0 = dr[b, 0], dr[b, 1], dr[b, 2]
+            if not two_walls:
+                c_ = -un0
+                d_ = c_ + 1j * ul0
+                full[0, b], full[1, b], full[2, b] = c_, kk * d_, 1j * (d_ - c_)
+                full[3, b], full[4, b] = -1j * kk * d_, -ut0
+                continue
+            unh, ulh, uth = dr[b, 3], dr[b, 4], dr[b, 5]
+            r0, r1, r2, r3 = -un0, 1j * ul0, -unh, 1j * ulh
+            a_ = inv[0, 0] * r0 + inv[0, 1] * r1 + inv[0, 2] * r2 + inv[0, 3] * r3
+            b_ = inv[1, 0] * r0 + inv[1, 1] * r1 + inv[1, 2] * r2 + inv[1, 3] * r3
+            c_ = inv[2, 0] * r0 + inv[2, 1] * r1 + inv[2, 2] * r2 + inv[2, 3] * r3
+            d_ = inv[3, 0] * r0 + inv[3, 1] * r1 + inv[3, 2] * r2 + inv[3, 3] * r3
+            full[0, b], full[1, b], full[2, b], full[3, b] = c_, kk * d_, a_, kk * b_
+            full[4, b], full[5, b] = 1j * (d_ - c_), -1j * kk * d_
+            full[6, b], full[7, b] = 1j * (a_ + b_), 1j * kk * b_
+            full[8, b], full[9, b] = -(ut0 - e * uth) / den, -(uth - e * ut0) / den
         for i in range(nsel):
             res[j, i] = full[rows[i], cols[i]]
     return res

@@ -125,7 +125,8 @@ def test_vectorised_basis_values_match_per_label_harmonics():
 
 @pytest.mark.parametrize("two", [True, False])
 def test_response_columns_are_the_entries_of_the_full_wall_response(two):
-    """The compact per-coupling response equals the full one's entries, and the cached
+    """The compact per-coupling response (the primitives' linear maps written out) equals the
+    full one's entries to rounding, and the cached
     coupling pattern holds every entry that is non-zero at the nodes of a real k rule."""
     k, _ = mp.k_rule(0.9, 3.0 if two else math.inf, 3)
     h = 3.0 if two else 0.0
@@ -133,5 +134,5 @@ def test_response_columns_are_the_entries_of_the_full_wall_response(two):
     full = ws.wall_response(k, h, two)[:, :, :nsrc].reshape(len(k), -1)
     cb, cb_index = ws._couplings(two)
     got = ws.wall_response_columns(k, h, two, cb // nsrc, cb % nsrc)
-    assert np.array_equal(got, full[:, cb])
+    assert np.abs(got - full[:, cb]).max() <= 1e-15 * np.abs(full).max()   # measured 1.3e-18
     assert not np.any(full[:, cb_index < 0])

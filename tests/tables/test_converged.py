@@ -142,6 +142,20 @@ def test_open_table_prefers_the_converged_table(pair):
         open_table(2, 3.0, path=conv.parent, L=3)
 
 
+def test_every_shipped_converged_store_carries_both_measurements():
+    """Certificate and interpolation error (against the table's own L, 1000 samples) for each
+    converged store of the manifest; the manifest matches the stores' attributes."""
+    shipped = tablestore.shipped_dir()
+    entries = [e for e in tablestore.read_manifest(shipped).get("tables", [])
+               if e.get("construction") == converged.METHOD]
+    assert len(entries) >= 41
+    for e in entries:
+        attrs = tablestore.read_attrs(shipped / e["name"], consolidated=True)
+        err = attrs["interpolation_error"]
+        assert err["samples"] >= 1000 and e["max_error"] == err["summary"], e["name"]
+        assert e["certificate"]["errors"] == attrs["certificate"]["errors"], e["name"]
+
+
 def test_shipped_default_lookup_is_converged_where_one_ships():
     table = open_table(2, 4.0)
     assert table.model == "slit-multipole" and table.meta["construction"]["method"] == converged.METHOD
