@@ -1,6 +1,6 @@
 """Cost per call of slit-multipole (fast wall sums) against its per-k reference and slit-fts.
 
-    python scripts/multipole_speed.py [--configs 20] [--out DIR] [--old-tree DIR]
+    python scripts/multipole_speed.py [--configs 20] [--rounds 1] [--out DIR] [--old-tree DIR]
 
 All in one run on this machine: for each scene, ``--configs`` random configurations (seed 1,
 centre uniform between the walls, p uniform), each model warmed up once and then timed over all
@@ -9,7 +9,10 @@ helps). "per-k reference" is the same model with the wall blocks of
 chainslit.hydro.multichain.reference_wall_blocks and the per-sector single-wall resistance
 (the engine before the fast sums). ``--old-tree DIR`` also times a checkout of an earlier
 commit (its engine/ folder imported as chainslit in a subprocess, same configurations), e.g.
-``git worktree add /tmp/old COMMIT``. Writes DIR/multipole_speed.md and .csv with --out.
+``git worktree add /tmp/old COMMIT``. ``--rounds R`` repeats the whole measurement R times,
+round r on new configurations (seed r), this tree and the other one in turn, and reports the
+smallest time of each column over the rounds (on a noisy machine the least disturbed); the
+per-round values are in the CSV. Writes DIR/multipole_speed.md and .csv with --out.
 """
 import argparse
 import csv
@@ -65,12 +68,13 @@ def reference_per_call(n, h, cs, L):
         mc.wall_blocks, mc.single_wall_resistances = saved
 
 
-def old_tree_per_call(tree, n, h, L, m):
+def old_tree_per_call(tree, n, h, L, m, seed=1):
     """ms per call of slit-multipole L in the checkout ``tree`` (subprocess, same configs)."""
     with tempfile.TemporaryDirectory() as tmp:
         os.symlink(Path(tree).resolve() / "engine", Path(tmp) / "chainslit")
         env = dict(os.environ, PYTHONPATH=tmp)
-        out = subprocess.run([sys.executable, __file__, "--one", str(n), str(h), str(L), str(m)],
+        out = subprocess.run([sys.executable, __file__, "--one", str(n), str(h), str(L), str(m),
+                              str(seed)],
                              env=env, capture_output=True, text=True, check=True)
         return json.loads(out.stdout.strip().splitlines()[-1])
 
@@ -78,23 +82,36 @@ def old_tree_per_call(tree, n, h, L, m):
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--configs", type=int, default=20)
+    parser.add_argument("--rounds", type=int, default=1)
     parser.add_argument("--out", default=None)
     parser.add_argument("--old-tree", default=None, help="checkout of an earlier commit to time")
-    parser.add_argument("--one", nargs=4, default=None, metavar=("N", "H", "L", "M"),
+    parser.add_argument("--one", nargs=5, default=None, metavar=("N", "H", "L", "M", "SEED"),
                         help="print the ms per call of slit-multipole L on M configurations "
                              "(as JSON; what --old-tree runs in the other checkout)")
     args = parser.parse_args(argv)
     if args.one:
         n, h, L, m = int(args.one[0]), float(args.one[1]), int(args.one[2]), int(args.one[3])
-        print(json.dumps(1e3 * per_call(n, h, configs(n, h, m), "slit-multipole", L=L)))
+        cs = configs(n, h, m, int(args.one[4]))
+        print(json.dumps(1e3 * per_call(n, h, cs, "slit-multipole", L=L)))
         return 0
-    rows = []
+    if args.rounds < 1 or args.configs < 1:
+        raise ValueError(f"--rounds and --configs must be >= 1, got {args.rounds}, {args.configs}")
+    rows, per_round = [], []
     for n, h, L in SCENES:
-        cs = configs(n, h, args.configs)
-        fts = per_call(n, h, cs, "slit-fts")
-        fast = per_call(n, h, cs, "slit-multipole", L=L)
-        ref = reference_per_call(n, h, cs[:REFERENCE_CONFIGS], L)
-        old = old_tree_per_call(args.old_tree, n, h, L, args.configs) if args.old_tree else None
+        got = []
+        for r in range(1, args.rounds + 1):
+            cs = configs(n, h, args.configs, seed=r)
+            fts = per_call(n, h, cs, "slit-fts")
+            fast = per_call(n, h, cs, "slit-multipole", L=L)
+            ref = reference_per_call(n, h, cs[:REFERENCE_CONFIGS], L) if r == 1 else None
+            old = (old_tree_per_call(args.old_tree, n, h, L, args.configs, r)
+                   if args.old_tree else None)
+            got.append((fts, fast, ref, old))
+            per_round.append((n, h, L, r, fts * 1e3, fast * 1e3, old))
+        fts = min(g[0] for g in got)
+        fast = min(g[1] for g in got)
+        ref = got[0][2]
+        old = min(g[3] for g in got) if args.old_tree else None
         rows.append((n, h, L, fts * 1e3, fast * 1e3, ref * 1e3, old))
         print(f"N={n} H={h:g} L={L}: slit-fts {fts * 1e3:.2f} ms, slit-multipole {fast * 1e3:.2f} "
               f"ms ({fast / fts:.2f}x slit-fts), per-k reference {ref * 1e3:.1f} ms, earlier "
@@ -114,9 +131,9 @@ def main(argv=None):
         (out / "multipole_speed.md").write_text(text)
         with open(out / "multipole_speed.csv", "w", newline="") as f:
             w = csv.writer(f)
-            w.writerow(["n", "h", "L", "slit_fts_ms", "slit_multipole_ms", "reference_ms",
+            w.writerow(["n", "h", "L", "round", "slit_fts_ms", "slit_multipole_ms",
                         "earlier_engine_ms"])
-            w.writerows(rows)
+            w.writerows(per_round)
     return 0
 
 
