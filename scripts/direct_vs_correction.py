@@ -47,6 +47,8 @@ def main(argv=None):
     parser.add_argument("--out", default=None, help="directory of the markdown report")
     args = parser.parse_args(argv)
     n, h = args.n, args.h
+    if n not in converged.TABLE_ORDER:
+        raise ValueError(f"--n must be one of {sorted(converged.TABLE_ORDER)}, got {n}")
     L = converged.TABLE_ORDER[n]
     tablestore.build_dir().mkdir(parents=True, exist_ok=True)
     scratch = Path(tempfile.mkdtemp(prefix="direct_vs_correction_", dir=tablestore.build_dir()))

@@ -47,7 +47,10 @@ def main(argv=None):
         raise ValueError(f"--samples must be >= 10, got {args.samples}")
     only = None
     if args.only:
-        only = {(int(a.split(":")[0]), float(a.split(":")[1])) for a in args.only}
+        try:
+            only = {(int(a.split(":")[0]), float(a.split(":")[1])) for a in args.only}
+        except (ValueError, IndexError):
+            raise ValueError(f"--only takes N:H pairs such as 2:4, got {args.only}") from None
     todo = pending(args.path, only, args.force)
     print(f"{len(todo)} converged stores to measure", flush=True)
     with executors.local_client(args.workers) as client:

@@ -297,25 +297,22 @@ def _check(path, args):
     if listed:
         print(f"checksum  {'matches the manifest' if ok else 'DIFFERS from the manifest'}")
     if table.meta.get("construction"):
-        from chainslit.tables.converged import certify
+        from chainslit.tables.converged import certify, interpolation_error
 
         stored = table.meta.get("certificate")
         print("stored certificate:")
         _print_certificate(stored)
         count = max(200, args.samples if args.samples != 1000 else 200)
-        cert = certify(path, count=count, near=50, seed=args.seed, scheduler=args.scheduler,
-                       workers=args.workers, write=args.write, cache=False)
-        print("measured now:")
-        _print_certificate(cert)
-        from chainslit.tables.converged import interpolation_error
-
-        print(f"interpolation error against its own model (L={table.options.get('L')}), "
-              f"{args.samples} samples:")
-        _print_errors(interpolation_error(path, args.samples, args.seed, args.scheduler,
-                                          progress=True, write=args.write, workers=args.workers))
+        with executor(args.scheduler, args.workers) as ex:    # one executor for both
+            cert = certify(path, count=count, near=50, seed=args.seed, ex=ex, write=args.write,
+                           cache=False)
+            print("measured now:")
+            _print_certificate(cert)
+            print(f"interpolation error against its own model (L={table.options.get('L')}), "
+                  f"{args.samples} samples:")
+            _print_errors(interpolation_error(path, args.samples, args.seed, ex, progress=True,
+                                              write=args.write))
         if args.write:
-            if listed:
-                tablestore.write_manifest(path.parent)
             print(f"written into {path}")
         return 0 if cert["met"] else 1
     with executor(args.scheduler, args.workers) as ex:
@@ -323,10 +320,7 @@ def _check(path, args):
                                            executor=ex, progress=True)
     _print_errors(errors)
     if args.write:
-        tablestore.update_attrs(path, {"interpolation_error": errors})
-        tablestore.consolidate(path)
-        if listed:
-            tablestore.write_manifest(path.parent)
+        tablestore.record(path, {"interpolation_error": errors})
         print(f"written into {path}")
     return 0 if errors["pass"] else 1
 

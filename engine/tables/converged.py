@@ -152,10 +152,7 @@ def interpolation_error(path, count=1000, seed=0, scheduler="serial", progress=T
     errors["role"] = ("the grid's part of the total error; a converged table is held to its "
                       "certificate's targets, the bands' targets are the slit-fts tables'")
     if write:
-        tablestore.update_attrs(path, {"interpolation_error": errors})
-        tablestore.consolidate(path)
-        if tablestore.verify_checksum(path)[0]:
-            tablestore.write_manifest(path.parent)
+        tablestore.record(path, {"interpolation_error": errors})
     return errors
 
 
@@ -274,8 +271,5 @@ def certify(path, L_ref=None, count=200, near=50, seed=0, ex=None, scheduler="se
         "seconds": round(time.perf_counter() - start, 3),
     }
     if write:
-        tablestore.update_attrs(path, {"certificate": cert})
-        tablestore.consolidate(path)
-        if tablestore.verify_checksum(path)[0]:          # listed: keep the manifest current
-            tablestore.write_manifest(path.parent)
+        tablestore.record(path, {"certificate": cert})
     return cert

@@ -399,6 +399,16 @@ def read_manifest(directory):
     return json.loads(f.read_text())
 
 
+def record(path, updates):
+    """Store measured ``updates`` in a complete store: merge them into its attributes,
+    consolidate, and rewrite its directory's manifest when the store is listed there (so the
+    manifest's checksum and summaries stay current)."""
+    update_attrs(path, updates)
+    consolidate(path)
+    if verify_checksum(path)[0]:
+        write_manifest(Path(path).parent)
+
+
 def verify_checksum(path):
     """(listed, ok): whether the store is in its directory's manifest and matches its sha256."""
     path = Path(path)
