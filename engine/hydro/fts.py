@@ -69,74 +69,101 @@ LEVI = _levi()
 _I3 = np.eye(3)
 
 
+def _lift(s, rank):
+    """Scalar field s (...) broadcast against tensors of the given rank (..., 3, ..., 3)."""
+    return s.reshape(s.shape + (1,) * rank)
+
+
 def _inv_r_derivs(r):
-    """Derivatives of 1/R up to order 4 at R = r (3,): tuple of tensors."""
-    rr = np.linalg.norm(r)
+    """Derivatives of 1/R up to order 4 at R = r (..., 3): tuple of tensors (..., 3^k)."""
+    rr = np.linalg.norm(r, axis=-1)
     d = _I3
     n = r
     t0 = 1.0 / rr
-    t1 = -n / rr**3
-    t2 = 3 * np.einsum("i,j->ij", n, n) / rr**5 - d / rr**3
-    nnn = np.einsum("i,j,k->ijk", n, n, n)
-    dn = (np.einsum("ij,k->ijk", d, n) + np.einsum("ik,j->ijk", d, n)
-          + np.einsum("jk,i->ijk", d, n))
-    t3 = -15 * nnn / rr**7 + 3 * dn / rr**5
-    nnnn = np.einsum("i,j,k,l->ijkl", n, n, n, n)
-    dnn = sum(np.einsum(s, d, n, n) for s in (
-        "ij,k,l->ijkl", "ik,j,l->ijkl", "il,j,k->ijkl",
-        "jk,i,l->ijkl", "jl,i,k->ijkl", "kl,i,j->ijkl"))
+    t1 = -n / _lift(rr**3, 1)
+    nn = np.einsum("...i,...j->...ij", n, n)
+    t2 = 3 * nn / _lift(rr**5, 2) - d / _lift(rr**3, 2)
+    nnn = np.einsum("...ij,...k->...ijk", nn, n)
+    dn = (np.einsum("ij,...k->...ijk", d, n) + np.einsum("ik,...j->...ijk", d, n)
+          + np.einsum("jk,...i->...ijk", d, n))
+    t3 = -15 * nnn / _lift(rr**7, 3) + 3 * dn / _lift(rr**5, 3)
+    nnnn = np.einsum("...ijk,...l->...ijkl", nnn, n)
+    dnn = sum(np.einsum(s, d, nn) for s in (
+        "ij,...kl->...ijkl", "ik,...jl->...ijkl", "il,...jk->...ijkl",
+        "jk,...il->...ijkl", "jl,...ik->...ijkl", "kl,...ij->...ijkl"))
     dd = (np.einsum("ij,kl->ijkl", d, d) + np.einsum("ik,jl->ijkl", d, d)
           + np.einsum("il,jk->ijkl", d, d))
-    t4 = 105 * nnnn / rr**9 - 15 * dnn / rr**7 + 3 * dd / rr**5
-    return t0, t1, t2, t3, t4, (nnn, dn, nnnn, dnn, dd)
+    t4 = 105 * nnnn / _lift(rr**9, 4) - 15 * dnn / _lift(rr**7, 4) + 3 * dd / _lift(rr**5, 4)
+    return t0, t1, t2, t3, t4, (rr, nn, nnn, dn, nnnn, dnn, dd)
 
 
-def _r_derivs(r, aux):
+def _r_derivs(aux):
     """Derivatives of R = |r| of orders 2..4 (the ones entering G and its gradients)."""
-    rr = np.linalg.norm(r)
-    nnn, dn, nnnn, dnn, dd = aux
-    n = r
-    r2 = _I3 / rr - np.einsum("i,j->ij", n, n) / rr**3
-    r3 = -dn / rr**3 + 3 * nnn / rr**5
-    r4 = -dd / rr**3 + 3 * dnn / rr**5 - 15 * nnnn / rr**7
+    rr, nn, nnn, dn, nnnn, dnn, dd = aux
+    r2 = _I3 / _lift(rr, 2) - nn / _lift(rr**3, 2)
+    r3 = -dn / _lift(rr**3, 3) + 3 * nnn / _lift(rr**5, 3)
+    r4 = -dd / _lift(rr**3, 4) + 3 * dnn / _lift(rr**5, 4) - 15 * nnnn / _lift(rr**7, 4)
     return r2, r3, r4
 
 
+def _as_matrix(spec, *consts):
+    """The linear map t -> einsum(spec, *consts, t) as a matrix acting on flattened t.
+
+    ``spec`` names the batch tensor last, e.g. "dgb,...abg->...ad"; the matrix is
+    (3^rank_in, size_out), so a stack of tensors is mapped by one matrix product.
+    """
+    rank = len(spec.split("->")[0].split(",")[-1]) - 3
+    basis = np.eye(3**rank).reshape((3**rank,) + (3,) * rank)
+    return np.einsum(spec, *consts, basis).reshape(3**rank, -1)
+
+
+# the Faxén contractions of the RPY block (rows: flattened derivative tensor)
+_UT = _as_matrix("dgb,...abg->...ad", -0.5 * LEVI)
+_US = _as_matrix("cbg,...abg->...ac", -SYM5)
+_OF = _as_matrix("dga,...abg->...db", 0.5 * LEVI)
+_EF = _as_matrix("cag,...abg->...cb", SYM5)
+_OT = _as_matrix("dga,eHb,...abgH->...de", -0.25 * LEVI, LEVI)
+_OS = _as_matrix("dga,cbH,...abgH->...dc", -0.5 * LEVI, SYM5)
+_ET = _as_matrix("cag,eHb,...abgH->...ce", -0.5 * SYM5, LEVI)
+_ES = _as_matrix("cag,eHb,...abgH->...ce", -SYM5, SYM5)
+
+
 def rpy_pair_block(r, a=A_RADIUS):
-    """Free-space FTS grand-mobility block for two spheres, field minus source r (3,).
+    """Free-space FTS grand-mobility block for two spheres, field minus source r (..., 3).
 
     Oseen tensor G = (2 I/R - grad grad R)/(8 pi), Faxén operators as in
     chainslit.hydro.greens (Durlofsky, Brady & Bossis 1987); lap lap G = 0 for R > 0 and
     lap G = -grad grad (1/R)/(4 pi).  Valid for |r| >= 2a (non-overlapping);
-    returns (11, 11): V_field = block @ P_source.
+    returns (..., 11, 11): V_field = block @ P_source.  A stack of separations is
+    evaluated in one pass (the grand mobility of a chain needs all its pairs at once).
     """
     r = np.asarray(r, dtype=float)
-    i0, i1, i2, i3, i4, aux = _inv_r_derivs(r)
-    r2, r3, r4 = _r_derivs(r, aux)
+    lead = r.shape[:-1]
+    _, i1, i2, i3, i4, aux = _inv_r_derivs(r)
+    r2, r3, r4 = _r_derivs(aux)
     c = 1.0 / (8 * np.pi)
-    g0 = c * (2 * _I3 * i0 - r2)
-    g1 = c * (2 * np.einsum("ab,g->abg", _I3, i1) - r3)           # d_g G_ab
-    g2 = c * (2 * np.einsum("ab,gd->abgd", _I3, i2) - r4)        # d_g d_d G_ab
+    g0 = c * (2 * _I3 * _lift(aux[0] ** -1, 2) - r2)
+    g1 = c * (2 * np.einsum("ab,...g->...abg", _I3, i1) - r3)      # d_g G_ab
+    g2 = c * (2 * np.einsum("ab,...gd->...abgd", _I3, i2) - r4)   # d_g d_d G_ab
     l0 = -i2 / (4 * np.pi)                                       # lap G
     l1 = -i3 / (4 * np.pi)                                       # d_g lap G
     l2 = -i4 / (4 * np.pi)                                       # d_g d_d lap G
     a2 = a * a
-    b5 = SYM5
-    blk = np.zeros((11, 11))
-    blk[:3, :3] = g0 + a2 / 3 * l0
     # source derivative d' = -d on functions of r - r'
-    ut = -0.5 * np.einsum("dgb,abg->ad", LEVI, g1 + a2 / 6 * l1)
-    us = -np.einsum("cbg,abg->ac", b5, g1 + (a2 / 10 + a2 / 6) * l1)
-    of = 0.5 * np.einsum("dga,abg->db", LEVI, g1 + a2 / 6 * l1)
-    ot = -0.25 * np.einsum("dga,eHb,abgH->de", LEVI, LEVI, g2)
-    os_ = -0.5 * np.einsum("dga,cbH,abgH->dc", LEVI, b5, g2 + a2 / 10 * l2)
-    ef = np.einsum("cag,abg->cb", b5, g1 + (a2 / 10 + a2 / 6) * l1)
-    et = -0.5 * np.einsum("cag,eHb,abgH->ce", b5, LEVI, g2 + a2 / 10 * l2)
-    es = -np.einsum("cag,eHb,abgH->ce", b5, b5, g2 + a2 / 5 * l2)
-    blk[:3, 3:6], blk[:3, 6:] = ut, us
-    blk[3:6, :3], blk[3:6, 3:6], blk[3:6, 6:] = of, ot, os_
-    blk[6:, :3], blk[6:, 3:6], blk[6:, 6:] = ef, et, es
-    return blk
+    f1 = (g1 + a2 / 6 * l1).reshape(-1, 27)
+    f1s = (g1 + (a2 / 10 + a2 / 6) * l1).reshape(-1, 27)
+    f2 = (g2 + a2 / 10 * l2).reshape(-1, 81)
+    blk = np.zeros((f1.shape[0], 11, 11))
+    blk[:, :3, :3] = (g0 + a2 / 3 * l0).reshape(-1, 3, 3)
+    blk[:, :3, 3:6] = (f1 @ _UT).reshape(-1, 3, 3)
+    blk[:, :3, 6:] = (f1s @ _US).reshape(-1, 3, 5)
+    blk[:, 3:6, :3] = (f1 @ _OF).reshape(-1, 3, 3)
+    blk[:, 3:6, 3:6] = (g2.reshape(-1, 81) @ _OT).reshape(-1, 3, 3)
+    blk[:, 3:6, 6:] = (f2 @ _OS).reshape(-1, 3, 5)
+    blk[:, 6:, :3] = (f1s @ _EF).reshape(-1, 5, 3)
+    blk[:, 6:, 3:6] = (f2 @ _ET).reshape(-1, 5, 3)
+    blk[:, 6:, 6:] = ((g2 + a2 / 5 * l2).reshape(-1, 81) @ _ES).reshape(-1, 5, 5)
+    return blk.reshape(lead + (11, 11))
 
 
 def self_block(a=A_RADIUS):

@@ -91,6 +91,110 @@ def _solve4(m, rhs):
 
 
 @njit(cache=True)
+def source_data(k, xp, h, nwall, data, tdat):
+    """Wall data -G0(wall; x') and its x' derivatives, per wall (into data, tdat).
+
+    ``data[nd, row, b]``: rows (w_n, w_l) at x = 0, then at x = h (two walls),
+    columns b = n, l of the unit force; ``tdat[nd, wall]`` the toroidal data.
+    nd = 0..3 is the order of the x' derivative.  The data are (alpha + beta s)
+    exp(-k s), s the distance to the wall (docs/walls.md §1).
+    """
+    ew0 = math.exp(-k * xp)
+    al_nn = 0.25 / k
+    al_tt = 0.5 / k
+    for nd in range(4):
+        # wall 0 (s = x', d/dx' = d/ds): -i k s (x_w - x') = +i k x'
+        f_nn = _dpoly_exp(nd, -k, al_nn, 0.25, xp) * ew0
+        f_ll = _dpoly_exp(nd, -k, al_nn, -0.25, xp) * ew0
+        f_nl = _dpoly_exp(nd, -k, 0.0, 1.0, xp) * ew0 * 0.25j
+        f_tt = _dpoly_exp(nd, -k, al_tt, 0.0, xp) * ew0
+        data[nd, 0, 0] = -f_nn
+        data[nd, 0, 1] = -f_nl
+        data[nd, 1, 0] = -f_nl
+        data[nd, 1, 1] = -f_ll
+        tdat[nd, 0] = -f_tt
+        if nwall == 2:
+            # wall h (s = h - x', d/dx' = -d/ds): -i k (h - x')
+            y = h - xp
+            ewh = math.exp(-k * y)
+            sg = (-1.0) ** nd
+            g_nn = sg * _dpoly_exp(nd, -k, al_nn, 0.25, y) * ewh
+            g_ll = sg * _dpoly_exp(nd, -k, al_nn, -0.25, y) * ewh
+            g_nl = sg * _dpoly_exp(nd, -k, 0.0, 1.0, y) * ewh * -0.25j
+            g_tt = sg * _dpoly_exp(nd, -k, al_tt, 0.0, y) * ewh
+            data[nd, 2, 0] = -g_nn
+            data[nd, 2, 1] = -g_nl
+            data[nd, 3, 0] = -g_nl
+            data[nd, 3, 1] = -g_ll
+            tdat[nd, 1] = -g_tt
+
+
+@njit(cache=True)
+def slit_matrix(k, h):
+    """The 4 x 4 poloidal system: rows (w_n, w_l) at x = 0 and x = h, columns (A, B, C, D)."""
+    ik = 1j / k
+    ekh = math.exp(-k * h)
+    bm = np.zeros((4, 4), dtype=np.complex128)
+    bm[0, 0] = ekh
+    bm[0, 2] = 1.0
+    bm[1, 0] = 1j * ekh
+    bm[1, 1] = ik * ekh
+    bm[1, 2] = -1j
+    bm[1, 3] = ik
+    bm[2, 0] = 1.0
+    bm[2, 1] = h
+    bm[2, 2] = ekh
+    bm[2, 3] = h * ekh
+    bm[3, 0] = 1j
+    bm[3, 1] = 1j * (h + 1.0 / k)
+    bm[3, 2] = -1j * ekh
+    bm[3, 3] = ik * (1.0 - k * h) * ekh
+    return bm
+
+
+@njit(cache=True)
+def slit_basis(k, x, h, phi):
+    """x derivatives 0..4 of the poloidal basis (e^{k(x-h)}, x e^{k(x-h)}, e^{-kx}, x e^{-kx})."""
+    e1 = math.exp(k * (x - h))
+    e2 = math.exp(-k * x)
+    for m in range(5):
+        phi[m, 0] = _dpoly_exp(m, k, 1.0, 0.0, x) * e1
+        phi[m, 1] = _dpoly_exp(m, k, 0.0, 1.0, x) * e1
+        phi[m, 2] = _dpoly_exp(m, -k, 1.0, 0.0, x) * e2
+        phi[m, 3] = _dpoly_exp(m, -k, 0.0, 1.0, x) * e2
+
+
+@njit(cache=True)
+def slit_toroidal(k, x, h, m):
+    """m-th x derivatives of sinh k(h-x)/sinh kh and sinh kx/sinh kh: (t1, t2).
+
+    For kh >= 30 written with decaying exponentials only (no overflow).
+    """
+    u = k * h
+    if u < 30.0:
+        sh = math.sinh(u)
+        if m % 2 == 0:
+            t1 = math.sinh(k * (h - x)) / sh
+            t2 = math.sinh(k * x) / sh
+        else:
+            t1 = math.cosh(k * (h - x)) / sh
+            t2 = math.cosh(k * x) / sh
+    else:
+        den = 1.0 - math.exp(-2.0 * u)
+        ep = math.exp(-k * x)
+        em = math.exp(k * (x - 2.0 * h))
+        fp = math.exp(k * (x - h))
+        fm = math.exp(-k * (x + h))
+        if m % 2 == 0:
+            t1 = (ep - em) / den
+            t2 = (fp - fm) / den
+        else:
+            t1 = (ep + em) / den
+            t2 = (fp + fm) / den
+    return t1 * (-k) ** m, t2 * k ** m
+
+
+@njit(cache=True)
 def wall_jet(k, x, xp, h, mode):
     """Derivatives d^m/dx^m d^n/dx'^n of the wall part W(k; x, x'), m, n = 0..3.
 
@@ -108,72 +212,17 @@ def wall_jet(k, x, xp, h, mode):
     """
     jet = np.zeros((4, 4, 3, 3), dtype=np.complex128)
     ik = 1j / k
-    # --- source data: -G0(wall - x') and its x' derivatives, per wall -------
-    # entries (alpha, beta) of (alpha + beta s) exp(-k s), s = distance to wall
-    # wall 0: s = x' ; wall h: s = h - x' (d/dx' = -d/ds)
-    ew0 = math.exp(-k * xp)
     nwall = 1 if mode == MODE_LOWER else 2
-    # coefficients [nn, ll, nl, tt] as (alpha, beta)
-    al = np.array([0.25 / k, 0.25 / k, 0.0, 0.5 / k])
-    be0 = np.array([0.25, -0.25, 0.0, 0.0])
-    be_nl0 = 0.25j   # wall 0: -i k s (x_w - x') = +i k x'
-    be_nlh = -0.25j  # wall h: -i k (h - x')
-    data = np.zeros((4, 4, 3), dtype=np.complex128)  # [n_deriv, row, col b]
+    data = np.zeros((4, 4, 2), dtype=np.complex128)  # [n_deriv, row, col b]
     tdat = np.zeros((4, 2), dtype=np.complex128)     # toroidal data per wall
-    for nd in range(4):
-        # wall 0 (s = x', d/dx' = d/ds)
-        f_nn = _dpoly_exp(nd, -k, al[0], be0[0], xp) * ew0
-        f_ll = _dpoly_exp(nd, -k, al[1], be0[1], xp) * ew0
-        f_nl = _dpoly_exp(nd, -k, 0.0, 1.0, xp) * ew0 * be_nl0
-        f_tt = _dpoly_exp(nd, -k, al[3], 0.0, xp) * ew0
-        data[nd, 0, 0] = -f_nn
-        data[nd, 0, 1] = -f_nl
-        data[nd, 1, 0] = -f_nl
-        data[nd, 1, 1] = -f_ll
-        tdat[nd, 0] = -f_tt
-        if nwall == 2:
-            y = h - xp
-            ewh = math.exp(-k * y)
-            sg = (-1.0) ** nd
-            g_nn = sg * _dpoly_exp(nd, -k, al[0], be0[0], y) * ewh
-            g_ll = sg * _dpoly_exp(nd, -k, al[1], be0[1], y) * ewh
-            g_nl = sg * _dpoly_exp(nd, -k, 0.0, 1.0, y) * ewh * be_nlh
-            g_tt = sg * _dpoly_exp(nd, -k, al[3], 0.0, y) * ewh
-            data[nd, 2, 0] = -g_nn
-            data[nd, 2, 1] = -g_nl
-            data[nd, 3, 0] = -g_nl
-            data[nd, 3, 1] = -g_ll
-            tdat[nd, 1] = -g_tt
-    # --- field basis derivatives, orders 0..4 ----------------------------
-    e2 = math.exp(-k * x)
+    source_data(k, xp, h, nwall, data, tdat)
     if nwall == 2:
-        ekh = math.exp(-k * h)
-        e1 = math.exp(k * (x - h))
-        bm = np.zeros((4, 4), dtype=np.complex128)
-        bm[0, 0] = ekh
-        bm[0, 2] = 1.0
-        bm[1, 0] = 1j * ekh
-        bm[1, 1] = ik * ekh
-        bm[1, 2] = -1j
-        bm[1, 3] = ik
-        bm[2, 0] = 1.0
-        bm[2, 1] = h
-        bm[2, 2] = ekh
-        bm[2, 3] = h * ekh
-        bm[3, 0] = 1j
-        bm[3, 1] = 1j * (h + 1.0 / k)
-        bm[3, 2] = -1j * ekh
-        bm[3, 3] = ik * (1.0 - k * h) * ekh
         phi = np.zeros((5, 4), dtype=np.complex128)
-        for m in range(5):
-            phi[m, 0] = _dpoly_exp(m, k, 1.0, 0.0, x) * e1
-            phi[m, 1] = _dpoly_exp(m, k, 0.0, 1.0, x) * e1
-            phi[m, 2] = _dpoly_exp(m, -k, 1.0, 0.0, x) * e2
-            phi[m, 3] = _dpoly_exp(m, -k, 0.0, 1.0, x) * e2
+        slit_basis(k, x, h, phi)
         rhs = np.empty((4, 8), dtype=np.complex128)
         for nd in range(4):
-            rhs[:, 2 * nd:2 * nd + 2] = data[nd, :, :2]
-        coef = _solve4(bm, rhs)  # (4, 8): columns (nd, b)
+            rhs[:, 2 * nd:2 * nd + 2] = data[nd]
+        coef = _solve4(slit_matrix(k, h), rhs)  # (4, 8): columns (nd, b)
         for nd in range(4):
             for m in range(4):
                 for b in range(2):
@@ -184,34 +233,12 @@ def wall_jet(k, x, xp, h, mode):
                         wl += phi[m + 1, i] * coef[i, 2 * nd + b]
                     jet[m, nd, 0, b] = wn
                     jet[m, nd, 1, b] = ik * wl
-        # toroidal: sinh k(h-x)/sinh kh and sinh kx/sinh kh, derivatives
-        u = k * h
         for m in range(4):
-            if u < 30.0:
-                sh = math.sinh(u)
-                if m % 2 == 0:
-                    t1 = math.sinh(k * (h - x)) / sh
-                    t2 = math.sinh(k * x) / sh
-                else:
-                    t1 = math.cosh(k * (h - x)) / sh
-                    t2 = math.cosh(k * x) / sh
-            else:
-                den = 1.0 - math.exp(-2.0 * u)
-                ep = math.exp(-k * x)
-                em = math.exp(k * (x - 2.0 * h))
-                fp = math.exp(k * (x - h))
-                fm = math.exp(-k * (x + h))
-                if m % 2 == 0:
-                    t1 = (ep - em) / den
-                    t2 = (fp - fm) / den
-                else:
-                    t1 = (ep + em) / den
-                    t2 = (fp + fm) / den
-            t1 *= (-k) ** m
-            t2 *= k ** m
+            t1, t2 = slit_toroidal(k, x, h, m)
             for nd in range(4):
                 jet[m, nd, 2, 2] = tdat[nd, 0] * t1 + tdat[nd, 1] * t2
     else:
+        e2 = math.exp(-k * x)
         # single wall at 0: w_n = (C + D x) e^{-kx}; rows w_n(0), w_l(0)
         for nd in range(4):
             for b in range(2):
@@ -377,29 +404,49 @@ _HARM_PHASE = (1j ** _HARM)[None, :] * np.exp(-1j * _HARM[None, :] * _PHIS[:, No
 _HARM_PHASE0 = np.where(_HARM[None, :] == 0, 1.0 + 0j, 0j) * np.ones((N_PHI, 1))
 
 
-def bessel_0_to_4(z):
-    """J_0..J_4 at z >= 0, shape (5, len(z)).
-
-    j0/j1 from scipy (Cephes), then forward recurrence J_{n+1} = (2n/z) J_n - J_{n-1}
-    where it is stable (z >= 5 > n); the power series (Abramowitz & Stegun 9.1.10,
-    24 terms) for z < 5.
-    """
-    z = np.asarray(z, dtype=float)
-    out = np.empty((5, z.size))
-    out[0], out[1] = j0(z), j1(z)
-    big = z >= 5.0
-    zb = z[big]
-    for n in range(1, 4):
-        out[n + 1, big] = (2 * n / zb) * out[n, big] - out[n - 1, big]
-    zs = 0.5 * z[~big]
-    for n in range(2, 5):
-        term = zs**n / math.factorial(n)
-        acc = term.copy()
-        for k in range(1, 24):
-            term = -term * zs * zs / (k * (k + n))
-            acc += term
-        out[n, ~big] = acc
+@njit(cache=True)
+def bessel_table(nmax, z, j0z, j1z):
+    """J_0..J_nmax at z >= 0: (nmax + 1, nz).  Forward recurrence from J_0, J_1 (given)
+    where z > nmax (stable there), Miller's backward recurrence normalised by
+    J_0 + 2 sum J_2k = 1 below (Abramowitz & Stegun 9.1.27, 9.1.46)."""
+    out = np.zeros((nmax + 1, z.size))
+    start = 2 * ((nmax + 12 + int(math.sqrt(40.0 * (nmax + 1)))) // 2)
+    for i in range(z.size):
+        zi = z[i]
+        if zi == 0.0:
+            out[0, i] = 1.0
+            continue
+        if zi > nmax:
+            out[0, i] = j0z[i]
+            if nmax >= 1:
+                out[1, i] = j1z[i]
+            for n in range(1, nmax):
+                out[n + 1, i] = (2.0 * n / zi) * out[n, i] - out[n - 1, i]
+            continue
+        fp, f = 0.0, 1e-280
+        norm = 0.0
+        for n in range(start, 0, -1):
+            fm = (2.0 * n / zi) * f - fp
+            fp, f = f, fm
+            if n - 1 <= nmax:
+                out[n - 1, i] = f
+            if (n - 1) % 2 == 0:
+                norm += 2.0 * f if n - 1 > 0 else f
+            if abs(f) > 1e250:
+                f *= 1e-250
+                fp *= 1e-250
+                norm *= 1e-250
+                for m in range(n - 1, nmax + 1):
+                    out[m, i] *= 1e-250
+        for n in range(nmax + 1):
+            out[n, i] /= norm
     return out
+
+
+def bessel_0_to_4(z):
+    """J_0..J_4 at z >= 0, shape (5, len(z)): :func:`bessel_table` on scipy's j0, j1 (Cephes)."""
+    z = np.ascontiguousarray(z, dtype=float).ravel()
+    return bessel_table(MAX_HARMONIC, z, j0(z), j1(z))
 
 
 def k_nodes(s_min, rho, h, order=12, tol_scale=1.0):

@@ -19,21 +19,18 @@ import numpy as np
 
 from chainslit.hydro import greens
 from chainslit.hydro.fts import A_RADIUS, rpy_pair_block, self_block
+from chainslit.hydro.slitchain import slit_wall_blocks
 
 WALLS = ("none", "slit", "superposition")
 
 
-def _wall_part(xi, xj, dy, dz, h, walls, quad_scale):
-    if walls == "slit":
-        return greens.wall_block(xi, xj, dy, dz, h, greens.MODE_SLIT,
-                                 tol_scale=quad_scale)[0]
-    if walls == "superposition":
-        low = greens.wall_block(xi, xj, dy, dz, math.inf, greens.MODE_LOWER,
-                                tol_scale=quad_scale)[0]
-        if not math.isfinite(h):
-            return low
-        return low + greens.wall_block_upper(xi, xj, dy, dz, h, tol_scale=quad_scale)[0]
-    raise ValueError(f"walls must be one of {WALLS}, got {walls!r}")
+def _superposed_wall(xi, xj, dy, dz, h, quad_scale):
+    """Both single-wall parts added independently (h = inf: the lower wall only)."""
+    low = greens.wall_block(xi, xj, dy, dz, math.inf, greens.MODE_LOWER,
+                            tol_scale=quad_scale)[0]
+    if not math.isfinite(h):
+        return low
+    return low + greens.wall_block_upper(xi, xj, dy, dz, h, tol_scale=quad_scale)[0]
 
 
 def grand_mobility(centres, h, walls="slit", quad_scale=1.0, a=A_RADIUS):
@@ -42,29 +39,31 @@ def grand_mobility(centres, h, walls="slit", quad_scale=1.0, a=A_RADIUS):
     ``h`` is the wall separation (ignored for ``walls="none"``; math.inf with
     ``"superposition"`` keeps only the lower wall).  Wall parts are exact to the
     k-quadrature accuracy (~1e-12 relative); ``quad_scale`` > 1 refines it.
+    Two walls: all pairs on one shared k rule (chainslit.hydro.slitchain).
     """
-    centres = np.asarray(centres, dtype=float)
-    n = len(centres)
-    m = np.zeros((11 * n, 11 * n))
-    use_walls = walls != "none" and not (walls == "slit" and not math.isfinite(h))
     if walls not in WALLS:
         raise ValueError(f"walls must be one of {WALLS}, got {walls!r}")
-    for i in range(n):
-        si = slice(11 * i, 11 * i + 11)
-        m[si, si] = self_block(a)
-        if use_walls:
-            xi = centres[i, 0]
-            m[si, si] += _wall_part(xi, xi, 0.0, 0.0, h, walls, quad_scale)
-        for j in range(i + 1, n):
-            sj = slice(11 * j, 11 * j + 11)
-            r = centres[i] - centres[j]
-            blk = rpy_pair_block(r, a)
-            if use_walls:
-                blk = blk + _wall_part(centres[i, 0], centres[j, 0], r[1], r[2],
-                                       h, walls, quad_scale)
-            m[si, sj] = blk
-            m[sj, si] = blk.T  # reciprocity, W(r, r') = W(r', r)^T
-    return m
+    centres = np.asarray(centres, dtype=float)
+    n = len(centres)
+    m = np.zeros((n, 11, n, 11))
+    idx = np.arange(n)
+    m[idx, :, idx, :] = self_block(a)
+    if n > 1:
+        pi, pj = np.triu_indices(n, 1)
+        blk = rpy_pair_block(centres[pi] - centres[pj], a)
+        m[pi, :, pj, :] = blk
+        m[pj, :, pi, :] = np.swapaxes(blk, 1, 2)   # reciprocity, W(r, r') = W(r', r)^T
+    if walls == "slit" and math.isfinite(h):
+        m += slit_wall_blocks(centres, h, a, quad_scale).transpose(0, 2, 1, 3)
+    elif walls == "superposition":
+        for i in range(n):
+            for j in range(i, n):
+                r = centres[i] - centres[j]
+                blk = _superposed_wall(centres[i, 0], centres[j, 0], r[1], r[2], h, quad_scale)
+                m[i, :, j, :] += blk
+                if j > i:
+                    m[j, :, i, :] += blk.T
+    return m.reshape(11 * n, 11 * n)
 
 
 @functools.lru_cache(maxsize=4096)

@@ -38,6 +38,7 @@ from scipy.special import j0, j1, jv
 
 from chainslit.hydro import multipole as mp
 from chainslit.hydro.fts import A_RADIUS
+from chainslit.hydro.greens import bessel_table
 
 TARGET_TERMS = (("lo", "E", 0), ("lo", "X", 0), ("hi", "E", 0), ("hi", "X", 0),
                 ("lo", "E", 1), ("lo", "X", 1), ("hi", "E", 1), ("hi", "X", 1),
@@ -195,45 +196,6 @@ def wall_response_columns(k, h, two_walls, rows, cols):
         for i in range(nsel):
             res[j, i] = full[rows[i], cols[i]]
     return res
-
-
-@njit(cache=True)
-def bessel_table(nmax, z, j0z, j1z):
-    """J_0..J_nmax at z >= 0: (nmax + 1, nz).  Forward recurrence from J_0, J_1 (given)
-    where z > nmax (stable there), Miller's backward recurrence normalised by
-    J_0 + 2 sum J_2k = 1 below (Abramowitz & Stegun 9.1.27, 9.1.46)."""
-    out = np.zeros((nmax + 1, z.size))
-    start = 2 * ((nmax + 12 + int(math.sqrt(40.0 * (nmax + 1)))) // 2)
-    for i in range(z.size):
-        zi = z[i]
-        if zi == 0.0:
-            out[0, i] = 1.0
-            continue
-        if zi > nmax:
-            out[0, i] = j0z[i]
-            if nmax >= 1:
-                out[1, i] = j1z[i]
-            for n in range(1, nmax):
-                out[n + 1, i] = (2.0 * n / zi) * out[n, i] - out[n - 1, i]
-            continue
-        fp, f = 0.0, 1e-280
-        norm = 0.0
-        for n in range(start, 0, -1):
-            fm = (2.0 * n / zi) * f - fp
-            fp, f = f, fm
-            if n - 1 <= nmax:
-                out[n - 1, i] = f
-            if (n - 1) % 2 == 0:
-                norm += 2.0 * f if n - 1 > 0 else f
-            if abs(f) > 1e250:
-                f *= 1e-250
-                fp *= 1e-250
-                norm *= 1e-250
-                for m in range(n - 1, nmax + 1):
-                    out[m, i] *= 1e-250
-        for n in range(nmax + 1):
-            out[n, i] /= norm
-    return out
 
 
 @njit(cache=True)
