@@ -69,7 +69,8 @@ def reference_per_call(n, h, cs, L):
 
 
 def old_tree_per_call(tree, n, h, L, m, seed=1):
-    """ms per call of slit-multipole L in the checkout ``tree`` (subprocess, same configs)."""
+    """ms per call (slit-fts, slit-multipole L) in the checkout ``tree`` (subprocess, same
+    configs)."""
     with tempfile.TemporaryDirectory() as tmp:
         os.symlink(Path(tree).resolve() / "engine", Path(tmp) / "chainslit")
         env = dict(os.environ, PYTHONPATH=tmp)
@@ -86,13 +87,14 @@ def main(argv=None):
     parser.add_argument("--out", default=None)
     parser.add_argument("--old-tree", default=None, help="checkout of an earlier commit to time")
     parser.add_argument("--one", nargs=5, default=None, metavar=("N", "H", "L", "M", "SEED"),
-                        help="print the ms per call of slit-multipole L on M configurations "
-                             "(as JSON; what --old-tree runs in the other checkout)")
+                        help="print the ms per call of slit-fts and slit-multipole L on M "
+                             "configurations (as JSON; what --old-tree runs in the other checkout)")
     args = parser.parse_args(argv)
     if args.one:
         n, h, L, m = int(args.one[0]), float(args.one[1]), int(args.one[2]), int(args.one[3])
         cs = configs(n, h, m, int(args.one[4]))
-        print(json.dumps(1e3 * per_call(n, h, cs, "slit-multipole", L=L)))
+        print(json.dumps([1e3 * per_call(n, h, cs, "slit-fts"),
+                          1e3 * per_call(n, h, cs, "slit-multipole", L=L)]))
         return 0
     if args.rounds < 1 or args.configs < 1:
         raise ValueError(f"--rounds and --configs must be >= 1, got {args.rounds}, {args.configs}")
@@ -105,24 +107,28 @@ def main(argv=None):
             fast = per_call(n, h, cs, "slit-multipole", L=L)
             ref = reference_per_call(n, h, cs[:REFERENCE_CONFIGS], L) if r == 1 else None
             old = (old_tree_per_call(args.old_tree, n, h, L, args.configs, r)
-                   if args.old_tree else None)
+                   if args.old_tree else (None, None))
             got.append((fts, fast, ref, old))
-            per_round.append((n, h, L, r, fts * 1e3, fast * 1e3, old))
+            per_round.append((n, h, L, r, fts * 1e3, fast * 1e3, *old))
         fts = min(g[0] for g in got)
         fast = min(g[1] for g in got)
         ref = got[0][2]
-        old = min(g[3] for g in got) if args.old_tree else None
-        rows.append((n, h, L, fts * 1e3, fast * 1e3, ref * 1e3, old))
+        old_fts, old = ((min(g[3][0] for g in got), min(g[3][1] for g in got))
+                        if args.old_tree else (None, None))
+        rows.append((n, h, L, fts * 1e3, fast * 1e3, ref * 1e3, old_fts, old))
         print(f"N={n} H={h:g} L={L}: slit-fts {fts * 1e3:.2f} ms, slit-multipole {fast * 1e3:.2f} "
               f"ms ({fast / fts:.2f}x slit-fts), per-k reference {ref * 1e3:.1f} ms, earlier "
-              f"engine {old if old is None else f'{old:.1f} ms'}", flush=True)
+              f"engine {old if old is None else f'{old_fts:.2f} / {old:.1f} ms'}", flush=True)
+
+    def earlier(value, now):
+        return "– | –" if value is None else f"{value:.2f} | {value / now:.1f}×"
+
     lines = ["| N | H/d | L | slit-fts (ms) | slit-multipole (ms) | ÷ slit-fts | per-k reference "
-             "(ms) | earlier engine (ms) | speed-up vs earlier |",
-             "|---|---|---|---|---|---|---|---|---|"]
+             "(ms) | earlier slit-fts (ms) | speed-up | earlier slit-multipole (ms) | speed-up |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
     lines += [f"| {n} | {h:g} | {L} | {a:.2f} | {b:.2f} | {b / a:.2f} | {c:.1f} | "
-              + ("–" if d is None else f"{d:.1f}") + " | "
-              + ("–" if d is None else f"{d / b:.1f}×") + " |"
-              for n, h, L, a, b, c, d in rows]
+              f"{earlier(e, a)} | {earlier(d, b)} |"
+              for n, h, L, a, b, c, e, d in rows]
     text = "\n".join(lines) + "\n"
     print(text)
     if args.out:
@@ -132,7 +138,7 @@ def main(argv=None):
         with open(out / "multipole_speed.csv", "w", newline="") as f:
             w = csv.writer(f)
             w.writerow(["n", "h", "L", "round", "slit_fts_ms", "slit_multipole_ms",
-                        "earlier_engine_ms"])
+                        "earlier_slit_fts_ms", "earlier_slit_multipole_ms"])
             w.writerows(per_round)
     return 0
 

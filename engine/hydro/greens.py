@@ -165,33 +165,31 @@ def slit_basis(k, x, h, phi):
 
 
 @njit(cache=True)
-def slit_toroidal(k, x, h, m):
-    """m-th x derivatives of sinh k(h-x)/sinh kh and sinh kx/sinh kh: (t1, t2).
+def slit_toroidal(k, x, h, tor):
+    """x derivatives m = 0..3 of sinh k(h-x)/sinh kh and sinh kx/sinh kh: tor[m] = (t1, t2).
 
     For kh >= 30 written with decaying exponentials only (no overflow).
     """
     u = k * h
     if u < 30.0:
         sh = math.sinh(u)
-        if m % 2 == 0:
-            t1 = math.sinh(k * (h - x)) / sh
-            t2 = math.sinh(k * x) / sh
-        else:
-            t1 = math.cosh(k * (h - x)) / sh
-            t2 = math.cosh(k * x) / sh
+        even1, even2 = math.sinh(k * (h - x)) / sh, math.sinh(k * x) / sh
+        odd1, odd2 = math.cosh(k * (h - x)) / sh, math.cosh(k * x) / sh
     else:
         den = 1.0 - math.exp(-2.0 * u)
         ep = math.exp(-k * x)
         em = math.exp(k * (x - 2.0 * h))
         fp = math.exp(k * (x - h))
         fm = math.exp(-k * (x + h))
+        even1, even2 = (ep - em) / den, (fp - fm) / den
+        odd1, odd2 = (ep + em) / den, (fp + fm) / den
+    km = 1.0
+    for m in range(4):
         if m % 2 == 0:
-            t1 = (ep - em) / den
-            t2 = (fp - fm) / den
+            tor[m, 0], tor[m, 1] = even1 * km, even2 * km
         else:
-            t1 = (ep + em) / den
-            t2 = (fp + fm) / den
-    return t1 * (-k) ** m, t2 * k ** m
+            tor[m, 0], tor[m, 1] = -odd1 * km, odd2 * km
+        km *= k
 
 
 @njit(cache=True)
@@ -233,10 +231,11 @@ def wall_jet(k, x, xp, h, mode):
                         wl += phi[m + 1, i] * coef[i, 2 * nd + b]
                     jet[m, nd, 0, b] = wn
                     jet[m, nd, 1, b] = ik * wl
+        tor = np.empty((4, 2))
+        slit_toroidal(k, x, h, tor)
         for m in range(4):
-            t1, t2 = slit_toroidal(k, x, h, m)
             for nd in range(4):
-                jet[m, nd, 2, 2] = tdat[nd, 0] * t1 + tdat[nd, 1] * t2
+                jet[m, nd, 2, 2] = tdat[nd, 0] * tor[m, 0] + tdat[nd, 1] * tor[m, 1]
     else:
         e2 = math.exp(-k * x)
         # single wall at 0: w_n = (C + D x) e^{-kx}; rows w_n(0), w_l(0)

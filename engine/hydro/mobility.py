@@ -19,7 +19,7 @@ import numpy as np
 
 from chainslit.hydro import greens
 from chainslit.hydro.fts import A_RADIUS, rpy_pair_block, self_block
-from chainslit.hydro.slitchain import slit_wall_blocks
+from chainslit.hydro.slitchain import lower_wall_self_block, slit_wall_blocks
 
 WALLS = ("none", "slit", "superposition")
 
@@ -75,6 +75,9 @@ def single_wall_fts_resistance(height, quad_scale=1.0, a=A_RADIUS):
     subtracts before adding the exact near field (Durlofsky et al. 1987;
     Cichocki et al., J. Chem. Phys. 112:2548, 2000).
     """
-    mob = self_block(a) + greens.wall_block(height, height, 0.0, 0.0, math.inf,
-                                            greens.MODE_LOWER, tol_scale=quad_scale)[0]
-    return np.linalg.inv(mob)
+    if quad_scale == 1.0:      # the exact Gauss–Laguerre rule, factored sums
+        wall = lower_wall_self_block(height, a)
+    else:
+        wall = greens.wall_block(height, height, 0.0, 0.0, math.inf, greens.MODE_LOWER,
+                                 tol_scale=quad_scale)[0]
+    return np.linalg.inv(self_block(a) + wall)

@@ -73,8 +73,8 @@ def _part(v, sig):
 
 
 @njit(cache=True)
-def _pair_harmonics(knodes, weight, nmax, ncut, xs, pi, pj, h, a, sym5, levi, even, odd, pol_cols,
-                    tor_cols, sig):
+def _pair_harmonics(knodes, weight, nmax, ncut, xs, pi, pj, h, two, a, sym5, levi, even, odd,
+                    pol_cols, tor_cols, sig):
     """Harmonics sum_k weight[p, n, k] x_p(k) of every pair's real local block (compact,
     N_EVEN + N_ODD entries): (npair, nmax + 1 <= 5, 61).
 
@@ -94,46 +94,76 @@ def _pair_harmonics(knodes, weight, nmax, ncut, xs, pi, pj, h, a, sym5, levi, ev
     phi = np.zeros((5, 4), dtype=np.complex128)
     rhs = np.empty((4, 8 * nsph), dtype=np.complex128)
     tor = np.empty((4, 2))
+    ose = np.empty((6, 8), dtype=np.complex128)
+    ofe = np.empty((6, 8), dtype=np.complex128)
+    oso = np.empty((5, 4), dtype=np.complex128)
+    ofo = np.empty((5, 4), dtype=np.complex128)
+    cacc = np.empty((4, 6), dtype=np.complex128)
+    facc = np.empty(4, dtype=np.complex128)
     for j in range(nk):
         k = knodes[j]
         ik = 1j / k
         opf = greens.fts_operator(k, a, 1.0, sym5, levi)
         ops = greens.fts_operator(k, a, -1.0, sym5, levi)
         for s in range(nsph):
-            greens.source_data(k, xs[s], h, 2, data, tdat[s])
+            greens.source_data(k, xs[s], h, 2 if two else 1, data, tdat[s])
             for nd in range(4):
                 rhs[:, 8 * s + 2 * nd:8 * s + 2 * nd + 2] = data[nd]
-        coef = greens._solve4(greens.slit_matrix(k, h), rhs)  # (4 basis, 8 nsph)
+        if two:
+            coef = greens._solve4(greens.slit_matrix(k, h), rhs)  # (4 basis, 8 nsph)
+        else:
+            # one wall: w_n = (C + D x) e^{-kx}, C = w_n(0), D = (k/i) w_l(0) + k C
+            # (greens.wall_jet); the upper-wall basis functions are absent
+            coef = np.zeros((4, 8 * nsph), dtype=np.complex128)
+            coef[2] = rhs[0]
+            coef[3] = rhs[1] / ik + k * rhs[0]
+        # the operators on the compact rows/columns (most entries vanish structurally)
+        for r in range(6):
+            for q in range(8):
+                ose[r, q] = ops[even[r], pol_cols[q]]
+            for m in range(4):
+                ofe[r, 2 * m] = opf[even[r], pol_cols[2 * m]]
+                ofe[r, 2 * m + 1] = opf[even[r], pol_cols[2 * m + 1]] * ik   # w_l rows
+        for r in range(5):
+            for q in range(4):
+                oso[r, q] = ops[odd[r], tor_cols[q]]
+                ofo[r, q] = opf[odd[r], tor_cols[q]]
         for s in range(nsph):
+            cacc[:, :] = 0j
+            for r in range(6):
+                for q in range(8):
+                    v = ose[r, q]
+                    if v != 0:
+                        for c in range(4):
+                            cacc[c, r] += coef[c, 8 * s + q] * v
             for c in range(4):
                 for r in range(6):
-                    acc = 0j
-                    for q in range(8):
-                        acc += coef[c, 8 * s + q] * ops[even[r], pol_cols[q]]
-                    fb[s, c, r] = _part(acc, sig[even[r]])
+                    fb[s, c, r] = _part(cacc[c, r], sig[even[r]])
             for w in range(2):
                 for r in range(5):
                     acc = 0j
                     for q in range(4):
-                        acc += tdat[s, q, w] * ops[odd[r], tor_cols[q]]
+                        acc += tdat[s, q, w] * oso[r, q]
                     tb[s, w, r] = _part(acc, sig[odd[r]])
             greens.slit_basis(k, xs[s], h, phi)
-            # poloidal jet rows 2m (w_n) and 2m + 1 (w_l = (i/k) d w_n/dx) on the basis
+            # poloidal jet row t: w_n^(m) (t = 2m) or w_l^(m) = (i/k) w_n^(m+1) (t = 2m + 1)
             for r in range(6):
+                facc[:] = 0j
+                for t in range(8):
+                    v = ofe[r, t]
+                    if v != 0:
+                        row = t // 2 + t % 2
+                        for c in range(4):
+                            facc[c] += v * phi[row, c]
                 for c in range(4):
-                    acc = 0j
-                    for m in range(4):
-                        acc += opf[even[r], pol_cols[2 * m]] * phi[m, c]
-                        acc += opf[even[r], pol_cols[2 * m + 1]] * ik * phi[m + 1, c]
-                    fa[s, r, c] = _part(acc, sig[even[r]])
-            for m in range(4):
-                tor[m, 0], tor[m, 1] = greens.slit_toroidal(k, xs[s], h, m)
+                    fa[s, r, c] = _part(facc[c], sig[even[r]])
+            greens.slit_toroidal(k, xs[s], h, tor)
             for r in range(5):
                 a0 = 0j
                 a1 = 0j
                 for m in range(4):
-                    a0 += opf[odd[r], tor_cols[m]] * tor[m, 0]
-                    a1 += opf[odd[r], tor_cols[m]] * tor[m, 1]
+                    a0 += ofo[r, m] * tor[m, 0]
+                    a1 += ofo[r, m] * tor[m, 1]
                 ta[s, r, 0] = _part(a0, sig[odd[r]])
                 ta[s, r, 1] = _part(a1, sig[odd[r]])
         for p in range(npair):
@@ -245,7 +275,7 @@ def slit_wall_blocks(centres, h, a=A_RADIUS, tol_scale=1.0):
     ncut = np.searchsorted(nodes, KMAX_DECAYS / s_pair, side="right").astype(np.int64)
     nmax = np.where(far, greens.MAX_HARMONIC, 0).astype(np.int64)
     harm = _pair_harmonics(nodes, weight, nmax, ncut, xs, pi.astype(np.int64), pj.astype(np.int64),
-                           float(h), float(a), SYM5, greens.LEVI, greens.EVEN, greens.ODD,
+                           float(h), True, float(a), SYM5, greens.LEVI, greens.EVEN, greens.ODD,
                            greens.POL_COLS, greens.TOR_COLS, SIG)           # (npair, 5, 61)
     z = (harm.reshape(len(pi), -1) @ ANGULAR).reshape(-1, 11, 11)
     rot = _rot11_batch(np.where(far, np.arctan2(d[:, 2], d[:, 1]), 0.0))
@@ -254,3 +284,23 @@ def slit_wall_blocks(centres, h, a=A_RADIUS, tol_scale=1.0):
     out[pi, pj] = blk
     out[pj, pi] = np.swapaxes(blk, 1, 2)
     return out
+
+
+_ONE = np.zeros(1, dtype=np.int64)
+
+
+def lower_wall_self_block(x, a=A_RADIUS):
+    """Single-wall (wall at x = 0) FTS wall part of one sphere at height x, (11, 11) real:
+    greens.wall_block(x, x, 0, 0, inf, MODE_LOWER) by the factored sums.
+
+    At rho = 0 the integrand is a polynomial in k times exp(-2 k x), so the 24-point
+    Gauss–Laguerre rule of wall_block is exact; only the harmonic n = 0 enters, and the
+    angular average is the first block of the fixed map (no rotation)."""
+    s = 2.0 * float(x)
+    nodes, wk = greens._LAG_T / s, greens._LAG_W / s
+    weight = np.zeros((1, greens.MAX_HARMONIC + 1, nodes.size))
+    weight[0, 0] = wk * nodes / (2.0 * math.pi)
+    harm = _pair_harmonics(nodes, weight, _ONE, np.array([nodes.size]), np.array([float(x)]),
+                           _ONE, _ONE, math.inf, False, float(a), SYM5, greens.LEVI,
+                           greens.EVEN, greens.ODD, greens.POL_COLS, greens.TOR_COLS, SIG)
+    return (harm[0, 0] @ ANGULAR[:N_EVEN + N_ODD]).reshape(11, 11)

@@ -345,18 +345,21 @@ def _sparse(deg, x, terms, a):
 
 @njit(cache=True)
 def _assemble(integrals, cb_index, phase, n0, sec, lv, t_idx, t_val, s_idx, s_val, nsrc, out):
-    """out[a, b] += phase[n] sum conj(Ct) Cs I[n, m, (c, beta)] over the non-zero constants.
+    """out[a, b] += phase[n - n0] sum conj(Ct) Cs I[|n|, m, (c, beta)] over the non-zero
+    constants, n = M_a - M_b.
 
-    integrals (n_orders, n_m, n_cb) for the orders n0, n0 + 1, ... (outside them
-    the Bessel factor vanishes), m = 0, 1, ...; (c, beta) -> cb_index[c nsrc + beta]
-    (-1: no coupling); the flattened constant index is 3 i + (j + 1)."""
+    integrals (n_orders, n_m, n_cb) for the orders |n| = 0, 1, ... (J_{-n} = (-1)^n J_n:
+    the sign is in phase), phase for the orders n0, n0 + 1, ... (outside them the Bessel
+    factor vanishes), m = 0, 1, ...; (c, beta) -> cb_index[c nsrc + beta] (-1: no
+    coupling); the flattened constant index is 3 i + (j + 1)."""
     nb = sec.size
     for a in range(nb):
         for b in range(nb):
-            n = sec[a] - sec[b] - n0
-            if n < 0 or n >= phase.size:
+            o = sec[a] - sec[b]
+            if o - n0 < 0 or o - n0 >= phase.size:
                 continue
-            ph = phase[n]
+            ph = phase[o - n0]
+            n = abs(o)
             lab = lv[a] + lv[b]
             acc = 0.0 + 0.0j
             for u in range(t_idx.shape[1]):
@@ -489,11 +492,10 @@ def wall_blocks(deg, centres, h, pairs, a=A_RADIUS, tol_scale=1.0):
         if rho == 0.0:                                   # J_n(0) = delta_n0
             orders = np.zeros(1, dtype=np.int64)
             bes = np.ones((1, len(k)))
-        else:
+        else:                          # the k sums for n >= 0; n < 0 by J_{-n} = (-1)^n J_n
             orders = np.arange(-nmax, nmax + 1)
             z = k * rho
-            jt = bessel_table(nmax, z, j0(z), j1(z))
-            bes = jt[np.abs(orders)] * np.where(orders < 0, (-1.0) ** np.abs(orders), 1.0)[:, None]
+            bes = bessel_table(nmax, z, j0(z), j1(z))
         v = (bes[:, None, :] * kpow[None, :, :]).reshape(-1, len(k))          # (n n_m, nk)
         nsrc = len(sprims)
         # height factors: which wall each term's factor belongs to, 2 sigma_t + sigma_s per (c, beta)
@@ -507,7 +509,7 @@ def wall_blocks(deg, centres, h, pairs, a=A_RADIUS, tol_scale=1.0):
             q[:, g * cb.size:(g + 1) * cb.size] = prod[:, combo] * omega
         # one real product for real and imaginary parts (columns interleaved by the view)
         ints = (v @ q.view(np.float64)).view(complex).reshape(
-            len(orders), len(mpow), len(group), cb.size)
+            len(bes), len(mpow), len(group), cb.size)
         for g, (t, s) in enumerate(group):
             (t_idx, t_val), _ = consts[t]
             _, (s_idx, s_val) = consts[s]
@@ -515,7 +517,8 @@ def wall_blocks(deg, centres, h, pairs, a=A_RADIUS, tol_scale=1.0):
                 phase = np.ones(1, dtype=complex)
             else:
                 rv = centres[t, 1:] - centres[s, 1:]
-                phase = (1j ** orders) * np.exp(-1j * orders * math.atan2(rv[1], rv[0]))
+                phase = (1j ** orders) * np.exp(-1j * orders * math.atan2(rv[1], rv[0])) \
+                    * np.where(orders < 0, (-1.0) ** np.abs(orders), 1.0)
             blk = near[(t, s)]
             _assemble(np.ascontiguousarray(ints[:, :, g]), cb_index, phase, int(orders[0]), sec,
                       lv, t_idx, t_val, s_idx, s_val, nsrc, blk)

@@ -102,3 +102,11 @@ def test_grand_mobility_assembly():
             ref[11 * i:11 * i + 11, 11 * j:11 * j + 11] = free + wall[i, j]
     assert np.abs(m - ref).max() <= QUAD_TOL * np.abs(ref).max()
     assert np.abs(m - m.T).max() <= 1e-15 * np.abs(m).max()
+
+
+@pytest.mark.parametrize("x", [0.5 + 1e-6, 0.52, 0.9, 3.0, 40.0])
+def test_lower_wall_self_block(x):
+    """The factored single-wall self block against greens.wall_block (both exact rules)."""
+    ref = greens.wall_block(x, x, 0.0, 0.0, math.inf, greens.MODE_LOWER)[0]
+    got = slitchain.lower_wall_self_block(x)
+    assert np.abs(got - ref).max() <= QUAD_TOL * np.abs(ref).max()
