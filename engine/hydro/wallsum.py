@@ -316,68 +316,68 @@ def coefficients(bt, x, terms, a=A_RADIUS, scaled=True):
 
 @functools.lru_cache(maxsize=64)
 def _pattern(deg, terms, a):
-    """Structural non-zeros of :func:`coefficients` per basis function: flat indices
-    (nb, width) padded with -1, in the order _assemble expects, and the values at
-    heights 0 and 1 there (the constants are affine in the height).  Zeros are
-    decided on the unit-sphere constants (order one; quadrature zeros ~1e-16), not
-    on the scaled ones, which fall like a^l / l! with the degree."""
+    """Structural non-zeros of :func:`coefficients` per basis function, in the order
+    _assemble expects: (term (nb, width), power (nb, width), count (nb,), v0, slope),
+    the entry u < count[b] of basis function b being the constant of primitive
+    ``terms[term]`` and power k^(l_b + power - 1); padded with zeros.  The constants
+    are affine in the height: v0 + x slope.  Zeros are decided on the unit-sphere
+    constants (order one; quadrature zeros ~1e-16), not on the scaled ones, which
+    fall like a^l / l! with the degree."""
     bt = basis_tables(deg)
     nb = len(bt["lvals"])
     c0, c1 = (coefficients(bt, xv, terms, a).reshape(nb, -1) for xv in (0.0, 1.0))
     nz = np.abs(coefficients(bt, 1.0, terms, a, scaled=False).reshape(nb, -1)) > 1e-12
     width = max(1, int(nz.sum(1).max()))
-    idx = np.full((nb, width), -1, dtype=np.int64)
+    idx = np.zeros((nb, width), dtype=np.int64)
+    count = nz.sum(1).astype(np.int64)
     for b in range(nb):
-        where = np.flatnonzero(nz[b])
-        idx[b, :where.size] = where
-    pad = idx < 0
-    v0 = np.where(pad, 0.0, np.take_along_axis(c0, np.maximum(idx, 0), 1))
-    v1 = np.where(pad, 0.0, np.take_along_axis(c1, np.maximum(idx, 0), 1))
-    return np.maximum(idx, 0), v0, v1 - v0
+        idx[b, :count[b]] = np.flatnonzero(nz[b])
+    pad = np.arange(width)[None, :] >= count[:, None]
+    v0 = np.where(pad, 0.0, np.take_along_axis(c0, idx, 1))
+    v1 = np.where(pad, 0.0, np.take_along_axis(c1, idx, 1))
+    return idx // 3, idx % 3, count, v0, v1 - v0
 
 
 def _sparse(deg, x, terms, a):
-    """(index (nb, nz), value (nb, nz)) of the non-zero constants at height x, padded
-    with value 0 (a real zero cannot occur: the pattern is structural)."""
-    idx, v0, slope = _pattern(deg, terms, a)
-    return idx, v0 + x * slope
+    """(term, power, count, value (nb, width)) of the non-zero constants at height x
+    (:func:`_pattern`)."""
+    term, power, count, v0, slope = _pattern(deg, terms, a)
+    return term, power, count, v0 + x * slope
 
 
 @njit(cache=True)
-def _assemble(integrals, cb_index, phase, n0, sec, lv, t_idx, t_val, s_idx, s_val, nsrc, out):
+def _assemble(integrals, cb_index, phase, n0, sec, lv, t_term, t_pow, t_count, t_val,
+              s_term, s_pow, s_count, s_val, nsrc, out):
     """out[a, b] += phase[n - n0] sum conj(Ct) Cs I[|n|, m, (c, beta)] over the non-zero
-    constants, n = M_a - M_b.
+    constants, n = M_a - M_b, m = l_a + l_b + j_t + j_s (powers j - 1 in -1, 0, 1).
 
     integrals (n_orders, n_m, n_cb) for the orders |n| = 0, 1, ... (J_{-n} = (-1)^n J_n:
     the sign is in phase), phase for the orders n0, n0 + 1, ... (outside them the Bessel
-    factor vanishes), m = 0, 1, ...; (c, beta) -> cb_index[c nsrc + beta] (-1: no
-    coupling); the flattened constant index is 3 i + (j + 1)."""
+    factor vanishes); (c, beta) -> cb_index[c nsrc + beta] (-1: no coupling)."""
     nb = sec.size
-    for a in range(nb):
+    nterm = cb_index.size // nsrc
+    col = np.empty((nterm, nb, s_term.shape[1]), dtype=np.int64)   # column of (c, beta_bv)
+    for c in range(nterm):
         for b in range(nb):
-            o = sec[a] - sec[b]
-            if o - n0 < 0 or o - n0 >= phase.size:
-                continue
-            ph = phase[o - n0]
-            n = abs(o)
-            lab = lv[a] + lv[b]
-            acc = 0.0 + 0.0j
-            for u in range(t_idx.shape[1]):
-                tv = t_val[a, u]
-                if tv == 0.0:
-                    break
-                c, jt = t_idx[a, u] // 3, t_idx[a, u] % 3
+            for v in range(s_count[b]):
+                col[c, b, v] = cb_index[c * nsrc + s_term[b, v]]
+    for a in range(nb):
+        for u in range(t_count[a]):
+            tv = np.conj(t_val[a, u])
+            cu = t_term[a, u]
+            ma = lv[a] + t_pow[a, u] - 2
+            for b in range(nb):
+                o = sec[a] - sec[b]
+                if o - n0 < 0 or o - n0 >= phase.size:
+                    continue
+                n = abs(o)
+                mb = ma + lv[b]
                 inner = 0.0 + 0.0j
-                for v in range(s_idx.shape[1]):
-                    sv = s_val[b, v]
-                    if sv == 0.0:
-                        break
-                    be, js = s_idx[b, v] // 3, s_idx[b, v] % 3
-                    col = cb_index[c * nsrc + be]
-                    if col >= 0:
-                        inner += sv * integrals[n, lab + jt + js - 2, col]
-                acc += np.conj(tv) * inner
-            out[a, b] += ph * acc
+                for v in range(s_count[b]):
+                    cc = col[cu, b, v]
+                    if cc >= 0:
+                        inner += s_val[b, v] * integrals[n, mb + s_pow[b, v], cc]
+                out[a, b] += phase[o - n0] * (tv * inner)
 
 
 @functools.lru_cache(maxsize=2)
@@ -413,16 +413,54 @@ def bessel_weighted_sum(sd, k, wk, kern, rv):
     return np.einsum("kab,kab->ab", bes[:, n - orders[0]], kern)
 
 
+@njit(cache=True)
+def _direct_sum(tf, sf, wt, bes, phase, n0, sec, out):
+    """out[a, b] += sum_k wt_k B_n(k) sum_c T[k, a, c] W[k, c, b], n = M_a - M_b, with
+    B_n = phase[n - n0] bes[|n|, k] (J_{-n} = (-1)^n J_n is in phase): the per-k reference
+    sum of bessel_weighted_sum on the nodes of one pair; zero field entries (the e_mu
+    components that vanish) are skipped."""
+    nb = sec.size
+    nord = phase.size
+    f = np.empty(nord, dtype=np.complex128)
+    for j in range(wt.size):
+        for o in range(nord):
+            f[o] = wt[j] * bes[abs(o + n0), j] * phase[o]
+        for a in range(nb):
+            for c in range(tf.shape[2]):
+                tv = tf[j, a, c]
+                if tv == 0:
+                    continue
+                for b in range(nb):
+                    o = sec[a] - sec[b] - n0
+                    if 0 <= o < nord:
+                        out[a, b] += f[o] * tv * sf[j, c, b]
+
+
 def _direct_part(sd, k, wk, fields, group, centres):
     """Blocks from the k nodes with kH < SMALL_KH by the per-k reference kernel
     (multipole.wall_source / wall_target, Bessel weight per entry): {(t, s): (nb, nb)}.
     fields[i] = (source, target) of sphere i on these nodes."""
     nb = len(sd["labels"])
+    out = {pair: np.zeros((nb, nb), dtype=complex) for pair in group}
     if k.size == 0:
-        return {pair: np.zeros((nb, nb), dtype=complex) for pair in group}
-    return {(t, s): bessel_weighted_sum(sd, k, wk, fields[t][1] @ fields[s][0],
-                                        centres[t, 1:] - centres[s, 1:])
-            for t, s in group}
+        return out
+    sec = sd["sector"].astype(np.int64)
+    nmax = int(sec.max() - sec.min())
+    wt = wk * k / (2.0 * math.pi)
+    for t, s in group:
+        rv = centres[t, 1:] - centres[s, 1:]
+        rho = float(np.hypot(*rv))
+        if rho == 0.0:                                   # J_n(0) = delta_n0
+            orders, bes = np.zeros(1, dtype=np.int64), np.ones((1, k.size))
+        else:
+            orders = np.arange(-nmax, nmax + 1)
+            z = np.ascontiguousarray(k * rho)
+            bes = bessel_table(nmax, z, j0(z), j1(z))
+        phase = ((1j ** orders) * np.exp(-1j * orders * math.atan2(rv[1], rv[0]))
+                 * np.where(orders < 0, (-1.0) ** np.abs(orders), 1.0))
+        _direct_sum(fields[t][1], fields[s][0], wt, bes, phase, int(orders[0]), sec,
+                    out[(t, s)])
+    return out
 
 
 def _pair_groups(centres, h, pairs):
@@ -511,8 +549,8 @@ def wall_blocks(deg, centres, h, pairs, a=A_RADIUS, tol_scale=1.0):
         ints = (v @ q.view(np.float64)).view(complex).reshape(
             len(bes), len(mpow), len(group), cb.size)
         for g, (t, s) in enumerate(group):
-            (t_idx, t_val), _ = consts[t]
-            _, (s_idx, s_val) = consts[s]
+            tc = consts[t][0]
+            sc = consts[s][1]
             if rho == 0.0:
                 phase = np.ones(1, dtype=complex)
             else:
@@ -521,6 +559,6 @@ def wall_blocks(deg, centres, h, pairs, a=A_RADIUS, tol_scale=1.0):
                     * np.where(orders < 0, (-1.0) ** np.abs(orders), 1.0)
             blk = near[(t, s)]
             _assemble(np.ascontiguousarray(ints[:, :, g]), cb_index, phase, int(orders[0]), sec,
-                      lv, t_idx, t_val, s_idx, s_val, nsrc, blk)
+                      lv, *tc, *sc, nsrc, blk)
             out[(t, s)] = blk
     return out
