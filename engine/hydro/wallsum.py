@@ -393,10 +393,33 @@ def _couplings(two):
     return cb, cb_index
 
 
-def _wall_factors(k, x, h):
-    """p(k, x) of both walls: (nk, 2), e^{-k x} (lower) and e^{k (x - h)} (upper; 0 for one wall)."""
-    hi = np.exp(k * (x - h)) if math.isfinite(h) else np.zeros_like(k)
-    return np.stack([np.exp(-k * x), hi], 1)
+@functools.lru_cache(maxsize=2)
+def _combo(two):
+    """2 sigma_t + sigma_s for each coupling (c, beta) present: which walls' height factors
+    (0 lower, 1 upper) multiply it (:func:`_pair_columns`)."""
+    tterms, sprims = (TARGET_TERMS, SOURCE_PRIMS) if two else (TARGET_TERMS_LOWER,
+                                                              SOURCE_PRIMS[:5])
+    cb, _ = _couplings(two)
+    wall_t = np.array([w == "hi" for w, _, _ in tterms], dtype=np.int64)
+    wall_s = np.array([w == "hi" for w, _, _ in sprims], dtype=np.int64)
+    return 2 * wall_t[cb // len(sprims)] + wall_s[cb % len(sprims)]
+
+
+@njit(cache=True)
+def _pair_columns(k, xt, xs, h, combo, omega, q):
+    """q[j, g n_cb + i] = p_t p_s Omega_i(k_j) for pair g (heights xt[g], xs[g]): the
+    wall response of each coupling times the height factors p(k, x) of its target and
+    source walls, e^{-k x} (lower) or e^{k (x - h)} (upper; 0 for one wall, h = inf)."""
+    ncb = combo.size
+    prod = np.empty(4)
+    for g in range(xt.size):
+        for j in range(k.size):
+            kk = k[j]
+            lt, ut = math.exp(-kk * xt[g]), math.exp(kk * (xt[g] - h))
+            ls, us = math.exp(-kk * xs[g]), math.exp(kk * (xs[g] - h))
+            prod[0], prod[1], prod[2], prod[3] = lt * ls, lt * us, ut * ls, ut * us
+            for i in range(ncb):
+                q[j, g * ncb + i] = prod[combo[i]] * omega[j, i]
 
 
 def bessel_weighted_sum(sd, k, wk, kern, rv):
@@ -537,14 +560,11 @@ def wall_blocks(deg, centres, h, pairs, a=A_RADIUS, tol_scale=1.0):
         v = (bes[:, None, :] * kpow[None, :, :]).reshape(-1, len(k))          # (n n_m, nk)
         nsrc = len(sprims)
         # height factors: which wall each term's factor belongs to, 2 sigma_t + sigma_s per (c, beta)
-        wall_t = np.array([w == "hi" for w, _, _ in tterms], dtype=np.int64)
-        wall_s = np.array([w == "hi" for w, _, _ in sprims], dtype=np.int64)
-        combo = 2 * wall_t[cb // nsrc] + wall_s[cb % nsrc]
-        fac = {i: _wall_factors(k, x[i], h) for i in used}                # (nk, 2) per sphere
+        combo = _combo(two)
         q = np.empty((len(k), len(group) * cb.size), dtype=complex)
-        for g, (t, s) in enumerate(group):
-            prod = (fac[t][:, :, None] * fac[s][:, None, :]).reshape(len(k), 4)
-            q[:, g * cb.size:(g + 1) * cb.size] = prod[:, combo] * omega
+        gt = np.array([x[t] for t, _ in group])
+        gs = np.array([x[s] for _, s in group])
+        _pair_columns(k, gt, gs, float(h) if two else math.inf, combo, omega, q)
         # one real product for real and imaginary parts (columns interleaved by the view)
         ints = (v @ q.view(np.float64)).view(complex).reshape(
             len(bes), len(mpow), len(group), cb.size)
