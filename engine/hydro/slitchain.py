@@ -287,19 +287,24 @@ def slit_wall_blocks(centres, h, a=A_RADIUS, tol_scale=1.0):
 
 
 _ONE = np.zeros(1, dtype=np.int64)
+LAGUERRE_SELF = 12
+"""Gauss–Laguerre points of the single-wall self block: at rho = 0 the integrand is a
+polynomial in k times exp(-2 k x); 6 points already reproduce the 24 of greens.wall_block
+to rounding at every height (so its degree is <= 11), and 12 are exact to degree 23."""
+_LAG12 = tuple(np.asarray(v) for v in greens.roots_laguerre(LAGUERRE_SELF))
 
 
 def lower_wall_self_block(x, a=A_RADIUS):
     """Single-wall (wall at x = 0) FTS wall part of one sphere at height x, (11, 11) real:
     greens.wall_block(x, x, 0, 0, inf, MODE_LOWER) by the factored sums.
 
-    At rho = 0 the integrand is a polynomial in k times exp(-2 k x), so the 24-point
-    Gauss–Laguerre rule of wall_block is exact; only the harmonic n = 0 enters, and the
-    angular average is the first block of the fixed map (no rotation)."""
+    Only the harmonic n = 0 enters at rho = 0, and the angular average is the first
+    block of the fixed map (no rotation)."""
     s = 2.0 * float(x)
-    nodes, wk = greens._LAG_T / s, greens._LAG_W / s
+    t, w = _LAG12
+    nodes = t / s
     weight = np.zeros((1, greens.MAX_HARMONIC + 1, nodes.size))
-    weight[0, 0] = wk * nodes / (2.0 * math.pi)
+    weight[0, 0] = w * np.exp(t) / s * nodes / (2.0 * math.pi)
     harm = _pair_harmonics(nodes, weight, _ONE, np.array([nodes.size]), np.array([float(x)]),
                            _ONE, _ONE, math.inf, False, float(a), SYM5, greens.LEVI,
                            greens.EVEN, greens.ODD, greens.POL_COLS, greens.TOR_COLS, SIG)
