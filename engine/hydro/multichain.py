@@ -26,6 +26,7 @@ import functools
 import math
 
 import numpy as np
+from numba import njit
 
 from chainslit.hydro import multipole as mp
 from chainslit.hydro.fts import A_RADIUS
@@ -128,6 +129,79 @@ def galerkin_matrix(L, centres, p, h, walls="slit", a=A_RADIUS, tol_scale=1.0):
     return 0.5 * (g + g.conj().T)
 
 
+@functools.lru_cache(maxsize=32)
+def _sector_blocks(deg):
+    """(perm, bounds): the basis functions ordered by sector M, and each sector's slice
+    [bounds[i], bounds[i + 1]) in that order."""
+    sec = mp.basis_data(deg)["sector"]
+    perm = np.argsort(sec, kind="stable").astype(np.int64)
+    bounds = np.searchsorted(sec[perm], np.unique(sec)).astype(np.int64)
+    return perm, np.append(bounds, sec.size).astype(np.int64)
+
+
+@njit(cache=True)
+def _block_resistance(g, x, perm, bounds):
+    """Re x^H g^-1 x for g block-diagonal in the sectors: each block by Gaussian
+    elimination with partial pivoting (blocks of ~3 (L + 1) functions)."""
+    m = x.shape[1]
+    out = np.zeros((m, m))
+    for blk in range(bounds.size - 1):
+        lo, hi = bounds[blk], bounds[blk + 1]
+        n = hi - lo
+        a = np.empty((n, n), dtype=np.complex128)
+        y = np.empty((n, m), dtype=np.complex128)
+        for i in range(n):
+            for j in range(n):
+                a[i, j] = g[perm[lo + i], perm[lo + j]]
+            for j in range(m):
+                y[i, j] = x[perm[lo + i], j]
+        rhs = y.copy()
+        for col in range(n):
+            piv = col
+            best = abs(a[col, col])
+            for r in range(col + 1, n):
+                if abs(a[r, col]) > best:
+                    best, piv = abs(a[r, col]), r
+            if piv != col:
+                for c in range(n):
+                    a[col, c], a[piv, c] = a[piv, c], a[col, c]
+                for c in range(m):
+                    y[col, c], y[piv, c] = y[piv, c], y[col, c]
+            inv = 1.0 / a[col, col]
+            for r in range(col + 1, n):
+                f = a[r, col] * inv
+                if f != 0:
+                    for c in range(col, n):
+                        a[r, c] -= f * a[col, c]
+                    for c in range(m):
+                        y[r, c] -= f * y[col, c]
+        for col in range(n - 1, -1, -1):
+            inv = 1.0 / a[col, col]
+            for c in range(m):
+                acc = y[col, c]
+                for q in range(col + 1, n):
+                    acc -= a[col, q] * y[q, c]
+                y[col, c] = acc * inv
+        for i in range(m):
+            for j in range(m):
+                acc = 0j
+                for r in range(n):
+                    acc += np.conj(rhs[r, i]) * y[r, j]
+                out[i, j] += acc.real
+    return out
+
+
+def one_sphere_resistance(deg, g, x1):
+    """Re x1^H g^-1 x1 for the Galerkin matrix g (nb, nb) of ONE sphere (rho = 0).
+
+    Rotations about e_x commute with the walls, so g couples only basis functions of
+    one sector M (entries across sectors vanish to rounding, ~1e-16): it is solved
+    sector by sector, in compiled code (one LAPACK call for the whole matrix costs
+    more in call overhead than these small blocks in arithmetic)."""
+    perm, bounds = _sector_blocks(deg)
+    return _block_resistance(np.ascontiguousarray(g), np.ascontiguousarray(x1), perm, bounds)
+
+
 def chain_resistance(L, centres, p, h, walls="slit", a=A_RADIUS, tol_scale=1.0):
     """Grand resistance R_L (11N, 11N) of the spheres at order L, no lubrication."""
     deg = mp.check_order(L) - 1
@@ -139,7 +213,10 @@ def chain_resistance(L, centres, p, h, walls="slit", a=A_RADIUS, tol_scale=1.0):
     x = np.zeros((n * nb, 11 * n), dtype=complex)
     for k in range(n):
         x[k * nb:(k + 1) * nb, 11 * k:11 * k + 11] = x1
-    res = (x.conj().T @ np.linalg.solve(g, x)).real
+    if n == 1:
+        res = one_sphere_resistance(deg, g, x1)
+    else:
+        res = (x.conj().T @ np.linalg.solve(g, x)).real
     return 0.5 * (res + res.T)
 
 
@@ -160,7 +237,7 @@ def single_wall_resistances(L, heights, tol_scale=1.0, a=A_RADIUS):
     out = []
     for i in range(heights.size):
         g = blocks[(i, i)] + self_free
-        res = (x1.conj().T @ np.linalg.solve(0.5 * (g + g.conj().T), x1)).real
+        res = one_sphere_resistance(deg, 0.5 * (g + g.conj().T), x1)
         out.append(0.5 * (res + res.T))
     return out
 

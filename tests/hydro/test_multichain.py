@@ -155,3 +155,16 @@ def test_tabulate_with_slit_multipole(tmp_path):
     err = meta["interpolation_error"]["bands"]["gap >= 1e-3"]["max"]
     assert np.abs(om[0] - direct.Omega).max() <= 2 * err
     assert np.abs(s[0] - direct.S).max() / chainslit.S_INF <= 2 * err
+
+
+@pytest.mark.parametrize("L, h, walls", [(2, 3.0, "slit"), (4, 1.3, "slit"), (6, math.inf, "lower"),
+                                         (9, 2.4, "slit")])
+def test_one_sphere_sector_solve_equals_the_full_solve(L, h, walls):
+    """One sphere: the sector-by-sector compiled solve against numpy's solve of the whole
+    Galerkin matrix (rotations about e_x commute with the walls)."""
+    deg = L - 1
+    g = mc.galerkin_matrix(L, np.array([[0.61, 0.0, 0.0]]), np.array([1.0, 0.0, 0.0]), h, walls)
+    x1 = mp.scaled_projections(mp.basis_data(deg), 0.5)
+    full = (x1.conj().T @ np.linalg.solve(g, x1)).real
+    got = mc.one_sphere_resistance(deg, g, x1)
+    assert np.abs(got - full).max() <= 1e-13 * np.abs(full).max()
