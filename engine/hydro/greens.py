@@ -55,11 +55,12 @@ def _dpoly_exp(m, sigma, alpha, beta, xv):
 
 
 @njit(cache=True)
-def _solve4(m, rhs):
-    """Gaussian elimination with partial pivoting, 4x4 complex, several right-hand sides."""
+def solve_pivoted(m, rhs):
+    """m^-1 rhs by Gaussian elimination with partial pivoting: m (n, n) complex, several
+    right-hand sides (for the small systems where a LAPACK call costs more than the work)."""
     a = m.copy()
     b = rhs.copy()
-    n = 4
+    n = a.shape[0]
     for col in range(n):
         piv = col
         best = abs(a[col, col])
@@ -220,7 +221,7 @@ def wall_jet(k, x, xp, h, mode):
         rhs = np.empty((4, 8), dtype=np.complex128)
         for nd in range(4):
             rhs[:, 2 * nd:2 * nd + 2] = data[nd]
-        coef = _solve4(slit_matrix(k, h), rhs)  # (4, 8): columns (nd, b)
+        coef = solve_pivoted(slit_matrix(k, h), rhs)  # (4, 8): columns (nd, b)
         for nd in range(4):
             for m in range(4):
                 for b in range(2):

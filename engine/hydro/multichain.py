@@ -30,6 +30,7 @@ from numba import njit
 
 from chainslit.hydro import multipole as mp
 from chainslit.hydro.fts import A_RADIUS
+from chainslit.hydro.greens import solve_pivoted
 from chainslit.hydro.wallsum import bessel_weighted_sum, wall_blocks
 
 
@@ -142,7 +143,7 @@ def _sector_blocks(deg):
 @njit(cache=True)
 def _block_resistance(g, x, perm, bounds):
     """Re x^H g^-1 x for g block-diagonal in the sectors: each block by Gaussian
-    elimination with partial pivoting (blocks of ~3 (L + 1) functions)."""
+    elimination with partial pivoting (greens.solve_pivoted; blocks of ~3 (L + 1) functions)."""
     m = x.shape[1]
     out = np.zeros((m, m))
     for blk in range(bounds.size - 1):
@@ -155,38 +156,12 @@ def _block_resistance(g, x, perm, bounds):
                 a[i, j] = g[perm[lo + i], perm[lo + j]]
             for j in range(m):
                 y[i, j] = x[perm[lo + i], j]
-        rhs = y.copy()
-        for col in range(n):
-            piv = col
-            best = abs(a[col, col])
-            for r in range(col + 1, n):
-                if abs(a[r, col]) > best:
-                    best, piv = abs(a[r, col]), r
-            if piv != col:
-                for c in range(n):
-                    a[col, c], a[piv, c] = a[piv, c], a[col, c]
-                for c in range(m):
-                    y[col, c], y[piv, c] = y[piv, c], y[col, c]
-            inv = 1.0 / a[col, col]
-            for r in range(col + 1, n):
-                f = a[r, col] * inv
-                if f != 0:
-                    for c in range(col, n):
-                        a[r, c] -= f * a[col, c]
-                    for c in range(m):
-                        y[r, c] -= f * y[col, c]
-        for col in range(n - 1, -1, -1):
-            inv = 1.0 / a[col, col]
-            for c in range(m):
-                acc = y[col, c]
-                for q in range(col + 1, n):
-                    acc -= a[col, q] * y[q, c]
-                y[col, c] = acc * inv
+        sol = solve_pivoted(a, y)
         for i in range(m):
             for j in range(m):
                 acc = 0j
                 for r in range(n):
-                    acc += np.conj(rhs[r, i]) * y[r, j]
+                    acc += np.conj(y[r, i]) * sol[r, j]
                 out[i, j] += acc.real
     return out
 

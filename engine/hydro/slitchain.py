@@ -110,7 +110,7 @@ def _pair_harmonics(knodes, weight, nmax, ncut, xs, pi, pj, h, two, a, sym5, lev
             for nd in range(4):
                 rhs[:, 8 * s + 2 * nd:8 * s + 2 * nd + 2] = data[nd]
         if two:
-            coef = greens._solve4(greens.slit_matrix(k, h), rhs)  # (4 basis, 8 nsph)
+            coef = greens.solve_pivoted(greens.slit_matrix(k, h), rhs)  # (4 basis, 8 nsph)
         else:
             # one wall: w_n = (C + D x) e^{-kx}, C = w_n(0), D = (k/i) w_l(0) + k C
             # (greens.wall_jet); the upper-wall basis functions are absent
