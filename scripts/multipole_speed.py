@@ -5,12 +5,15 @@
 All in one run on this machine: for each scene, ``--configs`` random configurations (seed 1,
 centre uniform between the walls, p uniform), each model warmed up once and then timed over all
 configurations (ms per call, every call a new configuration, so no per-configuration cache
-helps). "per-k reference" is the same model with the wall blocks of
+helps, and the caches keyed by a sphere's height are emptied before each timing). "per-k
+reference" is the same model with the wall blocks of
 chainslit.hydro.multichain.reference_wall_blocks and the per-sector single-wall resistance
 (the engine before the fast sums). ``--old-tree DIR`` also times a checkout of an earlier
 commit (its engine/ folder imported as chainslit in a subprocess, same configurations), e.g.
 ``git worktree add /tmp/old COMMIT``. ``--rounds R`` repeats the whole measurement R times,
-round r on new configurations (seed r), this tree and the other one in turn, and reports the
+round r on new configurations (seed 1000 s + r for scene s: no scene reuses another's
+configurations, so the per-height caches of the sphere–wall terms cannot carry over), this
+tree and the other one in turn, and reports the
 smallest time of each column over the rounds (on a noisy machine the least disturbed); the
 per-round values are in the CSV. Writes DIR/multipole_speed.md and .csv with --out.
 """
@@ -49,8 +52,24 @@ def configs(n, h, m, seed=1):
     return out
 
 
+HEIGHT_CACHES = (("bispherical", "strain_scalars"), ("mobility", "single_wall_fts_resistance"),
+                 ("multipole", "single_wall_resistance"), ("multichain", "single_wall_resistance"))
+"""Caches keyed by a sphere's height or gap: emptied before each timing, so no model or
+round is timed on values another one left behind."""
+
+
+def clear_height_caches():
+    import importlib
+
+    for mod, name in HEIGHT_CACHES:
+        fn = getattr(importlib.import_module(f"chainslit.hydro.{mod}"), name, None)
+        if fn is not None and hasattr(fn, "cache_clear"):
+            fn.cache_clear()
+
+
 def per_call(n, h, cs, model, **opts):
     chain_response(n, h, cs[0][0], cs[0][1], model, **opts)          # warm-up (compilation)
+    clear_height_caches()
     start = time.perf_counter()
     for x, p in cs:
         chain_response(n, h, x, p, model, **opts)
@@ -99,14 +118,15 @@ def main(argv=None):
     if args.rounds < 1 or args.configs < 1:
         raise ValueError(f"--rounds and --configs must be >= 1, got {args.rounds}, {args.configs}")
     rows, per_round = [], []
-    for n, h, L in SCENES:
+    for scene, (n, h, L) in enumerate(SCENES):
         got = []
         for r in range(1, args.rounds + 1):
-            cs = configs(n, h, args.configs, seed=r)
+            seed = 1000 * scene + r       # new configurations per scene: no cache carries over
+            cs = configs(n, h, args.configs, seed=seed)
             fts = per_call(n, h, cs, "slit-fts")
             fast = per_call(n, h, cs, "slit-multipole", L=L)
             ref = reference_per_call(n, h, cs[:REFERENCE_CONFIGS], L) if r == 1 else None
-            old = (old_tree_per_call(args.old_tree, n, h, L, args.configs, r)
+            old = (old_tree_per_call(args.old_tree, n, h, L, args.configs, seed)
                    if args.old_tree else (None, None))
             got.append((fts, fast, ref, old))
             per_round.append((n, h, L, r, fts * 1e3, fast * 1e3, *old))

@@ -39,7 +39,8 @@ def grand_mobility(centres, h, walls="slit", quad_scale=1.0, a=A_RADIUS):
     ``h`` is the wall separation (ignored for ``walls="none"``; math.inf with
     ``"superposition"`` keeps only the lower wall).  Wall parts are exact to the
     k-quadrature accuracy (~1e-12 relative); ``quad_scale`` > 1 refines it.
-    Two walls: all pairs on one shared k rule (chainslit.hydro.slitchain).
+    Two walls: all pairs on one shared k rule (chainslit.hydro.slitchain); one sphere
+    alone by its per-pair block (greens.wall_block), which is as cheap there.
     """
     if walls not in WALLS:
         raise ValueError(f"walls must be one of {WALLS}, got {walls!r}")
@@ -53,7 +54,11 @@ def grand_mobility(centres, h, walls="slit", quad_scale=1.0, a=A_RADIUS):
         blk = rpy_pair_block(centres[pi] - centres[pj], a)
         m[pi, :, pj, :] = blk
         m[pj, :, pi, :] = np.swapaxes(blk, 1, 2)   # reciprocity, W(r, r') = W(r', r)^T
-    if walls == "slit" and math.isfinite(h):
+    if walls == "slit" and math.isfinite(h) and n == 1:     # no pairs to share factors
+        x = centres[0, 0]
+        m[0, :, 0, :] += greens.wall_block(x, x, 0.0, 0.0, h, greens.MODE_SLIT, a,
+                                           quad_scale)[0]
+    elif walls == "slit" and math.isfinite(h):
         m += slit_wall_blocks(centres, h, a, quad_scale).transpose(0, 2, 1, 3)
     elif walls == "superposition":
         for i in range(n):
