@@ -135,8 +135,10 @@ def basis_data(deg, M=None, phi=0.0):
     y = np.array([sph_harm_y(l, m, th, ph) for _, l, m in labels])
     lv = np.array([l for _, l, _ in labels])
     sec = np.array([mu + m for mu, _, m in labels])
-    proj_op = np.eye(3)[None] - u[:, :, None] * u[:, None, :]
-    free = np.einsum("n,anj,njk,bnk->ab", w, phi_b.conj(), proj_op, phi_b)
+    # (I - uu) applied to each basis field, then one matrix product over (point, component)
+    tang = phi_b - u[None] * np.einsum("nk,bnk->bn", u, phi_b)[:, :, None]
+    nb_ = len(labels)
+    free = (phi_b.conj() * w[None, :, None]).reshape(nb_, -1) @ tang.reshape(nb_, -1).T
     free *= (lv[:, None] == lv[None, :]) / (2.0 * lv[:, None] + 1.0)
     c, dm, dp = {}, {}, {}
     for s in (-1, 1):
