@@ -1,6 +1,6 @@
 """How far the multipole order must go for one sphere in a nearly closed slit.
 
-    python scripts/narrow_sphere_orders.py [--h 1.01] [--orders 10 12 14 16 18 20] [--out DIR]
+    python scripts/narrow_sphere_orders.py [--h 1.01] [--orders 10 14 18 22 26 30] [--out DIR]
 
 One sphere at three heights (2%, 20% and 100% of the way from a wall gap to the
 midplane, x = 1/2 + f (H - 1)/2) in the slit H, slit-multipole at each order L:
@@ -24,33 +24,40 @@ FRACTIONS = (0.02, 0.2, 1.0)
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--h", type=float, default=1.01)
-    parser.add_argument("--orders", type=int, nargs="+", default=[10, 12, 14, 16, 18, 20])
+    parser.add_argument("--orders", type=int, nargs="+", default=[10, 14, 18, 22, 26, 30])
     parser.add_argument("--out", default=None)
     args = parser.parse_args(argv)
     h = args.h
     xs = [0.5 + 0.5 * (h - 1.0) * f for f in FRACTIONS]
     rows = []
     for L in args.orders:
-        start = time.perf_counter()
-        res = [chain_response(1, h, x, (0.0, 0.0, 1.0), "slit-multipole", L=L) for x in xs]
-        sec = (time.perf_counter() - start) / len(xs)
+        res, secs = [], []
+        for x in xs:
+            start = time.perf_counter()
+            res.append(chain_response(1, h, x, (0.0, 0.0, 1.0), "slit-multipole", L=L))
+            secs.append(time.perf_counter() - start)
+        sec = (secs[0], sum(secs[1:]) / (len(secs) - 1))
         rows.append((L, sec, [r.S[0, 1] for r in res], [r.Omega[2] for r in res],
                      [r.U[1] - x for r, x in zip(res, xs)]))
-        print(f"L={L}: {sec:.1f} s per call, S_xy {rows[-1][2]}", flush=True)
+        print(f"L={L}: first call {sec[0]:.2f} s, later {sec[1]:.2f} s each, S_xy {rows[-1][2]}",
+              flush=True)
     scale = max(abs(v) for v in rows[-1][2])
     lines = [f"# One sphere at H = {h:g}: slit-multipole against the order L", "",
              f"`python scripts/narrow_sphere_orders.py --h {h:g} --orders "
              + " ".join(map(str, args.orders)) + "`", "",
              "Heights x = " + ", ".join(f"{x:.5f}" for x in xs) + " (d); S_xy in η γ̇ d³, "
              "Ω_z in γ̇, U_y − x in γ̇d; ΔS = largest change of S_xy from the previous order "
-             "over the three heights, relative to max |S_xy|.", "",
-             "| L | s per call | S_xy | Ω_z | U_y − x | ΔS |", "|---|---|---|---|---|---|"]
+             "over the three heights, relative to max |S_xy|.  The first call of an order includes "
+             "that order's one-time set-up in the process (its basis data and sum "
+             "patterns); the later calls are what a table build pays per configuration.", "",
+             "| L | first call (s) | later calls (s each) | S_xy | Ω_z | U_y − x | ΔS |",
+             "|---|---|---|---|---|---|---|"]
     changes = []
     for i, (L, sec, s, om, u) in enumerate(rows):
         d = "" if i == 0 else max(abs(a - b) for a, b in zip(s, rows[i - 1][2])) / scale
         if d != "":
             changes.append((L, d))
-        lines.append(f"| {L} | {sec:.1f} | " + ", ".join(f"{v:.5f}" for v in s) + " | "
+        lines.append(f"| {L} | {sec[0]:.2f} | {sec[1]:.2f} | " + ", ".join(f"{v:.5f}" for v in s) + " | "
                      + ", ".join(f"{v:.5f}" for v in om) + " | "
                      + ", ".join(f"{v:.5f}" for v in u) + " | "
                      + ("" if d == "" else f"{d:.1e}") + " |")

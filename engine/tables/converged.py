@@ -40,12 +40,28 @@ TABLE_ORDER = {1: 10, 2: 6, 3: 6, 4: 6, 5: 6, 6: 4, 7: 4, 8: 4}
 """Multipole order L of the correction per chain length N (the table's model option)."""
 REFERENCE_ORDER = {1: 12, 2: 8, 3: 8, 4: 7, 5: 7, 6: 6, 7: 6, 8: 6}
 """Order L_ref of the certificate's reference per N."""
+NARROW_SPHERE_ORDERS = ((1.02, 28, 30), (1.1, 20, 22))
+"""(largest H, L, L_ref) of a sphere in a nearly closed slit.  The two lubrication gaps
+couple through the multipoles (pair-superposed lubrication treats each gap alone), so
+the order must rise as H -> d: at H = 1.01 S_xy still changes by 4.6e-4 of its
+maximum from L = 26 to 30, at H = 1.05 by 1.0e-4 from L = 18 to 22
+(docs/benchmarks/narrow_sphere_H1.01.md, narrow_sphere_H1.05.md)."""
 TARGETS = {"S": 1e-3, "Omega": 1e-3, "U'": 1e-3}
 """Certificate targets for N <= 5: S in units of max |S_xy|, Omega in gammadot, U' in gammadot d."""
 TARGETS_LONG = {"S": 3e-3, "Omega": 3e-3, "U'": 3e-3}
 """The same for N = 6-8."""
 CORRECTION_NODES = (24, 28)
 """(n_gap, n_tilt) of the correction grid for chains (a sphere uses 4 tilt nodes)."""
+
+
+def orders(n, h):
+    """(L, L_ref) of (n, h): the correction order and the certificate's reference order
+    (:data:`TABLE_ORDER`, :data:`REFERENCE_ORDER`, raised by :data:`NARROW_SPHERE_ORDERS`)."""
+    if n == 1:
+        for top, L, L_ref in NARROW_SPHERE_ORDERS:
+            if h <= top:
+                return L, L_ref
+    return TABLE_ORDER[n], REFERENCE_ORDER[n]
 
 
 def targets(n):
@@ -86,7 +102,7 @@ def build_converged(n, h, base=None, L=None, out=None, nodes=None, scheduler=Non
     Parameters
     ----------
     n, h : chain and slit (d).  base : path of the slit-fts store (default: its
-    name in ``out``).  L : correction order (default :data:`TABLE_ORDER`).
+    name in ``out``).  L : correction order (default :func:`orders`).
     out : directory of the result (default: the user table directory).
     nodes : (n_gap, n_tilt) of the correction grid (default :data:`CORRECTION_NODES`).
     scheduler, workers : the executor (chainslit.tables.executors.executor).
@@ -101,7 +117,7 @@ def build_converged(n, h, base=None, L=None, out=None, nodes=None, scheduler=Non
     """
     start = time.perf_counter()
     out = Path(out) if out is not None else tablestore.build_dir()
-    L = int(L or TABLE_ORDER[int(n)])
+    L = int(L or orders(int(n), float(h))[0])
     base = Path(base) if base is not None else store_path(n, h, "slit-fts", {}, out)
     fts = Table(base)
     if fts.model != "slit-fts":
@@ -232,7 +248,7 @@ def certify(path, L_ref=None, count=200, near=50, seed=0, ex=None, scheduler="se
     path = Path(path)
     table = Table(path)
     n, h = table.n, table.h
-    L_ref = int(L_ref or REFERENCE_ORDER[n])
+    L_ref = int(L_ref or orders(n, h)[1])
     if count < 200 or near < 50:
         raise ValueError(f"count and near must be >= 200 and >= 50, got {count} and {near}")
     if ex is None:

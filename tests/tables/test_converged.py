@@ -156,6 +156,19 @@ def test_every_shipped_converged_store_carries_both_measurements():
         assert e["certificate"]["errors"] == attrs["certificate"]["errors"], e["name"]
 
 
+def test_shipped_converged_stores_use_the_orders_of_their_slit():
+    """Each shipped converged store is built at the correction order of its (N, H) and
+    certified against that reference order (the narrow-slit spheres at the raised orders)."""
+    shipped = tablestore.shipped_dir()
+    entries = [e for e in tablestore.read_manifest(shipped).get("tables", [])
+               if e.get("construction") == converged.METHOD]
+    for e in entries:
+        L, L_ref = converged.orders(e["n"], float(e["h"]))
+        assert e["options"]["L"] == L and e["certificate"]["reference_L"] == L_ref, e["name"]
+    narrow = [e for e in entries if e["n"] == 1 and float(e["h"]) <= 1.1]
+    assert len(narrow) == 2 and all(e["options"]["L"] > converged.TABLE_ORDER[1] for e in narrow)
+
+
 def test_shipped_default_lookup_is_converged_where_one_ships():
     table = open_table(2, 4.0)
     assert table.model == "slit-multipole" and table.meta["construction"]["method"] == converged.METHOD
