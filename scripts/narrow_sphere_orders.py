@@ -5,11 +5,12 @@
 One sphere at three heights (2%, 20% and 100% of the way from a wall gap to the
 midplane, x = 1/2 + f (H - 1)/2) in the slit H, slit-multipole at each order L:
 S_xy (eta gammadot d^3), Omega_z (gammadot), U_y - x (gammadot d), and the change of
-S_xy between successive orders relative to the largest |S_xy|.  The tail beyond
-the last order is estimated from the last two changes as a power law in L
-(change ~ L^-q; tail = sum of the continued changes), which is how far the last
-order still is from the converged value; the certificate of the converged tables
-needs that distance below 1e-3.  Writes DIR/narrow_sphere_H{h}.md.
+S_xy between successive orders relative to the largest |S_xy|.  How far the last
+order still is from the converged value: where consecutive orders alternate about
+it (odd below even) with shrinking steps, the last step; otherwise the last two
+changes continued as a power law in L (change ~ L^-q; tail = sum of the continued
+changes).  Both are estimates from the observed pattern, not bounds.  Writes
+DIR/narrow_sphere_H{h}.md.
 """
 import argparse
 import math
@@ -61,25 +62,49 @@ def main(argv=None):
                      + ", ".join(f"{v:.5f}" for v in om) + " | "
                      + ", ".join(f"{v:.5f}" for v in u) + " | "
                      + ("" if d == "" else f"{d:.1e}") + " |")
-    if len(changes) >= 2:
-        (l1, d1), (l2, d2) = changes[-2], changes[-1]
-        q = math.log(d1 / d2) / math.log(l2 / l1)
-        step = l2 - l1
-        if q > 1.0:
-            tail = sum(d2 * (l2 / (l2 + step * j)) ** q for j in range(1, 100000))
-            lines += ["", f"The last changes fall like L^-{q:.2f}; continued at that rate, the sum "
-                      f"of all further changes beyond L = {l2} is {tail:.1e} of max |S_xy| (a "
-                      f"power-law estimate, not a bound)."]
-        else:
-            lines += ["", f"The last changes fall like L^-{q:.2f}: too slowly for the sum of "
-                      f"further changes to be estimated."]
+    lines += ["", tail_estimate(rows, changes, scale)]
     text = "\n".join(lines) + "\n"
     print(text)
     if args.out:
+        Path(args.out).mkdir(parents=True, exist_ok=True)
         dest = Path(args.out) / f"narrow_sphere_H{h:g}.md"
         dest.write_text(text)
         print(f"written {dest}")
     return 0
+
+
+def tail_estimate(rows, changes, scale):
+    """How far the last order is from the converged value, as a sentence.
+
+    Consecutive orders whose S_xy changes alternate in sign at every height (odd and
+    even L on opposite sides) bracket the limit if each parity converges monotonically;
+    the last order is then within its change from the one before.  Otherwise the last
+    two changes are continued as a power law in L.
+    """
+    if len(changes) < 2:
+        return ""
+    steps = [[b - a for a, b in zip(rows[i - 1][2], rows[i][2])] for i in range(1, len(rows))]
+    alternating = len(steps) >= 3 and all(
+        steps[i][k] * steps[i + 1][k] < 0 for i in range(len(steps) - 1) for k in range(len(steps[0])))
+    monotone = all(
+        all(abs(steps[i + 1][k]) < abs(steps[i][k]) for i in range(len(steps) - 1))
+        for k in range(len(steps[0])))
+    (l1, d1), (l2, d2) = changes[-2], changes[-1]
+    if alternating and monotone and l2 - l1 == 1:
+        return (f"Successive orders alternate at every height (odd L below even L) with shrinking "
+                f"steps, so the limit lies between L = {l1} and L = {l2} if each parity keeps "
+                f"converging monotonically, as it does over these orders: L = {l2} is then within "
+                f"{d2:.1e} of max |S_xy| of it, and the mean of the last two orders within "
+                f"{d2 / 2:.1e} (an observed pattern, not a bound).")
+    q = math.log(d1 / d2) / math.log(l2 / l1)
+    if q <= 1.0:
+        return (f"The last changes fall like L^-{q:.2f}: too slowly for the sum of further "
+                f"changes to be estimated.")
+    step = l2 - l1
+    tail = sum(d2 * (l2 / (l2 + step * j)) ** q for j in range(1, 100000))
+    return (f"The last changes fall like L^-{q:.2f}; continued at that rate, the sum of all "
+            f"further changes beyond L = {l2} is {tail:.1e} of max |S_xy| (a power-law "
+            f"estimate, not a bound).")
 
 
 if __name__ == "__main__":
