@@ -169,6 +169,20 @@ def test_shipped_converged_stores_use_the_orders_of_their_slit():
     assert len(narrow) == 2 and all(e["options"]["L"] > converged.TABLE_ORDER[1] for e in narrow)
 
 
+def test_every_shipped_certificate_meets_the_targets_of_its_chain():
+    """The stored errors are within converged.targets(n) for every shipped converged store,
+    and so is the reference's own change from L_ref - 1."""
+    shipped = tablestore.shipped_dir()
+    entries = [e for e in tablestore.read_manifest(shipped).get("tables", [])
+               if e.get("construction") == converged.METHOD]
+    assert len(entries) >= 41
+    for e in entries:
+        cert, goal = e["certificate"], converged.targets(e["n"])
+        assert cert["targets"] == goal and cert["met"], e["name"]
+        assert all(cert["errors"][k] <= goal[k] for k in goal), e["name"]
+        assert all(cert["reference_change"][k] <= goal[k] for k in goal), e["name"]
+
+
 def test_shipped_default_lookup_is_converged_where_one_ships():
     table = open_table(2, 4.0)
     assert table.model == "slit-multipole" and table.meta["construction"]["method"] == converged.METHOD
