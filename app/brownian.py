@@ -1,6 +1,6 @@
 """Dashboard view "Brownian chains": Brownian dynamics at a chosen Péclet number.
 
-For the (N, H) that have a mobility table (chainslit.tables.mobility), one run of
+For the (N, H) that have a mobility table (chainslit.tables.mobility_tables), one run of
 :func:`chainslit.brownian` from the equilibrium distribution: the transient ensemble means of
 S_xy, S1 and S2 (hydrodynamic, Brownian and total, over S_INF) with one standard error, the
 steady height and tilt distributions, and the steady values.  Runs go to a worker thread
@@ -17,12 +17,13 @@ import panel as pn
 import param
 
 from chainslit.app import data
+from chainslit.app.components import check_seed
 
 PE_CHOICES = (0.0, 0.3, 1.0, 3.0, 10.0, 30.0, 100.0)
 SIZES = (250, 1000, 2000)
 T_CAP = 1000.0
 """Longest run (1/gammadot); the summary gives t_max and where the height distribution may
-not have relaxed (chainslit.figures.brownian.relaxation_times)."""
+not have relaxed (chainslit.figures.brownian_figs.relaxation_times)."""
 _RUNS = {}
 _LOCK = threading.Lock()
 PARTS = (("hydro", "hydrodynamic", "#1f77b4"), ("brownian", "Brownian", "#ff7f0e"),
@@ -33,7 +34,7 @@ PARTS = (("hydro", "hydrodynamic", "#1f77b4"), ("brownian", "Brownian", "#ff7f0e
 def brownian_systems(path=None):
     """(n, h) with both a coefficient table and a mobility table, sorted (read once per
     process: session creation stays light)."""
-    from chainslit.tables.mobility import mobility_dirs
+    from chainslit.tables.mobility_tables import mobility_dirs
     from chainslit.tables.store import MOBILITY_KIND, read_attrs
 
     shear = set(data.systems(path))
@@ -54,7 +55,7 @@ def brownian_systems(path=None):
 def run(n, h, pe, size, seed, progress=None, cancel=None):
     """The Brownian run of (n, h, pe, size, seed), computed once per process."""
     import chainslit
-    from chainslit.dynamics.brownian import default_t_max
+    from chainslit.dynamics.brownian_runs import default_t_max
 
     key = (n, h, pe, size, seed)
     with _LOCK:
@@ -117,7 +118,9 @@ class BrownianView(param.Parameterized):
     system = param.Selector(objects=[], label="N, H/d (with a mobility table)")
     pe = param.Selector(objects=list(PE_CHOICES), default=10.0, label="Pe = γ̇/D_r⁰")
     chains = param.Selector(objects=list(SIZES), default=1000, label="chains")
-    seed = param.Integer(0, bounds=(0, None), label="seed")
+    # no bounds: a bounded Bokeh spinner turns a negative entry into the old seed unseen;
+    # check_seed refuses it with a message instead
+    seed = param.Integer(0, allow_None=True, label="seed (integer ≥ 0)")
 
     def __init__(self, **params):
         super().__init__(**params)
@@ -136,10 +139,24 @@ class BrownianView(param.Parameterized):
         self.panes = [pn.pane.HoloViews(None, linked_axes=False) for _ in range(5)]
         self.param.watch(self._stale, ["system", "pe", "chains", "seed"])
 
+    def _seed_error(self):
+        """The message refusing the seed, or "" when it is valid."""
+        try:
+            check_seed(self.seed)
+        except ValueError as exc:
+            return str(exc)
+        return ""
+
     def _stale(self, *events):
-        if self.result is not None:
+        error = self._seed_error()
+        previous = " (the plots show the previous run)" if self.result is not None else ""
+        if error:
+            self.status.object = f"**Not run: {error}**{previous}"
+        elif self.result is not None:
             self.status.object = ("*The plots show the previous run; press **Run** for the "
                                   "new settings.*")
+        else:
+            self.status.object = "Choose a system and Pe, then **Run**."
 
     def frame(self):
         return None if self.result is None else transient_frame(self.result)
@@ -149,8 +166,12 @@ class BrownianView(param.Parameterized):
 
         if not self.systems:
             return
+        error = self._seed_error()
+        if error:
+            self._stale()
+            return
         n, h = self.system
-        key = (n, h, float(self.pe), int(self.chains), int(self.seed))
+        key = (n, h, float(self.pe), int(self.chains), check_seed(self.seed))
         self.cancel_event.clear()
         counter = {"done": 0, "total": 1}
 
@@ -184,7 +205,7 @@ class BrownianView(param.Parameterized):
         frame = transient_frame(res)
         dist = distribution_frame(res)
         with pn.io.hold():
-            for pane, q in zip(self.panes[:3], ("Sxy", "S1", "S2")):
+            for pane, q in zip(self.panes[:3], ("Sxy", "S1", "S2"), strict=False):
                 pane.object = transient_plot(frame, q, unit)
             self.panes[3].object = distribution_plot(dist, "height")
             self.panes[4].object = distribution_plot(dist, "tilt")
@@ -193,7 +214,7 @@ class BrownianView(param.Parameterized):
                              f"{res.steady[f'total.{q}'][0]:+.4f} ± "
                              f"{res.steady[f'total.{q}'][1]:.4f} |" for q in ("Sxy", "S1", "S2"))
             info = res.info
-            from chainslit.dynamics.brownian import relaxation_times
+            from chainslit.dynamics.brownian_runs import relaxation_times
 
             t_max = float(res.t[-1])
             tau_t = relaxation_times(key[0], key[1], key[2])[1]

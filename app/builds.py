@@ -17,6 +17,7 @@ Two stages, as a user of the app sees them:
 
 Lengths in sphere diameters d.
 """
+import contextlib
 import functools
 import math
 import multiprocessing
@@ -81,11 +82,11 @@ def estimate_seconds(n, h, stage):
     import numpy as np
 
     import chainslit
-    from chainslit.chain.registry import _check_options, get_model
+    from chainslit.chain.registry import resolve_options
     from chainslit.tables.build import is_lubricated, make_grid
 
     n, h = int(n), float(h)
-    lub = is_lubricated("slit-fts", h, _check_options(get_model("slit-fts"), {}))
+    lub = is_lubricated("slit-fts", h, resolve_options("slit-fts"))
     grid = make_grid(n, h, stage, lub)
     c = min(0.5, 0.9 * max(h - 1.0, 0.0) / max(n - 1, 1))
     p = (c, math.sqrt(1 - c * c), 0.0)
@@ -103,10 +104,8 @@ def _child(n, h, stage, out):
     from chainslit.app.workers import orphan_guard
 
     orphan_guard()
-    try:
+    with contextlib.suppress(OSError):
         os.nice(10)
-    except OSError:
-        pass
     from chainslit.tables.build import build_table
 
     build_table(n, h, model="slit-fts", resolution=stage, out=out, scheduler="serial",

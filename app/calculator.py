@@ -16,11 +16,49 @@ import pandas as pd
 import panel as pn
 import param
 
+from chainslit import flows
 from chainslit.app import data
 from chainslit.app.components import batched, download_button
 
 MODELS = ("free", "superposition", "slit-fts", "slit-multipole")
 """The ladder of models, cheapest first (chainslit.chain.registry)."""
+
+ORDERS = (2, 12)
+"""Multipole orders L the calculator offers (the engine takes 2..30; cost grows fast)."""
+
+
+def _number(value, name, lo=None, hi=None, unit=""):
+    """``value`` as a float in [lo, hi], or a ValueError naming the input ``name``."""
+    where = "" if lo is None else f" in {lo:g}–{hi:g}{unit}"
+    try:
+        out = float(value)
+    except (TypeError, ValueError):
+        out = math.nan
+    if not math.isfinite(out) or (lo is not None and not lo <= out <= hi):
+        got = ("nothing" if value is None else f"{value:g}" if isinstance(value, (int, float))
+               else f"{value!r}")
+        raise ValueError(f"{name}: must be a number{where}, got {got}")
+    return out
+
+
+def check_inputs(n, h_text, x, theta_deg, phi_deg, model, order):
+    """The calculator's inputs as (n, h, x, theta, phi, model, L), or a ValueError naming
+    the first bad one: N, H/d, x, θ (0–180°), φ (0–360°), the model, or L (an integer
+    2–12, checked for slit-multipole only).  Nothing out of range is replaced."""
+    n, h = data.check_system(n, h_text)
+    x = _number(x, "x")
+    theta = _number(theta_deg, "θ", 0.0, 180.0, "°")
+    phi = _number(phi_deg, "φ", 0.0, 360.0, "°")
+    if model not in MODELS:
+        raise ValueError(f"model must be one of {', '.join(MODELS)}, got {model!r}")
+    if model == "slit-multipole":
+        lo, hi = ORDERS
+        if isinstance(order, bool) or not isinstance(order, (int, np.integer)) or \
+                not lo <= int(order) <= hi:
+            got = "nothing" if order is None else f"{order!r}"
+            raise ValueError(f"L: the multipole order must be an integer {lo}–{hi}, got {got}")
+        order = int(order)
+    return n, h, x, theta, phi, model, order
 
 
 def response_frame(n, h, x, theta_deg, phi_deg, model, order=None):
@@ -39,11 +77,13 @@ def response_frame(n, h, x, theta_deg, phi_deg, model, order=None):
                          f"orientation (it would overlap a wall), got {x:g}")
     options = {"L": int(order)} if model == "slit-multipole" else {}
     start = time.perf_counter()
-    res = chainslit.chain_response(int(n), float(h), float(x), p, model=model, **options)
+    flow = flows.DEFAULT
+    res = chainslit.chain_response(int(n), float(h), float(x), p, model=model, flow=flow, **options)
     seconds = time.perf_counter() - start
     u, w, s = np.asarray(res.U), np.asarray(res.Omega), np.asarray(res.S) / S_INF
     rows = [(f"U_{c}", u[i], "γ̇d") for i, c in enumerate("xyz")]
-    rows += [(f"U'_{c}", (u - np.array([0.0, x, 0.0]))[i], "γ̇d") for i, c in enumerate("xyz")]
+    u_rel = u - flow.velocity(float(x), float(h))
+    rows += [(f"U'_{c}", u_rel[i], "γ̇d") for i, c in enumerate("xyz")]
     rows += [(f"Ω_{c}", w[i], "γ̇") for i, c in enumerate("xyz")]
     rows += [(f"S_{a}{b}", s[i, j], "S_INF") for i, a in enumerate("xyz")
              for j, b in enumerate("xyz") if j >= i]
@@ -54,7 +94,9 @@ def response_frame(n, h, x, theta_deg, phi_deg, model, order=None):
 
 
 def measured_error(n, h, model, order=None):
-    """The benchmark row of ``model`` (and L) in the scene nearest to (n, h), or None.
+    """The benchmark row of ``model`` (and L) measured on N = n, in the scene whose H/d is
+    nearest to h, or None when the model (order) was not measured on N = n: an error
+    measured on spheres says nothing about a chain, nor one of a chain about another N.
 
     Returns a dict scene, error (largest deviation of U', Ω, S from the reference, in
     gammadot d, gammadot and S_INF), cost_s.
@@ -62,12 +104,13 @@ def measured_error(n, h, model, order=None):
     from chainslit.measure.speeddata import DATA_FILE
 
     raw = pd.read_csv(DATA_FILE)
-    rows = raw[(raw["kind"] == "model") & (raw["method"] == model)]
+    rows = raw[(raw["kind"] == "model") & (raw["method"] == model) &
+               (raw["n"].astype(int) == int(n))]
     if model == "slit-multipole":
         rows = rows[rows["setting"] == f"L={int(order)}"]
     if rows.empty:
         return None
-    dist = (rows["n"].astype(float) - n).abs() * 10 + (np.log(rows["h"].astype(float) / h)).abs()
+    dist = (np.log(rows["h"].astype(float) / float(h))).abs()
     best = rows.loc[dist.idxmin()]
     return {"scene": best["scene"], "error": float(best["error"]),
             "cost_s": float(best["cost_s"])}
@@ -79,11 +122,13 @@ class Calculator(param.Parameterized):
     n = param.Selector(objects=list(range(1, data.MAX_N + 1)), default=2,
                        label="N (spheres in the chain)")
     h_text = param.String("4", label="H/d (wall separation)")
-    x = param.Number(2.0, label="x/d (centre height)")
-    theta = param.Number(80.0, bounds=(0.0, 180.0), label="θ [deg] (from vorticity z)")
-    phi = param.Number(90.0, bounds=(0.0, 360.0), label="φ [deg] (in x–y from x)")
+    # No bounds on the inputs: a bounded Bokeh spinner drops an out-of-range entry and keeps
+    # the old value (silently computed with); check_inputs refuses it with its name instead.
+    x = param.Number(2.0, allow_None=True, label="x/d (centre height)")
+    theta = param.Number(80.0, allow_None=True, label="θ [deg] (from vorticity z)")
+    phi = param.Number(90.0, allow_None=True, label="φ [deg] (in x–y from x)")
     model = param.Selector(objects=list(MODELS), default="slit-fts", label="model")
-    order = param.Integer(4, bounds=(1, 12), label="L (multipole order, slit-multipole)")
+    order = param.Integer(4, allow_None=True, label="L (multipole order, slit-multipole)")
     compute = param.Event(label="Compute")
 
     def __init__(self, **params):
@@ -96,15 +141,23 @@ class Calculator(param.Parameterized):
         self.param.watch(self._stale, ["n", "h_text", "x", "theta", "phi", "model", "order"])
 
     def _stale(self, *events):
+        def show(v):
+            return "?" if v is None else f"{v:g}"
+
         name = f"{self.model} L={self.order}" if self.model == "slit-multipole" else self.model
-        what = f"next: {name} at x/d = {self.x:g}, θ = {self.theta:g}°, φ = {self.phi:g}°"
-        self.summary.object = (f"*The table shows the previous configuration; {what}: press "
-                               "**Compute**.*" if self.frame is not None else
-                               f"*{what}: press **Compute**.*")
+        what = (f"next: {name} at x/d = {show(self.x)}, θ = {show(self.theta)}°, "
+                f"φ = {show(self.phi)}°")
+        try:
+            self._inputs()
+            todo = "press **Compute**."
+        except ValueError as exc:
+            todo = f"not computed: **{exc}**"
+        self.summary.object = (f"*The table shows the previous configuration; {what}:* {todo}"
+                               if self.frame is not None else f"*{what}:* {todo}")
 
     def _inputs(self):
-        n, h = data.check_system(self.n, self.h_text)
-        return n, h, float(self.x), float(self.theta), float(self.phi), self.model, self.order
+        return check_inputs(self.n, self.h_text, self.x, self.theta, self.phi, self.model,
+                            self.order)
 
     async def _compute(self):
         try:
@@ -136,7 +189,7 @@ class Calculator(param.Parameterized):
         self.result.visible = True
         name = f"{model} L={order}" if model == "slit-multipole" else model
         err = measured_error(n, h, model, order)
-        measured = ("no benchmark row for this model/order" if err is None else
+        measured = (f"no benchmark measurement of {name} on N = {n}" if err is None else
                     f"measured error {err['error']:.2g} (largest deviation of U′, Ω, S from "
                     f"the reference) in the benchmark scene *{err['scene']}*")
         self.summary.object = (f"**{data.system_label(n, h)}**, x/d = {x:g}, θ = {theta:g}°, "
@@ -149,10 +202,13 @@ class Calculator(param.Parameterized):
             pn.widgets.Select.from_param(self.param.n, width=200),
             pn.widgets.TextInput.from_param(self.param.h_text, width=200),
             pn.widgets.FloatInput.from_param(self.param.x, width=200, step=0.05),
-            pn.widgets.FloatInput.from_param(self.param.theta, width=200, step=1.0),
-            pn.widgets.FloatInput.from_param(self.param.phi, width=200, step=1.0),
+            pn.widgets.FloatInput.from_param(self.param.theta, width=200, step=1.0,
+                                             placeholder="0–180"),
+            pn.widgets.FloatInput.from_param(self.param.phi, width=200, step=1.0,
+                                             placeholder="0–360"),
             pn.widgets.Select.from_param(self.param.model, width=200),
-            pn.widgets.IntInput.from_param(self.param.order, width=200),
+            pn.widgets.IntInput.from_param(self.param.order, width=200,
+                                           placeholder=f"{ORDERS[0]}–{ORDERS[1]}"),
             pn.widgets.Button.from_param(self.param.compute, width=120, color="primary"),
             download_button(lambda: self.frame, "response.csv"), width=340)
         return pn.Row(controls, pn.Column(self.summary, self.result))

@@ -10,8 +10,10 @@
   it uses named, and a missing table built on request (chainslit.app.builds).
 """
 import asyncio
+import contextlib
 import functools
 import io
+import math
 import threading
 
 import holoviews as hv
@@ -69,10 +71,8 @@ def on_close(callback):
     """Call ``callback()`` when the current session closes (no-op outside a server)."""
     if pn.state.curdoc is None:
         return
-    try:
+    with contextlib.suppress(AttributeError, RuntimeError):
         pn.state.on_session_destroyed(lambda context: callback())
-    except (AttributeError, RuntimeError):
-        pass
 
 
 def check_seed(value):
@@ -105,7 +105,7 @@ class LivePanes:
             self.pipe.send(payload)
             return
         self.key, self.pipe = key, hv.streams.Pipe(data=payload)
-        for pane, make in zip(self.panes, makers):
+        for pane, make in zip(self.panes, makers, strict=False):
             dmap = hv.DynamicMap(lambda data, make=make: make(data), streams=[self.pipe])
             pane.object = dmap if overlay is None else dmap * overlay
 
@@ -223,6 +223,12 @@ class AsyncRefresh:
             self._running = False
 
 
+def format_h(h):
+    """H/d as the text of the H/d box: short (``%g``) unless that would change its value."""
+    short = f"{float(h):g}"
+    return short if float(short) == float(h) else repr(float(h))
+
+
 class SystemView(param.Parameterized):
     """A view over one (N, H): N = 1…8, any H/d > 1 typed or picked, or no walls.
 
@@ -263,11 +269,35 @@ class SystemView(param.Parameterized):
         self._table_path = None
         self.param.watch(self._system_changed, ["n", "h_text", "no_walls"])
 
-    def _h_options(self, n):
-        return [f"{h:g}" for m, h in self.systems if m == n]
+    def _h_options(self, n, text=None):
+        """Completions of the H/d box: the H/d tabulated for N, else ``text`` (default: the
+        H/d typed).  Never empty: Panel 1.9.4 empties an AutocompleteInput whose options
+        become empty, and the box with it (N = 8 then blamed the user for an H/d of '')."""
+        return [f"{h:g}" for m, h in self.systems if m == n] or \
+            [self.h_text if text is None else text]
+
+    def _h_for_n(self):
+        """The H/d text to keep when N changes: the one typed if it is valid, else the
+        tabulated H/d of the new N nearest to the last valid one, else that one itself
+        (any H/d > 1 is allowed for every N)."""
+        try:
+            data.check_system(self.n, self.h_text)
+            return self.h_text
+        except ValueError:
+            pass
+        tabulated = [h for m, h in self.systems if m == self.n]
+        if not tabulated:
+            return format_h(self.h)
+        return format_h(min(tabulated, key=lambda h: abs(math.log(h / float(self.h)))))
 
     @batched
     def _system_changed(self, *events):
+        if not self.no_walls and any(e.name == "n" for e in events):
+            text = self._h_for_n()
+            if text != self.h_text:
+                self._h_input.options = self._h_options(self.n, text)
+                self.h_text = text          # runs this method again, with a valid H/d
+                return
         self._h_input.options = self._h_options(self.n)
         try:
             text = f"{data.NO_WALLS_H:g}" if self.no_walls else self.h_text
@@ -277,9 +307,12 @@ class SystemView(param.Parameterized):
             self.show_table_state()
             self.mark_stale(self.system_error)
             return
-        self.system_error = ""
+        was_invalid, self.system_error = bool(self.system_error), ""
         if h != self.h:
             self.h = h          # the views watch h
+        elif was_invalid:       # back to the H/d of before the bad input: redraw what it hid
+            self.show_table_state()
+            self.table_changed()
         else:
             self.show_table_state()
 
@@ -294,10 +327,6 @@ class SystemView(param.Parameterized):
         return [pn.widgets.Select.from_param(self.param.n, width=200), self._h_input,
                 pn.widgets.Checkbox.from_param(self.param.no_walls), self.table_note,
                 pn.Row(self.build_button, self.build_cancel), self.build_progress]
-
-    def as_dict(self):
-        """The view's parameters as plain values."""
-        return {k: v for k, v in self.param.values().items() if k != "name"}
 
     # ---------------------------------------------------------------- table state
     def show_table_state(self):
@@ -363,10 +392,9 @@ class SystemView(param.Parameterized):
             if str(tab.path) != self._table_path:
                 self._table_path = str(tab.path)
                 self.table_changed()
-        if build is None or build.state != "running":
-            if self._poll is not None:
-                self._poll.stop()
-                self._poll = None
+        if (build is None or build.state != "running") and self._poll is not None:
+            self._poll.stop()
+            self._poll = None
 
     def current_table(self):
         """The table in use (None when there is none); remembers its path."""

@@ -27,6 +27,7 @@ import pandas as pd
 import panel as pn
 
 import chainslit
+from chainslit import flows
 from chainslit.app import workers
 from chainslit.chain.geometry import S_INF, orientation
 from chainslit.chain.orient import FUNCTION_NAMES
@@ -404,7 +405,7 @@ def period_frame(results, bins=40, relative=False):
         hist, edges = np.histogram(per, bins=bins)
         centres = 0.5 * (edges[1:] + edges[:-1])
         peak = max(hist.max(), 1)
-        for c, v in zip(centres, hist):
+        for c, v in zip(centres, hist, strict=False):
             rows.append((system_label(n, h), n, h, c, v / peak, t_inf))
     return pd.DataFrame(rows, columns=["system", "N", "H", "T", "p", "T_inf"])
 
@@ -452,7 +453,8 @@ def confinement_frame(size, seed=0, path=None, chains=None):
 # --------------------------------------------------------------------------
 QUANTITIES = {
     "U'_x": ("U'_x = U_x  [γ̇d]", lambda x, p, ev: ev.U[:, 0]),
-    "U'_y": ("U'_y = U_y − x  [γ̇d]", lambda x, p, ev: ev.U[:, 1] - x),
+    "U'_y": ("U'_y = U_y − x  [γ̇d]",
+             lambda x, p, ev: ev.U[:, 1] - flows.DEFAULT.velocity(x, math.inf)[..., 1]),
     "U'_z": ("U'_z  [γ̇d]", lambda x, p, ev: ev.U[:, 2]),
     "Ω_x": ("Ω_x  [γ̇]", lambda x, p, ev: ev.Omega[:, 0]),
     "Ω_y": ("Ω_y  [γ̇]", lambda x, p, ev: ev.Omega[:, 1]),
@@ -553,7 +555,7 @@ def bench_frame(path=None):
         frame = pd.DataFrame({
             "scene": rows["scene"], "ms_per_call": 1e3 * rows["cost_s"].astype(float),
             "model": [m if s == "defaults" else f"{m} {s}" for m, s in
-                      zip(rows["method"], rows["setting"])],
+                      zip(rows["method"], rows["setting"], strict=False)],
             "max_error_vs_reference": rows["error"].astype(float)})
     need = {"scene", "model", "ms_per_call", "max_error_vs_reference"}
     if not need <= set(frame.columns) or frame.empty:

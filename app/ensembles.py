@@ -119,6 +119,7 @@ class StressDecay(SeedMixin, AsyncRefresh, SystemView):
         """Hide the plots and say why."""
         self.result = None
         self.plot.visible = False         # through the layout (see chainslit.app.orbitplots)
+        self.runner.status.object = ""    # "from the cache" / "computed in" was the hidden one's
         self.summary.object = "**No ensemble shown**" + (f": {reason}" if reason else
                                                          ": no table for this system yet.")
 

@@ -8,11 +8,11 @@ import param
 from chainslit.app import data, plots
 from chainslit.app.components import SystemView, batched, download_button
 
-UNREACHABLE = ("<span style='display:inline-block;width:14px;height:14px;background:#dddddd;"
-               "border:1px solid #999;vertical-align:middle'></span> grey: no configuration — "
-               "the chain at this height and orientation would overlap a wall (or, in a "
-               "jammed slit, lies beyond the table's tilt range).")
-"""Legend of the unreachable region of the (θ, φ) map."""
+UNREACHABLE = ("<span style='display:inline-block;width:14px;height:14px;background:"
+               f"{plots.UNREACHABLE_COLOR};border:1px solid #999;vertical-align:middle'></span>"
+               " grey: no configuration — the chain at this height and orientation would "
+               "overlap a wall (or, in a jammed slit, lies beyond the table's tilt range).")
+"""Legend of the unreachable region of both maps, in their colour (plots.UNREACHABLE_COLOR)."""
 
 # table explorer
 class TableExplorer(SystemView):

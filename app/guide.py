@@ -34,7 +34,8 @@ GUIDE = """\
   (`chainslit bench`).
 - **Calculator**: U, U′ = U − x e_y, Ω, S, S1, S2 of one configuration from any model
   (free, superposition, slit-fts, slit-multipole with its order L), the call's cost, and
-  the model's measured error in the nearest benchmark scene.
+  the model's measured error in the benchmark scene of the same N nearest in H/d (none is
+  quoted for an N the model was not measured on).
 - **Brownian chains**: Brownian dynamics at Péclet number Pe = γ̇/D_r⁰ (beyond the paper).
 
 ### Systems and tables

@@ -40,17 +40,6 @@ def view_makers(systems):
             calculator.Calculator, brownian.BrownianView, None]
 
 
-def on_loop(fn):
-    """Run ``fn`` in a later tick of the session's event loop (now, outside a server)."""
-    import panel as pn
-
-    doc = pn.state.curdoc
-    if doc is not None and doc.session_context is not None:
-        doc.add_next_tick_callback(fn)
-    else:
-        fn()
-
-
 def create_app(tolerance=None):
     """Build one session's dashboard: a header, the tolerance control and one tab per view.
 
@@ -87,7 +76,7 @@ def create_app(tolerance=None):
     slots = [pn.Column(pn.pane.Markdown(guide.GUIDE, width=900) if make is None else
                        pn.pane.Markdown("*loading this view…*")) for make in makers]
     views = [None] * len(makers)
-    tabs = pn.Tabs(*zip(VIEWS, slots))
+    tabs = pn.Tabs(*zip(VIEWS, slots, strict=False))
 
     def build(i):
         if makers[i] is None:

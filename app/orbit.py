@@ -90,7 +90,7 @@ class OrbitExplorer(SystemView):
     def _keep(self, *events):
         if self.orbit is None:
             return
-        self.kept = (self.kept + [(self._label(), data.orbit_frame(self.orbit))])[-MAX_KEPT:]
+        self.kept = [*self.kept, (self._label(), data.orbit_frame(self.orbit))][-MAX_KEPT:]
         self.clear_button.disabled = False
         self._shown = None
         self.update()
@@ -105,6 +105,7 @@ class OrbitExplorer(SystemView):
     def update(self, *events):
         """Replay the orbit of the current parameters and redraw."""
         if not self.show_table_state():
+            self.alert.visible = False      # a warning of the previous inputs is stale now
             self.mark_stale(self.system_error)
             return
         tab = self.current_table()

@@ -12,7 +12,7 @@ import threading
 import numpy as np
 import panel as pn
 from bokeh.layouts import gridplot
-from bokeh.models import ColumnDataSource, Range1d, Span
+from bokeh.models import Column, ColumnDataSource, Pane, Range1d, Span
 from bokeh.plotting import figure
 
 from chainslit.app.plots import _ORBIT_PANELS, COLORS, HEIGHT, P_COLORS, T_LABEL, WIDTH
@@ -71,9 +71,12 @@ class OrbitFigures:
             self.current.append(src)
             self.figures.append(fig)
         self.grid = gridplot(self.figures, ncols=3, merge_tools=True, toolbar_location="right")
-        # shown and hidden through a Panel layout: the visibility of a Bokeh pane holding a
-        # grid of figures does not reliably reach its children (Panel 1.9.4)
-        self.panes = [pn.Column(pn.pane.Bokeh(self.grid))]
+        # The grid is its own layout root (a Bokeh Pane, not a layout, holds it).  Inside the
+        # page's nested layouts BokehJS 3.9 never computes the layout of a GridPlot's figures
+        # (their plot areas stay 0 x 0 and nothing is drawn: bokeh/bokeh#13384), a Bokeh
+        # layout root computes its own on every resize.  Shown and hidden through a Panel
+        # layout, like the chain drawings.
+        self.panes = [pn.Column(pn.pane.Bokeh(Column(Pane(elements=[self.grid]))))]
 
     def update(self, frame, title="", kept=()):
         """Show one orbit frame (chainslit.app.data.orbit_frame) and the kept (label, frame)."""
@@ -82,7 +85,7 @@ class OrbitFigures:
         on_document(lambda: self._update(frame, title, kept))
 
     def _update(self, frame, title, kept):
-        for i, ((col, _, log), src) in enumerate(zip(_ORBIT_PANELS, self.current)):
+        for i, ((col, _, log), src) in enumerate(zip(_ORBIT_PANELS, self.current, strict=True)):
             if col == "p":
                 src.data = {"t": frame["t"].to_numpy(), **{c: frame[c].to_numpy()
                                                           for c in ("px", "py", "pz")}}
@@ -125,7 +128,10 @@ class ChainFigures:
     def __init__(self):
         self.figures, self.spheres, self.axes, self.walls = [], [], [], []
         for view in ("y", "z"):
-            fig = figure(width=WIDTH, height=WIDTH, match_aspect=True,
+            # fixed ranges, set for each system in _update: BokehJS auto ranges keep the
+            # start/end of their first drawing and undo later changes from Python
+            fig = figure(width=WIDTH, height=WIDTH, x_range=Range1d(-4.0, 4.0),
+                         y_range=Range1d(-0.3, 7.7),
                          x_axis_label=f"{view}  [d]", y_axis_label="x  [d]",
                          tools="", toolbar_location=None,
                          title="side view" if view == "y" else "end view")
@@ -154,7 +160,7 @@ class ChainFigures:
         span = min(float(h) + 0.6, max(8.0, 2 * half))
         low = min(max(-0.3, float(frame["x"].mean()) - 0.5 * span), float(h) + 0.3 - span)
         for view, fig, sph, ax, walls in zip("yz", self.figures, self.spheres, self.axes,
-                                             self.walls):
+                                             self.walls, strict=True):
             sph.data = {"h": frame[view].to_numpy(), "v": frame["x"].to_numpy()}
             ax.data = dict(sph.data)
             walls.data = {"x0": [-half, -half], "x1": [half, half], "y": [0.0, float(h)]}

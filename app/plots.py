@@ -31,141 +31,22 @@ _ORBIT_PANELS = (
     ("S1", "S1 / S_INF", False),
     ("S2", "S2 / S_INF", False),
 )
-"""Panels of :func:`orbit_plots`: frame column, axis label, log scale."""
+"""Panels of the orbit explorer (:class:`chainslit.app.orbitplots.OrbitFigures`): frame column,
+axis label, log scale."""
 
 P_COLORS = {"px": "#d62728", "py": "#2ca02c", "pz": "#1f77b4"}
+UNREACHABLE_COLOR = "#dddddd"
+"""Colour of the configurations that do not exist (NaN) in both table-explorer maps; the
+legend under the maps (chainslit.app.explore.UNREACHABLE) shows the same colour."""
 
 LOG_TICKS = (1e-6, 1e-5, 1e-4, 1e-3, 1e-2, 0.1, 0.2, 0.5, 1, 2, 5, 10, 20, 50, 100)
 """Ticks of logarithmic axes, so that each decade (and the range 1–10) is labelled."""
-
-
-def _small(elem, **opts):
-    """Common options of a small bokeh plot."""
-    base = {"width": WIDTH, "height": HEIGHT, "tools": ["hover"], "show_grid": True}
-    base.update(opts)
-    return elem.opts(**base)
 
 
 def log_ticks(lo, hi):
     """The :data:`LOG_TICKS` within [lo, hi] (all of them if fewer than two fall inside)."""
     inside = [t for t in LOG_TICKS if lo <= t <= hi]
     return inside if len(inside) >= 2 else list(LOG_TICKS)
-
-
-def orbit_panel(frame, index, title="", kept=()):
-    """Panel ``index`` of :func:`orbit_plots` (see :data:`_ORBIT_PANELS`).
-
-    ``kept``: (label, frame) of orbits kept for comparison, drawn in colour under the
-    current orbit (black).  Framewise, so a DynamicMap of it rescales its axes with every
-    new orbit.  A log-rolling orbit (``frame.attrs["log_rolling"]``) draws no φ.
-    """
-    col, label, log = _ORBIT_PANELS[index]
-    tdim = hv.Dimension("t", label=T_LABEL)
-    if col == "p":
-        items = [hv.Curve(frame, tdim, hv.Dimension(c, label=label), label=c).opts(
-            color=P_COLORS[c], line_width=1.2) for c in ("px", "py", "pz")]
-        return _small(hv.Overlay(items), title=title, framewise=True, legend_position="right",
-                      ylim=(-1.05, 1.05))
-    items = []
-    for i, (name, old) in enumerate(kept):
-        sub = old[old[col] > 0] if log else old
-        items.append(hv.Curve(sub, tdim, hv.Dimension(col, label=label), label=name).opts(
-            color=COLORS[i % len(COLORS)], line_width=1.0, alpha=0.8))
-    data = frame[frame[col] > 0] if log else frame
-    items.append(hv.Curve(data, tdim, hv.Dimension(col, label=label),
-                          label="current" if kept else "").opts(color="black", line_width=1.2))
-    opts = {"logy": log, "title": title, "framewise": True, "show_legend": bool(kept) and
-            index == 0, "legend_position": "right"}
-    if log and len(data):
-        opts["yticks"] = log_ticks(float(data[col].min()), float(data[col].max()))
-    return _small(hv.Overlay(items), **opts)
-
-
-def orbit_plots(frame, marker=None, title="", kept=()):
-    """θ, φ, p, gap (log), x, S_xy, S1, S2 along one orbit (Orbit explorer).
-
-    S1 = S_yy - S_xx and S2 = S_xx - S_zz, all over S_INF.
-
-    Parameters
-    ----------
-    frame : DataFrame of :func:`chainslit.app.data.orbit_frame`.
-    marker : HoloViews element or DynamicMap, optional, overlaid on every panel
-        (e.g. an ``hv.VLine`` at the chain drawing's time).
-    title : str, title of the first panel.
-    kept : (label, frame) of orbits overlaid for comparison.
-
-    Returns
-    -------
-    hv.Layout of the :func:`orbit_panel` curves against gammadot t.
-    """
-    panels = [orbit_panel(frame, i, title if i == 0 else "", kept)
-              for i in range(len(_ORBIT_PANELS))]
-    if marker is not None:
-        panels = [panel * marker for panel in panels]
-    return hv.Layout(panels).cols(3).opts(shared_axes=False)
-
-
-def time_marker(stream):
-    """Dashed vertical line at the time of ``stream`` (a stream with parameter ``t``).
-
-    Returns a DynamicMap, so moving the marker does not redraw what it overlays.
-    """
-    return hv.DynamicMap(
-        lambda t: hv.VLine(float(t)).opts(color="red", line_width=1, line_dash="dashed"),
-        streams=[stream])
-
-
-def _circles(frame, horizontal, vertical):
-    """Polygons of unit-diameter circles at the sphere centres of a chain frame."""
-    ang = np.linspace(0.0, 2 * math.pi, 33)
-    return [{horizontal: frame[horizontal].iloc[i] + 0.5 * np.cos(ang),
-             vertical: frame[vertical].iloc[i] + 0.5 * np.sin(ang)} for i in range(len(frame))]
-
-
-def chain_view(frame, h, view="y", title=""):
-    """The chain between the walls seen along z (``view="y"``: flow y across) or along y ("z").
-
-    Parameters
-    ----------
-    frame : DataFrame of :func:`chainslit.app.data.chain_frame` (sphere centres, d).
-    h : float, wall separation H/d; the walls are the lines x = 0 and x = H.
-    view : "y" (side view, flow horizontal) or "z" (end view, vorticity horizontal).
-    title : str, prefix of the title.
-
-    Returns
-    -------
-    hv.Overlay drawn to scale (lengths in d); in slits wider than about 8 d the
-    vertical axis shows a window around the chain.
-    """
-    n = len(frame)
-    half = 0.5 * n + 0.75
-    span = min(float(h) + 0.6, max(8.0, 2 * half))
-    low = min(max(-0.3, float(frame["x"].mean()) - 0.5 * span), float(h) + 0.3 - span)
-    hdim = hv.Dimension(view, label=f"{view}  [d]", range=(-half, half))
-    vdim = hv.Dimension("x", label="x  [d]", range=(low, low + span))
-    walls = hv.Path([[(-half, 0.0), (half, 0.0)], [(-half, float(h)), (half, float(h))]],
-                    kdims=[hdim, vdim]).opts(color="#555555", line_width=4)
-    spheres = hv.Polygons(_circles(frame, view, "x"), kdims=[hdim, vdim]).opts(
-        fill_color="#9ecae1", line_color="#08519c", fill_alpha=0.8)
-    axis = hv.Curve(frame, hdim, vdim).opts(color="#08519c", line_width=1)
-    centres = hv.Points(frame, [hdim, vdim], ["k"]).opts(color="#08519c", size=4, tools=["hover"])
-    note = "upper wall moves +y →" if view == "y" else "z: vorticity axis"
-    flow = hv.Text(0.0, low + span - 0.15, note, fontsize=8)
-    name = "side view" if view == "y" else "end view"
-    return (walls * spheres * axis * centres * flow).opts(
-        width=WIDTH, height=min(460, max(160, int(WIDTH * span / (2 * half)))),
-        data_aspect=1, title=f"{title} {name}".strip(), show_grid=True, framewise=True)
-
-
-def chain_plot(frame, h, title=""):
-    """Side and end views of the chain (:func:`chain_view`) side by side.
-
-    Returns
-    -------
-    hv.Layout of two overlays drawn to scale (lengths in d).
-    """
-    return hv.Layout([chain_view(frame, h, view, title) for view in ("y", "z")]).cols(2).opts(
-        shared_axes=False)
 
 
 def period_plot(frame, relative=False):
@@ -209,11 +90,12 @@ STRESS_ROWS = (
     ("S1", "⟨S1⟩ / S_INF  (N1)"),
     ("S2", "⟨S2⟩ / S_INF  (N2)"),
 )
-"""Rows of :func:`stress_plot`: frame column and axis label (S1 = S_yy - S_xx, S2 = S_xx - S_zz)."""
+"""Rows of the start-up stress grid (:func:`stress_panel`): frame column and axis label
+(S1 = S_yy - S_xx, S2 = S_xx - S_zz)."""
 
 
 def stress_windows(t, median_period):
-    """Masks of the three columns of :func:`stress_plot`: all, onset, late times."""
+    """Masks of the three columns of the start-up stress grid: all, onset, late times."""
     t = np.asarray(t, dtype=float)
     span = 3.0 * median_period if math.isfinite(median_period) and median_period > 0 else 60.0
     return {"all times": t >= t[0],
@@ -222,7 +104,12 @@ def stress_windows(t, median_period):
 
 
 def stress_panel(frame, row, column, median_period, title=""):
-    """One panel of :func:`stress_plot`: quantity ``row`` (0..2) in time window ``column`` (0..2).
+    """One panel of the start-up stress decay: quantity ``row`` (0..2) in time window ``column`` (0..2).
+
+    Paper Figs. 15–17: the view (:class:`chainslit.app.ensembles.StressDecay`) shows the 3 x 3
+    grid of them, each row one quantity (<S_xy>, <S1>, <S2> over S_INF), columns all times,
+    the onset (3 median periods) and the last 3 median periods; the band is the ensemble
+    mean +- one standard error.
 
     Parameters
     ----------
@@ -249,28 +136,6 @@ def stress_panel(frame, row, column, median_period, title=""):
     head = (f"{title}: {wname}" if column == 0 and title else wname) if row == 0 else ""
     return (band * curve).opts(width=WIDTH, height=HEIGHT, show_grid=True, title=head,
                                framewise=True)
-
-
-def stress_plot(frame, median_period, title=""):
-    """Start-up stress decay <S_xy>, <S1>, <S2> (over S_INF) with early and late zooms.
-
-    Paper Figs. 15–17: each row one quantity, columns all times, the onset
-    (3 median periods) and the last 3 median periods; the band is the
-    ensemble mean +- one standard error.
-
-    Parameters
-    ----------
-    frame : DataFrame of :func:`chainslit.app.data.stress_frame`.
-    median_period : float, median orbit period (1/gammadot) setting the zooms.
-    title : str.
-
-    Returns
-    -------
-    hv.Layout (3 x 3) of :func:`stress_panel`.
-    """
-    panels = [stress_panel(frame, row, column, median_period, title)
-              for row in range(3) for column in range(3)]
-    return hv.Layout(panels).cols(3).opts(shared_axes=False)
 
 
 def confinement_plot(frame):
@@ -344,7 +209,8 @@ def angle_map(frame, label, title=""):
     Returns
     -------
     hv.Image, phi on the horizontal axis, theta on the vertical one (a
-    regular grid); NaN (the chain overlaps a wall) drawn light grey.
+    regular grid); NaN (the chain overlaps a wall) drawn light grey
+    (:data:`UNREACHABLE_COLOR`).
     """
     th = np.unique(frame["theta_deg"].to_numpy())
     ph = np.unique(frame["phi_deg"].to_numpy())
@@ -354,7 +220,7 @@ def angle_map(frame, label, title=""):
                     hv.Dimension("value", label=label))
     return mesh.opts(width=int(1.6 * WIDTH), height=int(1.3 * HEIGHT), colorbar=True,
                      cmap="RdBu_r", tools=["hover"], title=title,
-                     clipping_colors={"NaN": "#dddddd"})
+                     clipping_colors={"NaN": UNREACHABLE_COLOR})
 
 
 def function_map(frame, label, log_gap=False, title=""):
@@ -371,7 +237,8 @@ def function_map(frame, label, log_gap=False, title=""):
     -------
     hv.Image over the fundamental domain x <= H/2, c = p_x >= 0, resampled
     linearly from the nodes (:func:`resample_nodes`); the frame keeps the
-    node values themselves.
+    node values themselves.  Outside the tabulated domain of a tilt (no configuration)
+    NaN, drawn light grey (:data:`UNREACHABLE_COLOR`) like the (θ, φ) map's.
     """
     shape = (int(frame["i_gap"].max()) + 1, int(frame["j_tilt"].max()) + 1)
     c_nodes = frame["c"].to_numpy().reshape(shape)[0]
@@ -387,7 +254,7 @@ def function_map(frame, label, log_gap=False, title=""):
                     hv.Dimension("value", label=label))
     return mesh.opts(width=int(1.6 * WIDTH), height=int(1.3 * HEIGHT), colorbar=True,
                      cmap="viridis", tools=["hover"], title=title,
-                     clipping_colors={"NaN": "#ffffff"})
+                     clipping_colors={"NaN": UNREACHABLE_COLOR})
 
 
 def resample_nodes(c_nodes, yy, z, m=200):

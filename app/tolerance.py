@@ -73,7 +73,8 @@ class Setting(dict):
 
 
 def finest_table_orbit(path=None):
-    """The measured table replay of smallest rtol, with the error :func:`pick_orbit` gives it.
+    """The measured table replay of smallest rtol, with the error that
+    :func:`chainslit.measure.lookup.pick_orbit` gives it.
 
     As in ``chainslit.measure.lookup.pick_orbit``: the integration error against
     rtol = 1e-12 plus the measured table interpolation error.

@@ -9,6 +9,7 @@ result (a ``Startup``, a few hundred kB) comes back pickled.  Outside a server
 (:func:`chainslit.app.data.ensemble` called directly) ensembles run in the calling process.
 """
 import concurrent.futures
+import contextlib
 import multiprocessing
 import multiprocessing.managers
 import os
@@ -38,10 +39,8 @@ def orphan_guard():
 
 def _init():
     orphan_guard()
-    try:
+    with contextlib.suppress(OSError):
         os.nice(10)
-    except OSError:
-        pass
     import chainslit.dynamics.ensembles  # noqa: F401  (import the engine once per worker)
 
 

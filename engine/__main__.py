@@ -1,4 +1,4 @@
-"""Run the ``chainslit`` command line as ``python -m engine``."""
+"""Run the ``chainslit`` command line as ``python -m chainslit`` (chainslit.cli.main)."""
 from chainslit.cli.main import main
 
 raise SystemExit(main())

@@ -19,8 +19,8 @@ import numpy as np
 
 import chainslit
 from chainslit.dynamics import smoluchowski as sm
-from chainslit.dynamics.brownian import default_t_max
-from chainslit.tables.mobility import open_mobility
+from chainslit.dynamics.brownian_runs import default_t_max
+from chainslit.tables.mobility_tables import open_mobility
 
 
 def deterministic_average(particle, count=20000, times=400, seed=0):

@@ -6,7 +6,7 @@
     python scripts/build_mobility.py --workers 1     # LocalCluster size (default: CPU count)
     python scripts/build_mobility.py --certify       # then certify the slit-multipole tables
 
-Converged hydrodynamics (slit-multipole at chainslit.tables.mobility.DEFAULT_ORDER) for the
+Converged hydrodynamics (slit-multipole at chainslit.tables.mobility_tables.DEFAULT_ORDER) for the
 spheres and for N = 2-5 at H/(Nd) = 1.2, 1.5, 2, 3 (the coefficient tables of the same
 (N, H) are shipped); the free model in a wide slit (H = 100) for the free-space checks.
 Every build resumes tile by tile; this script holds only the list.
@@ -17,11 +17,11 @@ import time
 from pathlib import Path
 
 from chainslit.tables import executors
-from chainslit.tables import mobility as tablemobility
+from chainslit.tables import mobility_tables as tablemobility
 
 RATIOS = (1.2, 1.5, 2.0, 3.0)
 RESOLUTION = {1: "default"}
-"""Grid per chain length (default: chainslit.tables.mobility.DEFAULT_RESOLUTION, 'coarse'):
+"""Grid per chain length (default: chainslit.tables.mobility_tables.DEFAULT_RESOLUTION, 'coarse'):
 a sphere's table has 4 tilt nodes, so its finer gap axis costs seconds."""
 
 
@@ -47,7 +47,7 @@ def main(argv=None):
     ap.add_argument("--out", default=str(Path(__file__).resolve().parents[1] / "tables"))
     ap.add_argument("--certify", action="store_true",
                     help="after the builds, certify every slit-multipole table against a higher "
-                         "order (chainslit.tables.mobility.certify)")
+                         "order (chainslit.tables.mobility_tables.certify)")
     args = ap.parse_args(argv)
     items = [_parse(i) for i in args.only] if args.only else shipped()
     if args.list:

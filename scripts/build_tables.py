@@ -28,7 +28,7 @@ from chainslit.tables import converged, executors
 from chainslit.tables import store as tablestore
 
 TABLE1_H = (1.01, 1.05, 1.2, 1.6, 2.4, 3.5, 7.0, 10.0)
-"""Wall separations of the paper's Table I (chainslit.chain.sphere.TABLE1)."""
+"""Wall separations of the paper's Table I (chainslit.chain.sphere_results.TABLE1)."""
 
 DEMO = (1, 2.4)
 """The demonstration table kept in the repository (seconds to build)."""

@@ -15,7 +15,7 @@ difference, the statistical error of each where there is one) and ``OUT.md``
   H/(Nd) = 1.2, 1.5, 2, 3, 4 (ensemble standard errors; the two ensembles use
   the same seed, so the same starting configurations);
 * Table I: the channel-averaged sphere stresslet <S_sphere^H>/S_INF from the
-  N = 1 tables (gap quadrature of chainslit.chain.sphere).
+  N = 1 tables (gap quadrature of chainslit.chain.sphere_results).
 """
 import argparse
 import csv
@@ -27,8 +27,8 @@ import numpy as np
 
 import chainslit
 from chainslit.chain.geometry import S_INF
-from chainslit.chain.sphere import TABLE1, gap_quadrature
-from chainslit.dynamics.orbits import replay, start_state
+from chainslit.chain.sphere_results import TABLE1, gap_quadrature
+from chainslit.dynamics.orbit_replay import replay, start_state
 
 RATIOS_11 = (1.1, 1.2, 1.5)
 RATIOS_18 = (1.2, 1.5, 2.0, 3.0, 4.0)
@@ -70,7 +70,7 @@ def ensemble_rows(trajectories, threads):
             if q in RATIOS_11:
                 f = [100 * r.near_contact_fraction(1e-3) for r in res]
                 se = [100 * math.sqrt(max(v / 100 * (1 - v / 100), 1e-12) / r.eps_min.size)
-                      for v, r in zip(f, res)]
+                      for v, r in zip(f, res, strict=True)]
                 rows.append(("Fig. 11 % with eps_min < 1e-3", n, h, f[0], se[0], f[1], se[1]))
             if q in RATIOS_18:
                 for label, attr in (("Fig. 18 <S_xy>(0)/S_INF", "sxy_t0"),

@@ -55,7 +55,7 @@ def main(argv=None):
     try:
         # the two stores have the same name (model and L): one folder each
         corr_dir, direct_dir = scratch / "corrected", scratch / "direct"
-        kw = dict(scheduler="serial", check_samples=0, progress=True, manifest=False)
+        kw = {"scheduler": "serial", "check_samples": 0, "progress": True, "manifest": False}
         fts, w_fts, c_fts = timed(tablebuild.build_table, n, h, out=corr_dir, **kw)
         conv, w_conv, c_conv = timed(converged.build_converged, n, h, base=fts["path"],
                                      out=corr_dir, scheduler="serial", certify_table=False,

@@ -555,10 +555,7 @@ def constant_from_sequence(name, t, order=None, tail=True, accelerate=True):
     m0 = 2 if parity == "even" else 1
     partial = float(np.sum(r[m0:order + 1:2]))
     tl = _tail(r, parity, order, 2 * order // 3) if tail else 0.0
-    if parity == "even":
-        base = t[0] - h1 / 4 - h3
-    else:
-        base = h1 / 4 + 2 * h2 * math.log(2) - 2 * h3
+    base = (t[0] - h1 / 4 - h3) if parity == "even" else (h1 / 4 + 2 * h2 * math.log(2) - 2 * h3)
     return float(sign * (base + partial + tl)), float(sign * tl)
 
 

@@ -49,6 +49,7 @@ from matplotlib.ticker import MaxNLocator
 
 import chainslit
 from chainslit.chain.geometry import S_INF, orientation
+from chainslit.chain.orient import E_A, OMEGA_A
 from chainslit.chain.registry import chain_system
 from chainslit.figures.plotting import finish, pyplot, write_csv
 from chainslit.hydro.fts import SYM5, from_sym5, to_sym5
@@ -58,7 +59,7 @@ from chainslit.hydro.pairlub import (
     frame_rotation,
     rotation_to,
 )
-from chainslit.hydro.rigid import E_SHEAR, OMEGA_SHEAR, rigid_projection, strain_drive
+from chainslit.hydro.rigid import rigid_projection, strain_drive
 
 MODEL = "slit-multipole"
 A = 0.5
@@ -113,10 +114,10 @@ def doublet_shear(r11):
     V = (Y, -E5)); S = -from_sym5(R[6:, :6] Y - R[6:, 6:] E5) as in
     chainslit.hydro.rigid.solve_rigid.  Returns (Omega (3,), S (3, 3)).
     """
-    e5 = to_sym5(E_SHEAR)
+    e5 = to_sym5(E_A)
     y = np.linalg.solve(r11[:6, :6], r11[:6, 6:] @ e5)
     s5 = r11[6:, :6] @ y - r11[6:, 6:] @ e5
-    return y[3:] + OMEGA_SHEAR, -from_sym5(s5)
+    return y[3:] + OMEGA_A, -from_sym5(s5)
 
 
 def entry_error(r, ref):
@@ -153,7 +154,7 @@ def run_doublet(out_dir, quick):
     rows, results = [], []
     for L in range(2, lmax + 1):
         t0 = time.perf_counter()
-        res, _, offs, _, _ = chain_system(2, math.inf, 0.0, ex_axis, model=MODEL, L=L)
+        res, _, _offs, _, _ = chain_system(2, math.inf, 0.0, ex_axis, model=MODEL, L=L)
         r_body = doublet_map(A).T @ res @ doublet_map(A)
         r_body = 0.5 * (r_body + r_body.T)
         t_res = time.perf_counter() - t0
@@ -241,13 +242,14 @@ def run_chains(out_dir, quick, extra=0):
         unc_sxy = sxy_errs[lmax - 1]
         thr_all = TOL * abs(sxy_ref) / S_INF
 
-        def first(err, unc_, thr):
+        def first(err, unc_, thr, lmax=lmax):  # called within this iteration only
             return next((L for L in range(2, lmax) if err[L] + unc_ < thr), None)
 
-        summary.append(dict(label=label, lmax=lmax, sxy=sxy_ref / S_INF, errs=errs,
-                            sxy_errs=sxy_errs, unc=unc, unc_sxy=unc_sxy,
-                            l_sxy=first(sxy_errs, 0.0, TOL), l_sxy_c=first(sxy_errs, unc_sxy, TOL),
-                            l_all=first(errs, 0.0, thr_all), l_all_c=first(errs, unc, thr_all)))
+        summary.append({"label": label, "lmax": lmax, "sxy": sxy_ref / S_INF, "errs": errs,
+                        "sxy_errs": sxy_errs, "unc": unc, "unc_sxy": unc_sxy,
+                        "l_sxy": first(sxy_errs, 0.0, TOL),
+                        "l_sxy_c": first(sxy_errs, unc_sxy, TOL),
+                        "l_all": first(errs, 0.0, thr_all), "l_all_c": first(errs, unc, thr_all)})
         ls = list(range(2, lmax))
         line, = ax[0].semilogy(ls, [errs[L] for L in ls], "o-", ms=4, label=label)
         ax[1].semilogy(ls, [max(sxy_errs[L], 1e-12) for L in ls], "o-", ms=4,
@@ -329,7 +331,7 @@ def write_summary(out_dir, doublet, chains, cost, flags, elapsed):
              "| L | axial | transverse | axial rot. | broadside rot. | B | max entry | "
              + " | ".join(f"shear {k}" for k in shear_keys) + " |",
              "|---" * (7 + len(shear_keys)) + "|"]
-    for L, named, rel, e_entry, shear_err, _ in results:
+    for L, _named, rel, e_entry, shear_err, _ in results:
         lines.append(f"| {L} | " + " | ".join(_fmt(rel[k]) for k in DOUBLET_KEYS)
                      + f" | {_fmt(e_entry)} | "
                      + " | ".join(_fmt(shear_err[k]) for k in shear_keys) + " |")
@@ -357,7 +359,7 @@ def write_summary(out_dir, doublet, chains, cost, flags, elapsed):
         cells = [_fmt(c["errs"][L]) + f" ({c['sxy_errs'][L]:.1e})" if L < c["lmax"] else ""
                  for L in range(2, lmax_all)]
 
-        def judged(lval, lcons):
+        def judged(lval, lcons, c=c):  # called within this iteration only
             if lval is None:
                 return f"> {c['lmax'] - 1}"
             if lcons == lval:

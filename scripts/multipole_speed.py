@@ -52,7 +52,7 @@ def configs(n, h, m, seed=1):
     return out
 
 
-HEIGHT_CACHES = (("bispherical", "strain_scalars"), ("mobility", "single_wall_fts_resistance"),
+HEIGHT_CACHES = (("bispherical", "strain_scalars"), ("grand_mobility", "single_wall_fts_resistance"),
                  ("multipole", "single_wall_resistance"), ("multichain", "single_wall_resistance"))
 """Caches keyed by a sphere's height or gap: emptied before each timing, so no model or
 round is timed on values another one left behind."""

@@ -39,7 +39,7 @@ def main(argv=None):
             secs.append(time.perf_counter() - start)
         sec = (secs[0], sum(secs[1:]) / (len(secs) - 1))
         rows.append((L, sec, [r.S[0, 1] for r in res], [r.Omega[2] for r in res],
-                     [r.U[1] - x for r, x in zip(res, xs)]))
+                     [r.U[1] - x for r, x in zip(res, xs, strict=True)]))
         print(f"L={L}: first call {sec[0]:.2f} s, later {sec[1]:.2f} s each, S_xy {rows[-1][2]}",
               flush=True)
     scale = max(abs(v) for v in rows[-1][2])
@@ -55,7 +55,7 @@ def main(argv=None):
              "|---|---|---|---|---|---|---|"]
     changes = []
     for i, (L, sec, s, om, u) in enumerate(rows):
-        d = "" if i == 0 else max(abs(a - b) for a, b in zip(s, rows[i - 1][2])) / scale
+        d = "" if i == 0 else max(abs(a - b) for a, b in zip(s, rows[i - 1][2], strict=True)) / scale
         if d != "":
             changes.append((L, d))
         lines.append(f"| {L} | {sec[0]:.2f} | {sec[1]:.2f} | " + ", ".join(f"{v:.5f}" for v in s) + " | "
@@ -83,7 +83,7 @@ def tail_estimate(rows, changes, scale):
     """
     if len(changes) < 2:
         return ""
-    steps = [[b - a for a, b in zip(rows[i - 1][2], rows[i][2])] for i in range(1, len(rows))]
+    steps = [[b - a for a, b in zip(rows[i - 1][2], rows[i][2], strict=True)] for i in range(1, len(rows))]
     alternating = len(steps) >= 3 and all(
         steps[i][k] * steps[i + 1][k] < 0 for i in range(len(steps) - 1) for k in range(len(steps[0])))
     monotone = all(

@@ -42,7 +42,7 @@ def speed_data(tmp_path, monkeypatch):
 
     def install(rows):
         path = tmp_path / "speed_accuracy.csv"
-        speeddata.write_csv([speeddata.row(*r) for r in rows], path)
+        speeddata.write_speed_csv([speeddata.row(*r) for r in rows], path)
         monkeypatch.setattr(speeddata, "DATA_FILE", path)
         return path
 

@@ -2,12 +2,20 @@
 
 Layers, bottom to top (docs/architecture.md):
 
-    hydro -> chain -> tables -> dynamics -> chainslit (the public facade) -> measure -> figures -> cli
+    flows -> hydro -> chain -> tables -> dynamics -> chainslit (the public facade) -> measure
+    -> figures -> cli
 
-The dashboard, ``chainslit.app``, sits beside figures: it may use every layer below figures and
-nothing imports it but the CLI's ``serve``. Every ``import`` statement of every module counts,
-wherever it stands (module top, function body, ``if`` block), so a lazy import cannot hide an
-upward edge or a cycle.
+``chainslit.flows`` (ambient flows, numpy only) is the bottom layer. The dashboard,
+``chainslit.app``, sits beside figures: it may use every layer below figures and nothing imports
+it but the CLI's ``serve``. Every ``import`` statement of every module counts, wherever it stands
+(module top, function body, ``if`` block), so a lazy import cannot hide an upward edge or a cycle.
+
+Parent packages count too: importing ``chainslit.a.b`` first runs ``chainslit/__init__.py`` and
+``chainslit/a/__init__.py``, so a module also imports whatever its parent packages import when
+they load (their import statements outside function bodies). An eager facade would therefore
+show up as ``chainslit.hydro.* -> chainslit.chain.*``; the facade's lazy imports (inside its
+PEP 562 ``__getattr__``) run only when a name is asked of it, which is an import of
+``chainslit`` of its own.
 """
 import ast
 from pathlib import Path
@@ -15,7 +23,7 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-RANK = {"hydro": 0, "chain": 1, "tables": 2, "dynamics": 3, "": 4, "measure": 5, "figures": 6,
+RANK = {"flows": -1, "hydro": 0, "chain": 1, "tables": 2, "dynamics": 3, "": 4, "measure": 5, "figures": 6,
         "app": 6, "cli": 7, "__main__": 8}
 
 
@@ -60,20 +68,53 @@ def resolve(package, node):
     return out
 
 
-def edges():
-    """{module: set of package modules it imports anywhere in its body}."""
-    graph = {}
-    for name, path in MODULES.items():
-        package = name if path.name == "__init__.py" else name.rpartition(".")[0]
-        tree = ast.parse(path.read_text(), filename=str(path))
-        graph[name] = set()
-        for node in ast.walk(tree):
-            if isinstance(node, (ast.Import, ast.ImportFrom)):
-                graph[name] |= resolve(package, node) - {name}
-    return graph
+def import_statements(tree, eager=False):
+    """The import statements of a module: all of them, or (``eager``) only those that run when
+    the module loads, i.e. those outside function bodies."""
+    stack = [tree]
+    while stack:
+        node = stack.pop()
+        if eager and isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.Lambda)):
+            continue
+        if isinstance(node, (ast.Import, ast.ImportFrom)):
+            yield node
+        stack.extend(ast.iter_child_nodes(node))
 
 
-GRAPH = edges()
+def imported(name, tree, eager=False):
+    """Package modules the module ``name`` (parsed as ``tree``) imports (see import_statements)."""
+    package = name if MODULES.get(name, Path()).name == "__init__.py" else name.rpartition(".")[0]
+    out = set()
+    for node in import_statements(tree, eager):
+        out |= resolve(package, node)
+    return out - {name}
+
+
+def edges(eager=False):
+    """{module: set of package modules it imports anywhere in its body (``eager``: at load)}."""
+    return {name: imported(name, ast.parse(path.read_text(), filename=str(path)), eager)
+            for name, path in MODULES.items()}
+
+
+def parents(name):
+    """The packages Python runs before ``name``: chainslit.a.b -> [chainslit, chainslit.a]."""
+    parts = name.split(".")
+    return [".".join(parts[:i]) for i in range(1, len(parts))]
+
+
+def with_parents(graph, eager):
+    """``graph`` plus the edges that parent packages imply: importing a module runs each of its
+    parent packages' ``__init__`` first, so the module also imports what they import at load
+    time (``eager``, {module: modules imported outside function bodies})."""
+    out = {}
+    for name, targets in graph.items():
+        implied = set().union(*(eager.get(p, set()) for p in parents(name)))
+        out[name] = (set(targets) | implied) - {name}
+    return out
+
+
+EAGER = edges(eager=True)
+GRAPH = with_parents(edges(), EAGER)
 
 
 def test_every_module_is_in_a_known_layer():
@@ -87,6 +128,21 @@ def test_modules_found():
             "chainslit.dynamics.stepper", "chainslit.measure.bench", "chainslit.figures.paper",
             "chainslit.cli.main", "chainslit.app.main"} <= set(MODULES)
     assert sum(len(v) for v in GRAPH.values()) > 50
+
+
+LIBRARY = ("hydro", "chain", "tables", "dynamics", "measure", "figures")
+"""The library layers, across which a module's file name is unique (cli and app modules are
+named after their command or view)."""
+
+
+def test_library_module_names_are_unique():
+    owners = {}
+    for name in MODULES:
+        parts = name.split(".")
+        if len(parts) == 3 and parts[1] in LIBRARY:
+            owners.setdefault(parts[2], []).append(name)
+    shared = {k: sorted(v) for k, v in owners.items() if len(v) > 1}
+    assert not shared, f"module file names used in more than one library layer: {shared}"
 
 
 def against_layers(graph):
@@ -114,7 +170,7 @@ def cycles(graph):
         stack.append(node)
         for nxt in sorted(graph.get(node, ())):
             if state.get(nxt) == 1:
-                found.append(stack[stack.index(nxt):] + [nxt])
+                found.append([*stack[stack.index(nxt):], nxt])
             elif nxt not in state:
                 visit(nxt)
         stack.pop()
@@ -148,6 +204,34 @@ def test_checkers_catch_planted_faults():
     assert resolve("chainslit.chain", ast.parse(
         "from chainslit.chain.registry import chain_response").body[0]) == {
         "chainslit.chain.registry"}
+
+
+def test_checkers_catch_an_eager_facade():
+    # importing chainslit.hydro.fts runs the facade first: an eager facade import of a chain
+    # module is an upward edge from hydro (and a cycle); the same import made lazily is not
+    graph = {"chainslit": {"chainslit.chain.direct"}, "chainslit.chain": set(),
+             "chainslit.hydro": set(), "chainslit.hydro.fts": set(),
+             "chainslit.chain.direct": {"chainslit.hydro.fts"}}
+    eager = with_parents(graph, {"chainslit": {"chainslit.chain.direct"}})
+    assert against_layers(eager) == ["chainslit.hydro -> chainslit.chain.direct",
+                                      "chainslit.hydro.fts -> chainslit.chain.direct"]
+    assert ["chainslit.chain.direct", "chainslit.hydro.fts", "chainslit.chain.direct"] in cycles(eager)
+    lazy = with_parents(graph, {"chainslit": set()})
+    assert against_layers(lazy) == [] and cycles(lazy) == []
+    # only imports outside function bodies run at load time
+    tree = ast.parse("import chainslit.chain.direct\n"
+                     "def __getattr__(name):\n    import chainslit.tables.table\n")
+    assert imported("chainslit", tree, eager=True) == {"chainslit.chain.direct"}
+    assert imported("chainslit", tree) == {"chainslit.chain.direct", "chainslit.tables.table"}
+    assert parents("chainslit.hydro.fts") == ["chainslit", "chainslit.hydro"]
+
+
+def test_package_inits_import_no_other_layer_when_they_load():
+    # every chainslit.* import runs chainslit/__init__.py (and its subpackage's __init__), so
+    # these must stay lazy: the facade imports nothing at load time, a subpackage only itself
+    bad = sorted(f"{name} -> {dst}" for name, path in MODULES.items() if path.name == "__init__.py"
+                 for dst in EAGER[name] if layer(dst) != layer(name))
+    assert not bad, "package __init__ modules importing other layers at load time:\n" + "\n".join(bad)
 
 
 @pytest.mark.parametrize("library", ["matplotlib"])

@@ -9,8 +9,8 @@ import math
 
 import numpy as np
 
+from chainslit.chain.orient import E_A, OMEGA_A
 from chainslit.chain.registry import chain_response
-from chainslit.hydro.rigid import E_SHEAR, OMEGA_SHEAR
 
 
 def bretherton_constant(n, model="free", h=math.inf, x=None, p=None, **options):
@@ -24,8 +24,8 @@ def bretherton_constant(n, model="free", h=math.inf, x=None, p=None, **options):
     if x is None:
         x = 0.0 if math.isinf(h) else h / 2
     r = chain_response(n, h, x, p, model=model, **options)
-    basis = np.cross(p, E_SHEAR @ p)
-    om = r.Omega - OMEGA_SHEAR
+    basis = np.cross(p, E_A @ p)
+    om = r.Omega - OMEGA_A
     return float(basis @ om / (basis @ basis))
 
 

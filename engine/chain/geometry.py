@@ -29,16 +29,23 @@ MAX_SPHERES = 64
 P_TOL = 1e-6
 """Default tolerance on | |p| - 1 | for an orientation vector."""
 
+H_MAX = 1e8
+"""Largest finite wall separation accepted (d).  Beyond it the walls are too far to matter
+(the slit Green's functions agree with free space to ~1e-9 at h = 1e8) and their
+floating-point evaluation loses precision (wrong answers from ~1e12, division by zero from
+~1e16): a finite h > H_MAX is refused with a ValueError naming h; ``h = math.inf`` is the
+free-space answer (docs/contract.md, section 6)."""
+
 
 # --------------------------------------------------------------------------
-# argument checks (shared by the public functions)
+# argument checks (shared by the public functions and the layers above)
 # --------------------------------------------------------------------------
-def _is_real(value):
+def is_real(value):
     """Whether ``value`` is a real scalar number (bool excluded)."""
     return isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_))
 
 
-def _check_n(n):
+def check_n(n):
     """Return ``n`` as int or raise ValueError naming ``n``."""
     if not isinstance(n, numbers.Integral) or isinstance(n, (bool, np.bool_)):
         raise ValueError(
@@ -51,32 +58,53 @@ def _check_n(n):
     return n
 
 
-def _check_h(h):
+def check_h(h):
     """Return ``h`` as float or raise ValueError naming ``h``."""
-    if not _is_real(h):
+    if not is_real(h):
         raise ValueError(
             f"h must be a number (wall separation in sphere diameters, inf for no upper "
             f"wall), got {h!r} ({type(h).__name__})"
         )
-    h = float(h)
+    try:
+        h = float(h)
+    except OverflowError:   # an int too large for a float
+        raise ValueError(f"h must be > 1 and <= {H_MAX:g}, or inf (no walls), got an integer "
+                         f"too large for a float ({len(str(h))} digits)") from None
     if math.isnan(h) or h <= 1.0:
         raise ValueError(f"h must be > 1 (wall separation in sphere diameters), got {h!r}")
+    if H_MAX < h < math.inf:
+        raise ValueError(f"h must be <= {H_MAX:g} when finite (walls farther than that are free "
+                         f"space: give h = inf), got {h!r}")
     return h
+
+
+def _float(value):
+    """``float(value)`` of a real number; inf for an integer too large for a float."""
+    try:
+        return float(value)
+    except OverflowError:
+        return math.inf
+
+
+def _short(value, limit=60):
+    """repr of an argument for an error message, at most ``limit`` characters."""
+    text = repr(value)
+    return text if len(text) <= limit else text[:limit - 3] + "..."
 
 
 def _check_x(x):
     """Return ``x`` as float or raise ValueError naming ``x``."""
-    if not _is_real(x) or not math.isfinite(float(x)):
+    if not is_real(x) or not math.isfinite(_float(x)):
         raise ValueError(
             f"x must be a finite number (height of the chain centre above the lower wall, "
-            f"in sphere diameters), got {x!r}"
+            f"in sphere diameters), got {_short(x)}"
         )
     return float(x)
 
 
 def _check_tol(p_tol):
     """Return ``p_tol`` as float or raise ValueError naming ``p_tol``."""
-    if not _is_real(p_tol) or not (0.0 <= float(p_tol) < 1.0):
+    if not is_real(p_tol) or not (0.0 <= float(p_tol) < 1.0):
         raise ValueError(f"p_tol must be a number in [0, 1), got {p_tol!r}")
     return float(p_tol)
 
@@ -86,13 +114,15 @@ def _check_p(p, p_tol=P_TOL):
     p_tol = _check_tol(p_tol)
     try:
         arr = np.array(p, dtype=float)
-    except (TypeError, ValueError):
-        raise ValueError(f"p must be a 3-vector of numbers (unit orientation), got {p!r}") from None
+    except (TypeError, ValueError, OverflowError):
+        raise ValueError(f"p must be a 3-vector of finite numbers (unit orientation), got "
+                         f"{_short(p)}") from None
     if arr.shape != (3,):
         raise ValueError(f"p must have shape (3,) (unit orientation), got shape {arr.shape}")
     if not np.all(np.isfinite(arr)):
         raise ValueError(f"p must be finite, got {arr.tolist()}")
-    norm = float(np.linalg.norm(arr))
+    with np.errstate(over="ignore"):     # |p| ~ 1e308 overflows to inf: refused below
+        norm = float(np.linalg.norm(arr))
     if abs(norm - 1.0) > p_tol:
         raise ValueError(
             f"p must be a unit vector (| |p| - 1 | <= {p_tol:g}), got |p| = {norm!r}"
@@ -102,8 +132,8 @@ def _check_p(p, p_tol=P_TOL):
 
 def _check_angle(value, name):
     """Return an angle (radians) as float or raise ValueError naming it."""
-    if not _is_real(value) or not math.isfinite(float(value)):
-        raise ValueError(f"{name} must be a finite number (radians), got {value!r}")
+    if not is_real(value) or not math.isfinite(_float(value)):
+        raise ValueError(f"{name} must be a finite number (radians), got {_short(value)}")
     return float(value)
 
 
@@ -189,7 +219,7 @@ def sphere_offsets(n):
         ``s_k = k - (n + 1)/2`` for k = 1..n, in sphere diameters d: spacing 1,
         symmetric about 0.
     """
-    n = _check_n(n)
+    n = check_n(n)
     return np.arange(1, n + 1, dtype=float) - 0.5 * (n + 1)
 
 
@@ -239,7 +269,7 @@ def sphere_gaps(n, h, x, p):
         ``eps = h - r_kx - 1/2``: gap to the wall x = h, in d (inf when h is inf).
         Negative gaps mean overlap; they are returned, not rejected.
     """
-    h = _check_h(h)
+    h = check_h(h)
     heights = sphere_centres(n, x, p)[:, 0]
     lower = heights - 0.5
     upper = np.full_like(heights, math.inf) if math.isinf(h) else h - heights - 0.5
@@ -299,8 +329,8 @@ def validate_chain(n, h, x, p, *, p_tol=P_TOL):
         ``p``, for a chain too long to fit between the walls at any height, and
         for a sphere that overlaps or touches a wall (every gap must be > 0).
     """
-    n = _check_n(n)
-    h = _check_h(h)
+    n = check_n(n)
+    h = check_h(h)
     x = _check_x(x)
     arr, norm = _check_p(p, p_tol)
     arr = arr / norm

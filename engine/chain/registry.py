@@ -1,27 +1,28 @@
 """Model registry and the force- and torque-free chain response (paper Eqs. 3–5).
 
 A chain of n touching spheres (diameter 1) with centre height x and unit
-orientation p moves rigidly in the shear v = x e_y between walls at x = 0 and
-x = h.  Every model supplies the 11n x 11n grand resistance R of the spheres
-(:mod:`chainslit.hydro.fts` convention, optionally with rank-one sphere–wall
-squeeze terms); the rigid solve of :mod:`chainslit.hydro.rigid` turns it into
-U, Omega and the stresslet (docs/chain.md).
+orientation p moves rigidly in an ambient flow between walls at x = 0 and
+x = h (chainslit.flows; the paper's shear v = x e_y by default).  Every model
+supplies the 11n x 11n grand resistance R of the spheres (:mod:`chainslit.hydro.fts`
+convention, optionally with rank-one sphere–wall squeeze terms); the rigid solve of
+:mod:`chainslit.hydro.rigid` turns it into U, Omega and the stresslet (docs/chain.md).
 """
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from functools import partial
 
 import numpy as np
 from numpy.typing import ArrayLike
 
+from chainslit import flows
 from chainslit.chain import geometry
 from chainslit.hydro.fts import A_RADIUS
-from chainslit.hydro.mobility import grand_mobility
+from chainslit.hydro.grand_mobility import grand_mobility
 from chainslit.hydro.multichain import lubricated_resistance
 from chainslit.hydro.multipole import check_order
 from chainslit.hydro.pairlub import doublet_correction
-from chainslit.hydro.rigid import E_SHEAR, OMEGA_SHEAR, solve_rigid
+from chainslit.hydro.rigid import solve_rigid
 from chainslit.hydro.walllub import wall_correction
 
 
@@ -120,7 +121,29 @@ def get_model(name):
 MULTIPOLE_DEFAULT_L = 4
 
 
-def _check_options(model, options):
+def resolve_options(model: str | Model, options: Mapping | None = None) -> dict:
+    """The full, validated option dict of ``model`` (defaults filled in).
+
+    Parameters
+    ----------
+    model : a registry name (see :func:`models`) or a :class:`Model`.
+    options : mapping of option name -> value as a user passes them to
+        :func:`chain_response` (None or empty: all defaults).
+
+    Returns
+    -------
+    dict with ``quad_scale`` (float), ``lubrication`` and ``pair_correction`` (bool), and
+    ``L`` (int) for "slit-multipole": what ``Response.info["options"]`` and the tables'
+    ``resolved_options`` attribute hold.
+
+    Raises
+    ------
+    ValueError naming the model for an unknown name (listing the registry), naming the option
+    for an option the model does not take (listing those it takes) or a bad value.
+    """
+    if not isinstance(model, Model):
+        model = get_model(model)
+    options = {} if options is None else options
     out = {"quad_scale": 1.0, "lubrication": model.lubrication, "pair_correction": True}
     if "L" in model.options:
         # rigid arrays need no sphere–sphere lubrication (paper Sec. II A)
@@ -185,7 +208,7 @@ def chain_system(n, h, x, p, model="slit-fts", **options):
     """
     mdl = get_model(model)
     n, h, x, p = geometry.validate_chain(n, h, x, p)
-    opts = _check_options(mdl, options)
+    opts = resolve_options(mdl, options)
     offs = geometry.sphere_offsets(n)[:, None] * p[None, :]
     res, squeeze = sphere_resistance(mdl, offs + np.array([x, 0.0, 0.0]), h, opts)
     res, squeeze, offs = with_pair_corrections(res, squeeze, offs, p, opts)
@@ -193,7 +216,7 @@ def chain_system(n, h, x, p, model="slit-fts", **options):
 
 
 def chain_response(n: int, h: float, x: float, p: ArrayLike, model: str = "slit-fts",
-                   **options) -> Response:
+                   flow: flows.PlaneFlow | None = None, **options) -> Response:
     """Velocity, angular velocity and stresslet of a force- and torque-free chain.
 
     Parameters
@@ -203,23 +226,29 @@ def chain_response(n: int, h: float, x: float, p: ArrayLike, model: str = "slit-
     x : float, height of the chain centre above the lower wall (d).
     p : (3,) unit orientation (x wall normal, y flow, z vorticity).
     model : str, a name from :func:`models`.
+    flow : the ambient flow (chainslit.flows; default SimpleShear(), the paper's v = x e_y);
+        a flow linear in x.  Its scale plays the role of gammadot below.
     **options : model options (``quad_scale`` >= 1 refines the k-quadrature;
         ``lubrication`` switches the sphere–wall near field, ``pair_correction``
         the touching-pair near field).
 
     Returns
     -------
-    Response with U (3,) in gammadot d (lab frame, U = U' + x e_y), Omega (3,)
+    Response with U (3,) in gammadot d (lab frame, U = U' + v(x)), Omega (3,)
     in gammadot, S (3, 3) in eta gammadot d^3 (S_xy of a free sphere = S_INF).
     ``info["gap_rates"]`` maps "sphere k lower|upper" to the rate d(gap)/dt
     (gammadot d) of every sphere within 20 radii of a wall, computed without
     cancellation (relative accuracy kept down to gaps of 1e-10).
     """
+    flow = flows.check_flow(flow)
     res, squeeze, offs, p, opts = chain_system(n, h, x, p, model, **options)
+    x, h = float(x), float(h)
+    flow.require_linear(h, "chain_response")
     contact = {}
-    y, s = solve_rigid(res, offs, E_SHEAR[None], squeeze, contact)
-    u = y[:3, 0] + np.array([0.0, float(x), 0.0])
-    om = y[3:, 0] + OMEGA_SHEAR
+    y, s = solve_rigid(res, offs, flow.strain(x, h)[None], squeeze, contact)
+    u = y[:3, 0] + flow.velocity(x, h)
+    om = y[3:, 0] + flow.vorticity(x, h)
     rates = {f"sphere {k + 1} {wall}": float(z[0]) for (k, wall), z in contact.items()}
     return Response(U=u, Omega=om, S=s[0],
-                    info={"model": model, "options": opts, "gap_rates": rates})
+                    info={"model": model, "options": opts, "gap_rates": rates,
+                          "flow": flow.describe()})

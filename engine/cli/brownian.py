@@ -17,11 +17,14 @@ def add_brownian_arguments(parser):
     parser.add_argument("--trajectories", type=int, default=1000, help="chains per run")
     parser.add_argument("--t-max", type=float, default=None,
                         help="last time (default: ten rotational and translational relaxation "
-                             "times plus three Jeffery periods, chainslit.figures.brownian)")
+                             "times plus three Jeffery periods, chainslit.figures.brownian_figs)")
     parser.add_argument("--t-steady", type=float, default=None,
                         help="start of the steady-state window (default t_max/2)")
     parser.add_argument("--dt", type=float, default=None, help="time step (default: automatic)")
     parser.add_argument("--seed", type=int, default=0, help="seed")
+    parser.add_argument("--max-memory", type=float, default=None,
+                        help="bytes a run may use beyond its tables (default: half the memory "
+                             "available; larger requests are refused up front)")
     parser.add_argument("--threads", type=int, default=None, help="threads (default: all)")
     parser.add_argument("--table-dir", default=None, help="directory of the tables")
     parser.add_argument("--out", default="brownian-out", help="output directory")
@@ -32,41 +35,54 @@ def run_brownian(args):
     from tqdm.auto import tqdm
 
     import chainslit
-    from chainslit.dynamics.brownian import default_t_max
+    from chainslit.dynamics.brownian_runs import default_t_max, plan_brownian
     from chainslit.figures import style
-    from chainslit.figures.brownian import plot_runs
+    from chainslit.figures.brownian_figs import plot_runs
+    from chainslit.figures.plotting import write_csv
     from chainslit.tables.store import jsonable
 
     source = chainslit.open_table(args.n, args.h, path=args.table_dir)
-    results = {}
-    for pe in args.pe:
+    runs = {}
+    for pe in args.pe:     # every argument checked before any run or progress bar
         t_max = args.t_max if args.t_max is not None else default_t_max(args.n, args.h, pe)
-        with tqdm(total=args.trajectories, desc=f"Brownian Pe={pe:g}", unit="chain",
-                  leave=False) as bar:
-            def report(done, total, bar=bar):
-                bar.update(done - bar.n)
+        kwargs = {"seed": args.seed, "dt": args.dt, "threads": args.threads,
+                  "t_steady": args.t_steady, "max_memory": getattr(args, "max_memory", None)}
+        plan_brownian(source, pe, args.trajectories, t_max, **kwargs)
+        runs[pe] = (t_max, kwargs)
+    results = {}
+    for pe, (t_max, kwargs) in runs.items():
+        bar = None
 
+        def report(done, total, pe=pe):
+            nonlocal bar
+            if bar is None:
+                bar = tqdm(total=total, desc=f"Brownian Pe={pe:g}", unit="chain", leave=False)
+            bar.update(done - bar.n)
+
+        try:
             results[pe] = chainslit.brownian(source, pe, args.trajectories, t_max,
-                                             seed=args.seed, dt=args.dt, threads=args.threads,
-                                             t_steady=args.t_steady, progress=report)
+                                             progress=report, **kwargs)
+        finally:
+            if bar is not None:
+                bar.close()
     os.makedirs(args.out, exist_ok=True)
-    style.write_csv(os.path.join(args.out, "steady.csv"), ("pe", "part", "quantity", "mean", "se"),
-                    [(pe, *row) for pe, r in results.items() for row in r.steady_table()])
+    write_csv(os.path.join(args.out, "steady.csv"), ("pe", "part", "quantity", "mean", "se"),
+              [(pe, *row) for pe, r in results.items() for row in r.steady_table()])
     trows = []
     for pe, r in results.items():
         for i, t in enumerate(r.t):
             trows.append((pe, t, *(v for part in ("hydro", "brownian", "total")
                                    for q in ("Sxy", "S1", "S2")
                                    for v in (r.mean[part][q][i], r.se[part][q][i]))))
-    header = ("pe", "t") + tuple(f"{part}_{q}_{k}" for part in ("hydro", "brownian", "total")
-                                 for q in ("Sxy", "S1", "S2") for k in ("mean", "se"))
-    style.write_csv(os.path.join(args.out, "brownian.csv"), header, trows)
+    header = ("pe", "t", *(f"{part}_{q}_{k}" for part in ("hydro", "brownian", "total")
+                           for q in ("Sxy", "S1", "S2") for k in ("mean", "se")))
+    write_csv(os.path.join(args.out, "brownian.csv"), header, trows)
     drows = []
     for pe, r in results.items():
         for name, (edges, dens) in (("x/H", r.height), ("p_x", r.tilt)):
-            drows += [(pe, name, a, b, d) for a, b, d in zip(edges[:-1], edges[1:], dens)]
-    style.write_csv(os.path.join(args.out, "distributions.csv"),
-                    ("pe", "variable", "low", "high", "density"), drows)
+            drows += [(pe, name, a, b, d) for a, b, d in zip(edges[:-1], edges[1:], dens, strict=True)]
+    write_csv(os.path.join(args.out, "distributions.csv"),
+              ("pe", "variable", "low", "high", "density"), drows)
     summary = {str(pe): {"info": r.info, "steady": r.steady, "rejected": r.rejected,
                          "stuck": r.stuck} for pe, r in results.items()}
     with open(os.path.join(args.out, "brownian.json"), "w") as fh:

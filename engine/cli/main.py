@@ -9,9 +9,13 @@ Each subcommand is one entry of :data:`SUBCOMMANDS`: its name maps to a pair
 * ``run(args) -> int`` does the work and returns the exit code. It imports the
   heavy parts of the engine lazily, so ``chainslit --help`` stays fast.
 
-A ``ValueError`` or ``FileNotFoundError`` raised by ``run`` (bad input), and
-any usage error found by argparse, is reported as one line
-``chainslit: error: <message>`` on stderr with exit code 2 and no traceback.
+Errors (docs/contract.md, section 9): every failure -- a usage error found by argparse,
+a ``ValueError`` raised by ``run`` (bad input; the tables' ``TableError`` and
+``CorruptTableError`` are ValueErrors), an ``OSError`` (a directory that cannot be
+written, a path that is a file, ...) or any other exception -- is reported as one line
+``chainslit: error: <message>`` on stderr with exit code 2 and no traceback; a
+``KeyboardInterrupt`` or a cancelled run (``chainslit.dynamics.runs.Cancelled``) as one
+such line with exit code 130.  The global flag ``--debug`` re-raises instead (a traceback).
 
 Units are those of docs/contract.md: lengths in sphere
 diameters d, velocities in gammadot*d, angular velocities in gammadot,
@@ -25,6 +29,7 @@ import time
 
 import numpy as np
 
+from chainslit import flows
 from chainslit.chain.geometry import S_INF, orientation, sphere_gaps
 from chainslit.cli.brownian import add_brownian_arguments, run_brownian
 from chainslit.cli.common import (
@@ -47,10 +52,17 @@ from chainslit.cli.tables import (
     run_table,
     run_tabulate,
 )
-from chainslit.tables.store import jsonable as _jsonable
 
-__all__ = ["main", "build_parser", "SUBCOMMANDS", "UsageError", "parse_option_value",
-           "parse_options", "model_options", "add_order_argument"]
+__all__ = [
+    "SUBCOMMANDS",
+    "UsageError",
+    "add_order_argument",
+    "build_parser",
+    "main",
+    "model_options",
+    "parse_option_value",
+    "parse_options",
+]
 
 # --------------------------------------------------------------------------
 # response
@@ -102,10 +114,14 @@ def run_response(args):
         selection = f"picked model {pick['method']}{shown}: {pick['reason']}"
     args.model = args.model or "slit-fts"
     start = time.perf_counter()
+    extrapolated = None
     if args.model == "converged table":
         table = chainslit.open_table(args.n, args.h)
-        U, Omega, S = table.response(args.x, p)
+        U, Omega, S, status = table.response(args.x, p, return_status=True)
         args.model = f"converged table {table.path.name}"
+        if status == 1:     # below the table's eps_min: say so (docs/contract.md, section 6)
+            extrapolated = (f"chain gap below the table's eps_min = {table.grid.eps_min:g}: "
+                            f"answer extrapolated in ln(gap)")
     else:
         resp = chainslit.chain_response(args.n, args.h, args.x, p, model=args.model, **options)
         U, Omega, S = resp.U, resp.Omega, resp.S
@@ -114,7 +130,7 @@ def run_response(args):
     U = np.asarray(U, dtype=float)
     Omega = np.asarray(Omega, dtype=float)
     S = np.asarray(S, dtype=float)
-    U_rel = U - np.array([0.0, args.x, 0.0])
+    U_rel = U - flows.DEFAULT.velocity(args.x, args.h)
     S_norm = S / S_INF
     sxy = S_norm[0, 1]
     s1 = S_norm[1, 1] - S_norm[0, 0]
@@ -130,11 +146,13 @@ def run_response(args):
             "U": U, "U_rel": U_rel, "Omega": Omega, "S": S, "S_over_S_INF": S_norm,
             "Sxy_over_S_INF": sxy, "S1_over_S_INF": s1, "S2_over_S_INF": s2,
             "gaps_lower": lower, "gaps_upper": upper, "chain_gap": gap,
-            "seconds": seconds, "selection": selection,
+            "seconds": seconds, "selection": selection, "extrapolated": extrapolated,
             "units": {"length": "d", "U": "gammadot*d", "Omega": "gammadot",
                       "S": "eta*gammadot*d**3", "S_INF": S_INF},
         }
-        print(json.dumps(_jsonable(record), indent=2))
+        from chainslit.tables.store import jsonable
+
+        print(json.dumps(jsonable(record), indent=2))
         return 0
 
     opts = ", ".join(f"{k}={v!r}" for k, v in options.items()) or "(defaults)"
@@ -151,6 +169,8 @@ def run_response(args):
     lines = [f"{label:<15}{text}" for label, text in rows]
     if selection:
         lines.insert(0, f"{'tolerance':<15}{selection}")
+    if extrapolated:
+        lines.append(f"{'note':<15}{extrapolated}")
     lines.append(matrix(S_norm))
     rows = [
         ("S_xy/S_INF", f"{sxy:.4g}"),
@@ -160,7 +180,7 @@ def run_response(args):
     ]
     lines += [f"{label:<15}{text}" for label, text in rows]
     lines += [f"{'':<15}{k:>6}   {lo:>10.6g}   {up:>10.6g}"
-              for k, (lo, up) in enumerate(zip(lower, upper), start=1)]
+              for k, (lo, up) in enumerate(zip(lower, upper, strict=True), start=1)]
     lines.append(f"{'chain gap':<15}{gap:.6g}   [d]")
     lines.append(f"{'time':<15}{seconds:.4g} s")
     print("\n".join(lines))
@@ -287,6 +307,9 @@ def build_parser():
                     "Units: lengths in sphere diameters d, time in 1/gammadot, viscosity eta.",
     )
     parser.add_argument("--version", action="version", version=f"chainslit {version()}")
+    parser.add_argument("--debug", action="store_true",
+                        help="on an error, show the Python traceback instead of one line "
+                             "(also accepted after the subcommand)")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     for name, (add_arguments, run) in SUBCOMMANDS.items():
         help_text = _first_line(add_arguments)
@@ -296,10 +319,24 @@ def build_parser():
     return parser
 
 
-def _error(message):
-    """Print ``chainslit: error: <message>`` as one line on stderr; return 2."""
+def _error(message, code=2):
+    """Print ``chainslit: error: <message>`` as one line on stderr; return ``code``."""
     print(f"chainslit: error: {' '.join(str(message).split())}", file=sys.stderr)
-    return 2
+    return code
+
+
+def _os_message(exc):
+    """One line for an OSError: what failed and on which path (no errno noise)."""
+    if exc.strerror is None:     # raised with its own message (e.g. TableNotFoundError)
+        return str(exc)
+    what = exc.strerror
+    paths = [str(f) for f in (exc.filename, exc.filename2) if f is not None]
+    hint = ""
+    if isinstance(exc, PermissionError):
+        hint = " (choose a writable directory: --out, $CHAINSLIT_TABLES or $XDG_DATA_HOME)"
+    elif isinstance(exc, (NotADirectoryError, FileExistsError)):
+        hint = " (a directory is needed there: check --out, --path, $CHAINSLIT_TABLES, $XDG_DATA_HOME)"
+    return f"{what}: {' -> '.join(paths)}{hint}" if paths else f"{what}{hint}: {exc}"
 
 
 def main(argv=None):
@@ -313,10 +350,14 @@ def main(argv=None):
     Returns
     -------
     int
-        Exit code: 0 on success (``--help``, ``--version`` included), 2 for bad
-        input (one ``chainslit: error: ...`` line on stderr), 130 if interrupted.
+        Exit code: 0 on success (``--help``, ``--version`` included), 2 for any error
+        (one ``chainslit: error: ...`` line on stderr), 130 if interrupted or cancelled.
+        With ``--debug`` an error is re-raised (its traceback shown) instead.
     """
     parser = build_parser()
+    argv = sys.argv[1:] if argv is None else list(argv)
+    debug = "--debug" in argv       # accepted anywhere, before or after the subcommand
+    argv = [a for a in argv if a != "--debug"]
     try:
         args = parser.parse_args(argv)
     except UsageError as exc:
@@ -326,14 +367,31 @@ def main(argv=None):
     if args.command is None:
         parser.print_help(sys.stderr)
         return 2
+    args.debug = debug
     try:
         return int(args._run(args))
-    except (ValueError, FileNotFoundError) as exc:
-        return _error(exc)
-    except KeyboardInterrupt:
-        print("chainslit: interrupted", file=sys.stderr)
-        return 130
     except BrokenPipeError:  # output piped into e.g. head, which closed early
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, sys.stdout.fileno())
         return 141
+    except KeyboardInterrupt:
+        if args.debug:
+            raise
+        return _error("interrupted", 130)
+    except ValueError as exc:
+        if args.debug:
+            raise
+        return _error(exc)
+    except OSError as exc:
+        if args.debug:
+            raise
+        return _error(_os_message(exc))
+    except Exception as exc:  # a bug: still one line, the traceback behind --debug
+        if args.debug:
+            raise
+        from chainslit.dynamics.runs import Cancelled  # (lazy: tqdm)
+
+        if isinstance(exc, Cancelled):
+            return _error(f"cancelled: {exc}" if str(exc) else "cancelled", 130)
+        return _error(f"internal error ({type(exc).__name__}: {exc}); rerun with --debug "
+                      f"for the traceback")

@@ -52,9 +52,9 @@ def run_orbit(args):
     :func:`chainslit.measure.lookup.pick_orbit`).
     """
     from chainslit.chain.direct import Direct
-    from chainslit.dynamics.orbits import replay, start_state
-    from chainslit.figures.orbits import plot_orbit
-    from chainslit.tables.table import open_table
+    from chainslit.dynamics.orbit_replay import replay, start_state
+    from chainslit.figures.orbit_figs import plot_orbit
+    from chainslit.tables.table import find_table
 
     if args.tolerance is not None:
         from chainslit.measure.lookup import pick_orbit
@@ -65,7 +65,7 @@ def run_orbit(args):
         print(f"tolerance       picked source {args.source}, rtol {args.rtol:g}: {pick['reason']}")
     options = model_options(args)
     if args.source == "table":
-        source = open_table(args.n, args.h, path=args.table_dir, model=args.model, **options)
+        source = find_table(args.n, args.h, path=args.table_dir, model=args.model, **options)
     else:
         source = Direct(args.n, args.h, model=args.model or "slit-fts", **options)
     p0 = start_state(args.theta, args.phi)

@@ -68,7 +68,7 @@ def run_ensemble(n, h, trajectories, t_max, out_dir, seed=0, table_dir=None, pro
     ensemble is complete, so an interrupted run leaves none behind.
     """
     from chainslit.dynamics.ensembles import confinement_summary, startup
-    from chainslit.dynamics.orbits import source_for
+    from chainslit.dynamics.orbit_replay import source_for
     from chainslit.figures.rheology import plot_startup, write_startup
 
     src = source_for(n, h, table_dir)

@@ -57,7 +57,7 @@ def add_tabulate_arguments(parser):
                              "(chainslit.tables.converged); --model must be slit-fts")
     parser.add_argument("--mobility", action="store_true",
                         help="build the mobility table (6x6 mobility, thermal drift, Brownian "
-                             "stress field; chainslit.tables.mobility) into OUT/mobility instead: "
+                             "stress field; chainslit.tables.mobility_tables) into OUT/mobility instead: "
                              "slit-multipole at its shipped order unless --model/--option say "
                              "otherwise, resolution 'coarse' unless --resolution says otherwise")
 
@@ -97,6 +97,12 @@ def _print_errors(errors):
         print(f"  ({errors['role']})")
 
 
+def _check_workers(args):
+    """``--workers`` must be >= 1 when given (0 used to mean "every CPU" silently)."""
+    if args.workers is not None and args.workers < 1:
+        raise ValueError(f"--workers must be >= 1 (or left out: one per CPU), got {args.workers}")
+
+
 def _tabulate_command(args):
     """The canonical ``chainslit tabulate`` command line of ``args`` (stored in the table)."""
     parts = ["chainslit", "tabulate", "--n", str(args.n), "--h", f"{args.h:.10g}",
@@ -111,8 +117,8 @@ def _tabulate_command(args):
 
 
 def _run_mobility(args):
-    """``tabulate --mobility``: :func:`chainslit.tables.mobility.build_mobility`."""
-    from chainslit.tables.mobility import DEFAULT_RESOLUTION, build_mobility
+    """``tabulate --mobility``: :func:`chainslit.tables.mobility_tables.build_mobility`."""
+    from chainslit.tables.mobility_tables import DEFAULT_RESOLUTION, build_mobility
 
     if args.converged:
         raise ValueError("--mobility and --converged cannot be combined")
@@ -141,6 +147,12 @@ def run_tabulate(args):
 
     if args.check_samples < 0:
         raise ValueError(f"--check-samples must be >= 0, got {args.check_samples}")
+    _check_workers(args)
+    if args.converged and not args.mobility and (args.model != "slit-fts" or args.option
+                                                 or args.L is not None):
+        # refused before anything is built (the converged table corrects the slit-fts one)
+        raise ValueError("--converged corrects the default slit-fts table: give no --model, "
+                         "--option or --L with it")
     if args.mobility:
         return _run_mobility(args)
     command = _tabulate_command(args)
@@ -149,6 +161,9 @@ def run_tabulate(args):
                       workers=args.workers, check_samples=args.check_samples, seed=args.seed,
                       progress=not args.no_progress, command=command)
     print(f"store     {rep['path']}")
+    if rep.get("damaged"):
+        print(f"damaged   {len(rep['damaged'])} tiles failed their checksum or decoding: "
+              f"rebuilt {rep['damaged'][:5]}")
     if rep["executor"] is None:
         print(f"tiles     all {rep['tiles']} present; nothing to do")
     else:
@@ -159,9 +174,6 @@ def run_tabulate(args):
     if args.converged:
         from chainslit.tables.converged import build_converged
 
-        if args.model != "slit-fts" or args.option:
-            raise ValueError("--converged corrects the default slit-fts table: give no --model "
-                             "or --option with it")
         conv = build_converged(args.n, args.h, base=rep["path"], out=rep["path"].parent,
                                scheduler=args.scheduler, workers=args.workers,
                                progress=not args.no_progress)
@@ -172,11 +184,13 @@ def run_tabulate(args):
 
 def add_table_arguments(parser):
     """Inspect, check or export coefficient tables."""
-    parser.add_argument("action", choices=("info", "check", "export", "list", "manifest"),
+    parser.add_argument("action", choices=("info", "check", "export", "list", "manifest",
+                                           "verify"),
                         help="info: provenance; check: error vs the direct engine; export: node "
                              "values (CSV) or, with --dense, the literal (x, theta, phi) grid "
                              "(zarr); list: tables in a directory; manifest: rewrite "
-                             "manifest.json")
+                             "manifest.json; verify: check every store's checksums (chunks' "
+                             "crc32c, the manifest's sha256; exit 2 on damage)")
     parser.add_argument("store", nargs="?", default=None, help="path of one store (.zarr)")
     parser.add_argument("--n", type=int, default=None, help="chain length (with --h)")
     parser.add_argument("--h", type=float, default=None, help="wall separation (with --n)")
@@ -210,8 +224,8 @@ def _target_store(args):
         raise ValueError("give a store path or both --n and --h")
     options = _options(args)
     if args.model is None:
-        return tables.open_table(args.n, args.h, path=args.path, **options).path
-    return tables.open_table(args.n, args.h, path=args.path, model=args.model, **options).path
+        return tables.find_table(args.n, args.h, path=args.path, **options).path
+    return tables.find_table(args.n, args.h, path=args.path, model=args.model, **options).path
 
 
 def run_table(args):
@@ -227,9 +241,13 @@ def run_table(args):
         for e in found if not args.json else ():
             print(f"n={e['n']:<3} h={float(e['h']):<8g} {e['model']:<14} {e['status']:<10} "
                   f"{e['options'] or ''}  {e['name']}")
+        for _p, exc in tables.damaged_stores(args.path) if not args.json else ():
+            print(f"damaged: {exc}")
         if not found and not args.json:
             print(f"no tables in {', '.join(map(str, tablestore.search_dirs(args.path)))}")
         return 0
+    if args.action == "verify":
+        return _verify(args.path, args.json)
     if args.action == "manifest":
         directory = Path(args.path) if args.path else tablestore.shipped_dir()
         man = tablestore.write_manifest(directory)
@@ -242,6 +260,36 @@ def run_table(args):
     if args.action == "check":
         return _check(path, args)
     return _export(path, args)
+
+
+def _verify(path, as_json=False):
+    """``table verify``: every store of the lookup order (or ``--path``), coefficient and
+    mobility, checked completely (chainslit.tables.store.verify_store); one line per store,
+    exit status 2 when any is damaged."""
+    from chainslit.tables import store as tablestore
+
+    seen, rows = set(), []
+    for directory in tablestore.search_dirs(path):
+        for folder in (directory, directory / "mobility"):
+            if not folder.is_dir():
+                continue
+            for p in sorted(folder.glob("*.zarr")):
+                key = (folder.name if folder != directory else "", p.name)
+                if key in seen:
+                    continue
+                seen.add(key)
+                err = tablestore.verify_store(p)
+                rows.append({"path": str(p), "ok": err is None,
+                             "why": None if err is None else str(err)})
+    if as_json:
+        print(json.dumps(rows, indent=1))
+    else:
+        for r in rows:
+            print(f"ok       {r['path']}" if r["ok"] else f"damaged  {r['path']}: {r['why']}")
+        bad = sum(not r["ok"] for r in rows)
+        where = ", ".join(map(str, tablestore.search_dirs(path)))
+        print(f"{len(rows)} stores in {where}: {bad} damaged" if rows else f"no stores in {where}")
+    return 2 if any(not r["ok"] for r in rows) else 0
 
 
 def _info(path, as_json):
@@ -292,6 +340,7 @@ def _check(path, args):
 
     if args.samples < 10:
         raise ValueError(f"--samples must be >= 10, got {args.samples}")
+    _check_workers(args)
     table = Table(path)
     listed, ok = tablestore.verify_checksum(path)
     if listed:
@@ -344,7 +393,7 @@ def _export(path, args):
         ii, jj = np.meshgrid(np.arange(len(s)), np.arange(len(chi)), indexing="ij")
         cols = [ii.ravel(), jj.ravel(), s[ii].ravel(), chi[jj].ravel(), c[jj].ravel(),
                 x.ravel(), eps.ravel()] + [table.values[..., k].ravel() for k in range(len(names))]
-        header = ",".join(["i_gap", "j_tilt", "s", "chi", "c", "x", "eps"] + list(names))
+        header = ",".join(["i_gap", "j_tilt", "s", "chi", "c", "x", "eps", *names])
         np.savetxt(out, np.column_stack(cols), delimiter=",", header=header, comments="",
                    fmt="%.17g")
         print(f"{out}: {x.size} nodes x {len(names)} stored functions (units: "
@@ -362,8 +411,8 @@ def _export(path, args):
     for name, data in dense.items():
         data = np.asarray(data)
         fill = np.nan if data.dtype.kind == "f" else 0
-        arr = root.create_array(name, shape=data.shape, dtype=data.dtype, fill_value=fill,
-                                dimension_names=dims[name])
+        arr = tablestore.create_array(root, name, shape=data.shape, dtype=data.dtype,
+                                      fill_value=fill, dimension_names=dims[name])
         arr[...] = data
         arr.attrs.update({"units": units[name]})
     root.attrs.update(tablestore.jsonable({

@@ -6,10 +6,10 @@ with configuration-dependent mobility M(q) (Ermak & McCammon 1978), in the Itô 
     dq = [shear * (U, Omega)(q) + kT d(q)] dt + sqrt(2 kT dt) L(q) xi,   L L^T = M,
 
 where (U, Omega) is the force-free response to the shear (the coefficient table),
-d = D.M the divergence of the mobility (the thermal drift; tabulated, chainslit.tables.mobility)
+d = D.M the divergence of the mobility (the thermal drift; tabulated, chainslit.tables.mobility_tables)
 and xi six independent standard normals.  The rotation part is applied exactly,
 p <- exp([dtheta]_x) p (Rodrigues), so the drift needs no geometric correction: with the
-rotation generators D_k of chainslit.chain.mobility, the generator of this update is
+rotation generators D_k of chainslit.chain.rigid_mobility, the generator of this update is
 (U + kT d).D + kT M_jk D_j D_k to first order in dt, whose adjoint (the generators are
 divergence free on the rotation group) has the Boltzmann distribution as its steady
 state when d = D.M (docs/brownian.md).
@@ -25,7 +25,7 @@ each trajectory has its own generator (xoshiro256+, seeded from its own seed), s
 results do not depend on the number of threads.  Per step: one lookup of the coefficient
 table (U, Omega), one of the mobility table giving two 3 x 3 Cholesky factors (the
 mirror-even and mirror-odd blocks of M in the body frame) and the drift, six normals.
-Units: as chainslit.dynamics.brownian (times in 1/gammadot, or 1/D_r0 at Pe = 0;
+Units: as chainslit.dynamics.brownian_runs (times in 1/gammadot, or 1/D_r0 at Pe = 0;
 stresslets in S_INF).
 """
 import math
@@ -244,8 +244,8 @@ def _trajectory(i, x0, p0, seed, scoef, vcoef, nv, sgeom, mcoef, mgeom, par, n_s
 
 
 @njit(cache=True, parallel=True, nogil=True)
-def run_batches(x0, p0, seeds, scoef, vcoef, nv, sgeom, mcoef, mgeom, par, n_steps, record,
-                k_steady):
+def brownian_batches(x0, p0, seeds, scoef, vcoef, nv, sgeom, mcoef, mgeom, par, n_steps, record,
+                     k_steady):
     """All trajectories: x0 (m,), p0 (m, 3), seeds (m,) (uint32 as int64); par = (n, h, kT,
     shear (1 or 0), dt, drift factor (1; 0 only to demonstrate what the drift does),
     1 when both tables share their grid coordinates (chainslit.tables.kernel.brownian_point)).

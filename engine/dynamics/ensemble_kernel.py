@@ -63,7 +63,7 @@ def start_state(x0, p0, n, h, log_gap, state):
     """Fill the stepper state (q, y, z, p) of a start at height x0; returns its chart.
 
     Chart 1 (2) with q = ln(gap) when the gap to the lower (upper) wall is below
-    ``log_gap``, else chart 0 with q = x0 (as :func:`chainslit.dynamics.orbits.replay`).
+    ``log_gap``, else chart 0 with q = x0 (as :func:`chainslit.dynamics.orbit_replay.replay`).
     """
     state[0] = x0
     state[1] = 0.0
@@ -326,8 +326,8 @@ SERIES_SIG = types.Tuple((_A2, _A1))(POINT_TYPE, _A3, _A1, _A1, types.float64, _
 
 
 @njit(RUN_SIG, cache=True, parallel=True)
-def run_batches(point, coef, geom, ctrl, xs, ps, starts, times, eps_cut, integrate_only,
-                sums, sqs, rows, kept):
+def integrate_batches(point, coef, geom, ctrl, xs, ps, starts, times, eps_cut, integrate_only,
+                      sums, sqs, rows, kept):
     """Batches b (trajectories starts[b]..starts[b+1]-1) in parallel, one thread per batch.
 
     sums, sqs: (nbatch, len(times), NCOMP) zeroed on entry; rows (len(xs), NSCAL);

@@ -17,17 +17,24 @@ trajectory only a bounded sample of periods and gaps is kept beyond
 
 Normalisations: <S_xy>/S_INF and <S_i>/S_INF (Eqs. 18–19); the confinement
 summary uses <S_xy>/(N <S_sphere^H>) (Eqs. 20–22) with <S_sphere^H> of the
-same model from chainslit.chain.sphere.  Times in 1/gammadot.
+same model from chainslit.chain.sphere_results.  Times in 1/gammadot.
 """
+import itertools
 import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from tqdm import tqdm
 
 from chainslit.chain import geometry
 from chainslit.dynamics import ensemble_kernel as ek
 from chainslit.dynamics import stepper
+from chainslit.dynamics.runs import (
+    Cancelled,  # noqa: F401  (the app and CLI import it from here)
+    RunOptions,
+    batch_range,
+    numba_threads,
+    run_waves,
+)
 
 SAMPLE_LIMIT = 200_000
 """Trajectories whose period and eps_min are kept individually (the rest: histograms only)."""
@@ -37,6 +44,34 @@ EPS_BINS = np.geomspace(1e-12, 1e3, 1501)
 """Fixed eps_min histogram edges (d): 1500 log bins (free space, eps_min = inf, not binned)."""
 
 EPS_CUT = 1e-5  # the paper excludes trajectories with eps_min <= 1e-5 (Sec. V)
+
+T_MAX = 1e9
+"""Largest ``t_max`` of :func:`startup` (1/gammadot).  The samples are double-precision times
+whose spacing grows like t * 2.2e-16: beyond ~1e9 an orbit's phase at the sample times is no
+longer resolved to the integrator's tolerance (at 1e17 the answers are wrong, at 1e308 NaN),
+so a larger t_max is refused with a ValueError naming t_max (docs/contract.md, section 6)."""
+
+
+MAX_TRAJECTORIES = 10**9
+"""Largest ensemble of :func:`startup` (more is refused, ValueError naming trajectories,
+rather than a MemoryError from the batch plan)."""
+
+MAX_TIMES = 10**6
+"""Most time samples (``n_times``) of :func:`startup` (each is a row of every running sum)."""
+
+
+def _as_float(value):
+    """``float(value)``, or inf for an integer too large for a float."""
+    try:
+        return float(value)
+    except OverflowError:
+        return math.inf
+
+
+def _short(value):
+    """repr of an argument for an error message, at most 40 characters."""
+    text = repr(value)
+    return text if len(text) <= 40 else text[:37] + "..."
 
 
 @dataclass
@@ -113,9 +148,9 @@ def sample_equilibrium(n, h, count, rng):
     Centres uniform between the walls, orientations uniform on the sphere,
     configurations overlapping a wall rejected; in free space x = 0.
     """
-    xs, ps = [], []
-    while len(xs) < count:
-        m = 2 * (count - len(xs)) + 16
+    xs, ps, got = [], [], 0
+    while got < count:
+        m = 2 * (count - got) + 16
         p = rng.normal(size=(m, 3))
         p /= np.linalg.norm(p, axis=1)[:, None]
         if math.isinf(h):
@@ -125,13 +160,13 @@ def sample_equilibrium(n, h, count, rng):
             x = rng.uniform(0.0, h, size=m)
             reach = 0.5 * (n - 1) * np.abs(p[:, 0]) + 0.5
             ok = (x - reach > 0) & (h - x - reach > 0)
-        xs.extend(x[ok][: count - len(xs)])
-        ps.extend(p[ok][: count - len(ps)])
-    return np.asarray(xs), np.asarray(ps)
-
-
-class Cancelled(Exception):
-    """Raised by :func:`startup` when its ``cancel`` signal is set (nothing is returned)."""
+        take = min(int(ok.sum()), count - got)
+        xs.append(x[ok][:take])
+        ps.append(p[ok][:take])
+        got += take
+    if not xs:
+        return np.zeros(0), np.zeros((0, 3))
+    return np.concatenate(xs), np.concatenate(ps)
 
 
 def batch_configurations(n, h, seed, batch, size):
@@ -143,75 +178,85 @@ def batch_configurations(n, h, seed, batch, size):
 def initial_configurations(n, h, trajectories, seed):
     """The (x (k,), p (k, 3)) of every trajectory of :func:`startup` (batch by batch)."""
     parts = [batch_configurations(n, h, seed, b, hi - lo)
-             for b, (lo, hi) in enumerate(_batch_bounds(trajectories))]
+             for b, (lo, hi) in enumerate(batch_bounds(trajectories))]
     return np.concatenate([x for x, _ in parts]), np.concatenate([p for _, p in parts])
 
 
-def _batch_bounds(trajectories):
-    starts = list(range(0, int(trajectories), ek.BATCH)) + [int(trajectories)]
-    return list(zip(starts[:-1], starts[1:]))
+def batch_bounds(trajectories):
+    """[(lo, hi)] trajectory range of every batch of an ensemble (ensemble_kernel.BATCH each)."""
+    starts = [*range(0, int(trajectories), ek.BATCH), int(trajectories)]
+    return list(itertools.pairwise(starts))
 
 
-def _check_threads(threads):
-    """threads (None: every core numba may use) as an int in 1..NUMBA_NUM_THREADS."""
-    import numba
+@dataclass(frozen=True, eq=False)
+class EnsemblePlan:
+    """What every batch of one start-up ensemble shares (:meth:`make` builds it).
 
-    limit = int(numba.config.NUMBA_NUM_THREADS)
-    if threads is None:
-        return limit
-    if not isinstance(threads, (int, np.integer)) or isinstance(threads, bool) or threads < 1:
-        raise ValueError(f"threads must be an integer >= 1, got {threads!r}")
-    if threads > limit:
-        raise ValueError(f"threads must be <= {limit} (NUMBA_NUM_THREADS), got {threads}")
-    return int(threads)
+    n, h : the chain; seed : batch b draws from ``numpy.random.default_rng([seed, b])``;
+    bounds : [(lo, hi)] of every batch (:func:`batch_bounds`); times : (m,) output times
+    (1/gammadot); eps_cut : trajectories with eps_min <= eps_cut (d) are excluded;
+    ctrl : the stepper's control vector (chainslit.dynamics.orbit_replay.make_ctrl).
+    """
+
+    n: int
+    h: float
+    seed: int
+    bounds: list
+    times: np.ndarray
+    eps_cut: float
+    ctrl: np.ndarray
+
+    @classmethod
+    def make(cls, n, h, trajectories, seed, times, eps_cut=EPS_CUT, rtol=1e-7, t_limit=None):
+        """The plan of :func:`startup` (``t_limit``, the time limit per orbit, default 40 x
+        the free Jeffery period + 200; the stepper closes each orbit at its third crossing)."""
+        from chainslit.dynamics.orbit_replay import make_ctrl
+
+        if t_limit is None:
+            t_limit = 200.0 + 40.0 * 2 * math.pi * (n + 1.0 / n)
+        ctrl = make_ctrl(float(t_limit), n, h, rtol, 1e-10, 1e-10, 1e-2, 1_000_000, 3, 0.0,
+                         math.inf)
+        return cls(n, h, seed, batch_bounds(trajectories), times, eps_cut, ctrl)
+
+    def configurations(self, batch):
+        """Initial (x, p) of batch ``batch`` (:func:`batch_configurations`)."""
+        lo, hi = self.bounds[batch]
+        return batch_configurations(self.n, self.h, self.seed, batch, hi - lo)
 
 
-def _is_cancelled(cancel):
-    if cancel is None:
-        return False
-    is_set = getattr(cancel, "is_set", None)
-    return bool(is_set() if callable(is_set) else cancel())
-
-
-def run_batches(kernel_args, n, h, seed, batches, bounds, times, eps_cut, threads,
-                integrate_only=False):
-    """Run ``batches`` (indices into ``bounds``) with the compiled kernel on ``threads`` threads.
+def run_ensemble_batches(parts, plan, batches, threads, integrate_only=False):
+    """Run ``batches`` (indices into ``plan.bounds``) of :class:`EnsemblePlan` ``plan`` with the
+    compiled kernel ``parts`` (its point, coef and geom: chainslit.dynamics.orbit_replay.
+    source_parts) on ``threads`` threads.
 
     Returns (sums (nb, m, 5), sqs (nb, m, 5), kept (nb,), rows (k, NSCAL)), batch-major.
     """
-    import numba
-
-    point, coef, geom, ctrl = kernel_args
     xs, ps, starts = [], [], [0]
     for b in batches:
-        lo, hi = bounds[b]
-        x, p = batch_configurations(n, h, seed, b, hi - lo)
+        lo, hi = plan.bounds[b]
+        x, p = plan.configurations(b)
         xs.append(x)
         ps.append(p)
         starts.append(starts[-1] + hi - lo)
     xs = np.ascontiguousarray(np.concatenate(xs))
     ps = np.ascontiguousarray(np.concatenate(ps))
-    nb = len(batches)
+    nb, times = len(batches), plan.times
     sums = np.zeros((nb, len(times), ek.NCOMP))
     sqs = np.zeros((nb, len(times), ek.NCOMP))
     rows = np.zeros((len(xs), ek.NSCAL))
     kept = np.zeros(nb, dtype=np.int64)
-    saved = numba.get_num_threads()
-    numba.set_num_threads(threads)
-    try:
-        ek.run_batches(point, coef, geom, ctrl, xs, ps, np.asarray(starts, dtype=np.int64),
-                       times, float(eps_cut), bool(integrate_only), sums, sqs, rows, kept)
-    finally:
-        numba.set_num_threads(saved)
+    with numba_threads(threads):
+        ek.integrate_batches(parts.point, parts.coef, parts.geom, plan.ctrl, xs, ps,
+                             np.asarray(starts, dtype=np.int64), times, float(plan.eps_cut),
+                             bool(integrate_only), sums, sqs, rows, kept)
     return sums, sqs, kept, rows
 
 
-def _chunk(source, n, h, seed, batches, bounds, times, eps_cut, ctrl):
+def _chunk(source, plan, batches):
     """One Dask task: ``batches`` on one thread (per-batch results, merged in batch order)."""
-    from chainslit.dynamics.orbits import _source_parts
+    from chainslit.dynamics.orbit_replay import source_parts
 
-    point, coef, geom, _, _ = _source_parts(source)
-    return run_batches((point, coef, geom, ctrl), n, h, seed, batches, bounds, times, eps_cut, 1)
+    return run_ensemble_batches(source_parts(source), plan, batches, 1)
 
 
 class _Totals:
@@ -291,26 +336,30 @@ class _Totals:
 def startup(source, trajectories: int, t_max: float, seed: int = 0, *, n_times: int = 2001,
             rtol: float = 1e-7, eps_cut: float = EPS_CUT, threads: int | None = None,
             chunks: int | None = None, client=None, progress=False, cancel=None,
-            n_samples: int = 3, t_limit: float | None = None) -> "Startup":
+            n_samples: int = 3, t_limit: float | None = None, flow=None) -> "Startup":
     """The paper's start-up problem: ensemble stress after the onset of shear.
 
     Parameters
     ----------
     source : Table or FreeChain (a source with a compiled kernel; see
-        chainslit.dynamics.orbits.replay).
+        chainslit.dynamics.orbit_replay.replay).
     trajectories : int >= 2, ensemble size before exclusions.
     t_max : float > 0, last time (1/gammadot); ``n_times`` uniform samples.
     seed : int >= 0; batch b of the ensemble draws from numpy's default_rng([seed, b]).
     rtol : integrator tolerance; eps_cut : exclude eps_min <= eps_cut (paper: 1e-5).
     threads : numba threads on this machine (default: every core numba may use).
     chunks, client : spread the batches over a dask.distributed Client in ``chunks``
-        tasks (default 4 per worker), one thread each; same result as locally.
+        tasks (default 8), one thread each; same result as locally.
     progress : True for a progress bar, or a callable(done, total) called after every
         wave of batches (done and total in trajectories).
     cancel : a threading.Event (or a callable returning True) checked between waves of
         2 batches per thread (about 0.15 s apart for N = 5 on this project's 2-core
         machine); when set, :class:`Cancelled` is raised and nothing is returned.
+        threads, chunks, client, progress and cancel are checked by
+        chainslit.dynamics.runs.RunOptions (ValueError naming the argument).
     t_limit : time limit per orbit (default 40 x the free Jeffery period + 200).
+    flow : the ambient flow (chainslit.flows; default: the source's own, the paper's shear);
+        times are in 1/gammadot of the unit shear, stresses scale with the flow's rate.
 
     Returns
     -------
@@ -318,69 +367,61 @@ def startup(source, trajectories: int, t_max: float, seed: int = 0, *, n_times: 
     """
     import time as _time
 
-    from chainslit.dynamics.orbits import _source_parts, make_ctrl
+    from chainslit.dynamics.orbit_replay import source_parts, source_with_flow
 
     if (not isinstance(trajectories, (int, np.integer)) or isinstance(trajectories, bool)
-            or trajectories < 2):
-        raise ValueError(f"trajectories must be an integer >= 2, got {trajectories!r}")
-    if not (isinstance(t_max, (int, float)) and math.isfinite(t_max) and t_max > 0):
-        raise ValueError(f"t_max must be a finite number > 0, got {t_max!r}")
+            or not 2 <= trajectories <= MAX_TRAJECTORIES):
+        raise ValueError(f"trajectories must be an integer from 2 to {MAX_TRAJECTORIES:.0e}, got "
+                         f"{_short(trajectories)}")
+    if not (isinstance(t_max, (int, float, np.floating, np.integer)) and not isinstance(t_max, bool)
+            and math.isfinite(_as_float(t_max)) and t_max > 0):
+        raise ValueError(f"t_max must be a finite number > 0, got {_short(t_max)}")
+    if t_max > T_MAX:
+        raise ValueError(f"t_max must be <= {T_MAX:g} (1/gammadot): beyond it the time samples "
+                         f"cannot resolve an orbit's phase in double precision, got {_short(t_max)}")
     if not (isinstance(seed, (int, np.integer)) and not isinstance(seed, bool) and seed >= 0):
-        raise ValueError(f"seed must be an integer >= 0, got {seed!r}")
-    if not isinstance(n_times, (int, np.integer)) or n_times < 2:
-        raise ValueError(f"n_times must be an integer >= 2, got {n_times!r}")
+        raise ValueError(f"seed must be an integer >= 0, got {_short(seed)}")
+    if (not isinstance(n_times, (int, np.integer)) or isinstance(n_times, bool)
+            or not 2 <= n_times <= MAX_TIMES):
+        raise ValueError(f"n_times must be an integer from 2 to {MAX_TIMES:.0e}, got "
+                         f"{_short(n_times)}")
     if not (isinstance(rtol, float) and 0 < rtol < 1):
         raise ValueError(f"rtol must be a float in (0, 1), got {rtol!r}")
-    threads = _check_threads(threads)
-    point, coef, geom, compiled, desc = _source_parts(source)
-    if not compiled:
+    run = RunOptions.from_kwargs(threads=threads, progress=progress, cancel=cancel,
+                                 client=client, chunks=chunks)
+    source = source_with_flow(source, flow)
+    parts = source_parts(source)
+    if not parts.compiled:
         raise ValueError(f"source: startup needs a compiled kernel (a Table or FreeChain), got "
                          f"{type(source).__name__}; tabulate the model first "
                          f"('chainslit tabulate')")
     n, h = int(source.n), float(source.h)
-    geometry._check_n(n)
+    geometry.check_n(n)
     times = np.linspace(0.0, float(t_max), int(n_times))
-    if t_limit is None:
-        t_limit = 200.0 + 40.0 * 2 * math.pi * (n + 1.0 / n)
-    ctrl = make_ctrl(float(t_limit), n, h, rtol, 1e-10, 1e-10, 1e-2, 1_000_000, 3, 0.0,
-                     math.inf)
-    bounds = _batch_bounds(trajectories)
+    plan = EnsemblePlan.make(n, h, trajectories, seed, times, eps_cut, rtol, t_limit)
+    bounds = plan.bounds
     totals = _Totals(len(times))
     start = _time.perf_counter()
-    bar = tqdm(total=int(trajectories), desc=f"startup n={n} h={h:g}", unit="traj",
-               disable=progress is not True, leave=False)
-    done = 0
 
-    def report(batches, parts):
-        nonlocal done
-        offset = bounds[batches[0]][0]
+    def add(batches, results):
         sizes = [bounds[b][1] - bounds[b][0] for b in batches]
-        totals.add(*parts, sizes, offset, eps_cut, n_samples)
-        count = sum(sizes)
-        done += count
-        bar.update(count)
-        if callable(progress) and progress is not True:
-            progress(done, int(trajectories))
+        totals.add(*results, sizes, bounds[batches[0]][0], eps_cut, n_samples)
 
-    try:
-        if client is None:
-            wave = 2 * threads
-            for w in range(0, len(bounds), wave):
-                if _is_cancelled(cancel):
-                    raise Cancelled(f"startup cancelled after {done} of {trajectories} "
-                                    "trajectories")
-                batches = list(range(w, min(w + wave, len(bounds))))
-                report(batches, run_batches((point, coef, geom, ctrl), n, h, seed, batches,
-                                            bounds, times, eps_cut, threads))
+    def wave(lo, hi):
+        batches = list(batch_range(lo, hi, ek.BATCH))
+        add(batches, run_ensemble_batches(parts, plan, batches, run.threads))
+
+    with run.reporter(int(trajectories), f"startup n={n} h={h:g}") as report:
+        if run.client is None:     # waves of 2 batches per thread
+            run_waves(run, int(trajectories), 2 * run.threads * ek.BATCH, wave, report,
+                      "startup")
         else:
-            nchunk = max(1, min(len(bounds), chunks or 8))
+            nchunk = max(1, min(len(bounds), run.chunks or 8))
             groups = [list(g) for g in np.array_split(np.arange(len(bounds)), nchunk) if len(g)]
-            futs = [client.submit(_chunk, source, n, h, seed, g, bounds, times, eps_cut, ctrl,
-                                  pure=False) for g in groups]
-            for g, part in zip(groups, client.gather(futs)):
-                report(g, part)
-    finally:
-        bar.close()
+            futs = [run.client.submit(_chunk, source, plan, g, pure=False) for g in groups]
+            for g, results in zip(groups, run.client.gather(futs), strict=True):
+                add(g, results)
+                report(bounds[g[-1]][1])
     seconds = _time.perf_counter() - start
     kept = totals.kept
     mean = totals.sum / max(kept, 1)
@@ -392,8 +433,9 @@ def startup(source, trajectories: int, t_max: float, seed: int = 0, *, n_times: 
     samples = {}
     for j, i in enumerate(totals.first_kept):
         b = i // ek.BATCH
-        xs, ps = batch_configurations(n, h, seed, b, bounds[b][1] - bounds[b][0])
-        series, _ = ek.trajectory_series(point, coef, geom, ctrl, float(xs[i - bounds[b][0]]),
+        xs, ps = plan.configurations(b)
+        series, _ = ek.trajectory_series(parts.point, parts.coef, parts.geom, plan.ctrl,
+                                         float(xs[i - bounds[b][0]]),
                                          np.ascontiguousarray(ps[i - bounds[b][0]]), times,
                                          float(eps_cut))
         samples[f"trajectory {j}"] = series
@@ -406,7 +448,7 @@ def startup(source, trajectories: int, t_max: float, seed: int = 0, *, n_times: 
         time_average_residual=totals.resid, samples=samples,
         info={"n": n, "h": h, "source": repr(source), "seed": int(seed),
               "trajectories": int(trajectories), "rtol": rtol, "eps_cut": eps_cut,
-              "threads": threads if client is None else "dask", "seconds": seconds,
+              "threads": run.threads if run.client is None else "dask", "seconds": seconds,
               "half_period_error": totals.half, "sample_limit": SAMPLE_LIMIT},
         Sxz=mean[:, 3], Syz=mean[:, 4], Sxz_se=se[:, 3], Syz_se=se[:, 4],
         period_hist=(PERIOD_BINS, totals.period_counts), eps_hist=(EPS_BINS, totals.eps_counts))
@@ -414,7 +456,7 @@ def startup(source, trajectories: int, t_max: float, seed: int = 0, *, n_times: 
 
 def confinement_summary(result, model="slit-fts"):
     """Eqs. 20–22: short- and long-time <S_xy>/(N <S_sphere^H>) with <S_sphere^H> of ``model``."""
-    from chainslit.chain.sphere import mean_stresslet
+    from chainslit.chain.sphere_results import mean_stresslet
 
     n, h = result.info["n"], result.info["h"]
     sphere = 1.0 if math.isinf(h) else mean_stresslet(h, model)

@@ -113,10 +113,7 @@ def initial_step(y, k0, k1, h0, d1, rtol, atol):
         sc = atol + rtol * abs(y[i])
         d2 += ((k1[i] - k0[i]) / sc) ** 2
     d2 = math.sqrt(d2 / 4.0) / h0
-    if max(d1, d2) <= 1e-15:
-        h1 = max(1e-6, 1e-3 * h0)
-    else:
-        h1 = (0.01 / max(d1, d2)) ** 0.2
+    h1 = max(1e-6, 1e-3 * h0) if max(d1, d2) <= 1e-15 else (0.01 / max(d1, d2)) ** 0.2
     return min(100.0 * h0, h1)
 
 

@@ -16,16 +16,16 @@ the integral by Gauss–Legendre (in cos theta) times uniform (in phi) quadratur
 these band-limited integrands; grad Y_i by fourth-order central differences in theta and
 exactly in phi.  The steady state is the null vector with int psi = 1.
 
-Stress per particle, in the units of chainslit.dynamics.brownian (S_INF):
+Stress per particle, in the units of chainslit.dynamics.brownian_runs (S_INF):
 * hydrodynamic: <S(p)> with S(p) = a1 (pp - I/3)(p.E.p) + a2 [p(E.p) + (E.p)p -
   (2/3)(p.E.p) I] + a3 E, the general stresslet of a torque-free axisymmetric particle
-  in a linear flow (a1, a2, a3 those of chainslit.dynamics.orbits.FreeChain);
+  in a linear flow (a1, a2, a3 those of chainslit.dynamics.orbit_replay.FreeChain);
 * Brownian: kT <B(p)> with B(p) = beta (pp - I/3) (the divergence of the stresslet per
   unit torque of an axisymmetric particle, docs/brownian.md), beta from the engine;
   kT = 1/(Pe M_r0).
 
 Small Pe (first order in Pe, the same references): psi = (1 + (B Pe / 2)(p.E.p)) / (4 pi),
-so <p_x p_y> = B Pe / 30 and the zero-shear stresses of :func:`small_pe`.
+so <p_x p_y> = B Pe / 30 and the zero-shear stresses (checked in the tests).
 """
 import math
 from dataclasses import dataclass
@@ -34,8 +34,8 @@ import numpy as np
 from scipy.special import sph_harm_y
 
 from chainslit.chain.geometry import S_INF
-from chainslit.chain.mobility import divergences, mobility
-from chainslit.hydro.rigid import E_SHEAR, OMEGA_SHEAR
+from chainslit.chain.orient import E_A, OMEGA_A
+from chainslit.chain.rigid_mobility import divergences, mobility
 
 
 @dataclass(frozen=True)
@@ -53,20 +53,20 @@ class FreeParticle:
     def stresslet(self, p):
         """S(p) (..., 3, 3) of the torque-free particle in the shear (gammadot = 1)."""
         p = np.asarray(p, dtype=float)
-        ep = p @ E_SHEAR
+        ep = p @ E_A
         pep = np.einsum("...i,...i->...", p, ep)[..., None, None]
         eye = np.eye(3)
         pp = p[..., :, None] * p[..., None, :]
         sym = p[..., :, None] * ep[..., None, :] + ep[..., :, None] * p[..., None, :]
         a1, a2, a3 = self.a
-        return a1 * (pp - eye / 3) * pep + a2 * (sym - 2.0 / 3.0 * pep * eye) + a3 * E_SHEAR
+        return a1 * (pp - eye / 3) * pep + a2 * (sym - 2.0 / 3.0 * pep * eye) + a3 * E_A
 
 
 def free_particle(n):
     """:class:`FreeParticle` of a free chain of n spheres (model "free"): B and a1..a3 of
-    chainslit.dynamics.orbits.FreeChain (its fit to the engine), beta from the engine's
+    chainslit.dynamics.orbit_replay.FreeChain (its fit to the engine), beta from the engine's
     Brownian stress field at one orientation, m_r0 from its mobility."""
-    from chainslit.dynamics.orbits import FreeChain
+    from chainslit.dynamics.orbit_replay import FreeChain
 
     chain = FreeChain(n)
     p = np.array([0.48, 0.6, 0.64])
@@ -118,7 +118,7 @@ def _harmonics(labels, th, ph, dth=1e-4):
         z = sph_harm_y(l, m, th, ph)
         y[i] = _real(z, m, kind)
         der = np.zeros(len(th), dtype=complex)
-        for o, c in zip(offs, cw):
+        for o, c in zip(offs, cw, strict=True):
             der += c * sph_harm_y(l, m, th + o * dth, ph)
         yt[i] = _real(der / dth, m, kind)
         zp = 1j * m * z
@@ -131,7 +131,7 @@ class SmoluchowskiSolution:
     """Steady state: coefficients a (k,), the quadrature and the moments.
 
     pp : <p p> (3, 3); hydro, brownian, total : mean stresslet per particle (3, 3) in
-    S_INF; stresses : {part.quantity: value} for Sxy, S1, S2 (as chainslit.dynamics.brownian).
+    S_INF; stresses : {part.quantity: value} for Sxy, S1, S2 (as chainslit.dynamics.brownian_runs).
     """
 
     pe: float
@@ -163,8 +163,8 @@ def solve(particle, pe, L=32):
     y, yt, yp = _harmonics(labels, th, ph)
     st, ct, sp, cp = np.sin(th), np.cos(th), np.sin(ph), np.cos(ph)
     p = np.stack([st * cp, st * sp, ct], axis=1)
-    ep = p @ E_SHEAR
-    pdot = np.cross(OMEGA_SHEAR, p) + particle.B * (ep - np.einsum("qi,qi->q", p, ep)[:, None] * p)
+    ep = p @ E_A
+    pdot = np.cross(OMEGA_A, p) + particle.B * (ep - np.einsum("qi,qi->q", p, ep)[:, None] * p)
     e_th = np.stack([ct * cp, ct * sp, -st], axis=1)
     e_ph = np.stack([-sp, cp, np.zeros_like(sp)], axis=1)
     grad = (yt * np.einsum("qi,qi->q", pdot, e_th)[None, :]
@@ -189,17 +189,3 @@ def solve(particle, pe, L=32):
                      "pypy": float(pp[1, 1]), "pzpz": float(pp[2, 2])})
     return SmoluchowskiSolution(pe=float(pe), L=L, a=a, pp=pp, hydro=hydro, brownian=brown,
                                 stresses=stresses, particle=particle)
-
-
-def small_pe(particle, pe):
-    """First order in Pe: {"pxpy": B Pe/30, "hydro.Sxy", "brownian.Sxy", "total.Sxy"} (S_INF).
-
-    <S_h> = (2 a1/15 + 2 a2/3 + a3) E at Pe -> 0 (isotropic moments <pp> = I/3,
-    <pp (p.E.p)> = (2/15) E); <S_B> = kT beta <pp - I/3> = beta B E / (15 M_r0), both
-    independent of Pe: the zero-shear viscosity of the dilute suspension.
-    """
-    a1, a2, a3 = particle.a
-    hydro = 0.5 * (2 * a1 / 15 + 2 * a2 / 3 + a3) / S_INF
-    brown = particle.beta * particle.B / (30 * particle.m_r0) / S_INF
-    return {"pxpy": particle.B * pe / 30, "hydro.Sxy": hydro, "brownian.Sxy": brown,
-            "total.Sxy": hydro + brown}

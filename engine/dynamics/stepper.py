@@ -10,7 +10,7 @@ gammadot), S row-major (9, eta gammadot d^3), the chain gap eps (d) and
 d ln(eps)/dt (gammadot) of the sphere nearest to a wall (the lower wall for
 x <= h/2, else the upper one); status 0 ok, 1 ok but extrapolated, 2 outside
 the source's domain, 3 overlap or contact, >= 4 any other failure.  This is
-the interface of :func:`chainslit.tables.kernel.table_point` (chainslit.dynamics.orbits has
+the interface of :func:`chainslit.tables.kernel.table_point` (chainslit.dynamics.orbit_replay has
 the analytic free chain and a wrapper of any source with ``response(x, p)``).
 
 State y = (q, y, z, p_x, p_y, p_z) in one of three charts:

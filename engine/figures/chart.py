@@ -31,7 +31,7 @@ def plot(rows, path):
                 idx = [i for i, r in enumerate(group) if r["scene"] == scene]
                 if len(idx) > 1:
                     ax.plot(err[idx], cost[idx], "-", lw=0.6, color="0.6", zorder=0)
-        for r, e, c in zip(group, err, cost):
+        for r, e, c in zip(group, err, cost, strict=True):
             if kind == "model" and r["setting"] != "defaults":
                 first = r is next(q for q in group if q["scene"] == r["scene"])
                 text = f"{r['setting']} ({r['scene']})" if first else r["setting"]

@@ -10,15 +10,14 @@ import time
 
 from tqdm import tqdm
 
-from chainslit.figures import orbits as orbit_figs
-from chainslit.figures import schematic, sphere, startup_figs, style, trajectories
-from chainslit.figures.sphere import SPHERE_MODELS
-from chainslit.figures.style import write_csv as _write_csv
+from chainslit.figures import orbit_figs, schematic, sphere_figs, startup_figs, style, trajectories
+from chainslit.figures.plotting import write_csv as _write_csv
+from chainslit.figures.sphere_figs import SPHERE_MODELS
 
 
 def table1_rows(models=SPHERE_MODELS, heights=None):
     """Rows (H, L=2, highest-L value, highest L, {model: <S>/S_INF}) for ``heights`` of Table I."""
-    from chainslit.chain.sphere import TABLE1, TABLE1_L, mean_stresslet
+    from chainslit.chain.sphere_results import TABLE1, TABLE1_L, mean_stresslet
 
     rows = []
     for h in tqdm(sorted(heights or TABLE1), desc="Table I", unit="H", leave=False):
@@ -42,15 +41,17 @@ def format_table1(rows, models=SPHERE_MODELS):
 
 def write_table1(rows, path, models=SPHERE_MODELS):
     """CSV of the Table I comparison."""
-    _write_csv(path, ("H", "paper_L2", "paper_best", "best_L") + tuple(models),
-               [(h, l2, b, lb) + tuple(o[m] for m in models) for h, l2, b, lb, o in rows])
+    _write_csv(path, ("H", "paper_L2", "paper_best", "best_L", *models),
+               [(h, l2, b, lb, *(o[m] for m in models)) for h, l2, b, lb, o in rows])
 
 
 def table1_multipole_rows(heights=None, max_order=None):
     """Rows (H, L, paper value, slit-multipole value at that L): Table I column by column."""
-    from chainslit.chain.sphere import TABLE1, TABLE1_L, mean_stresslet
+    from chainslit.chain.sphere_results import TABLE1, TABLE1_L, mean_stresslet
 
-    cells = [(h, L, ref) for h in sorted(heights or TABLE1) for L, ref in zip(TABLE1_L, TABLE1[h])
+    # strict=False: the rows at larger H stop before the highest orders of TABLE1_L
+    cells = [(h, L, ref) for h in sorted(heights or TABLE1)
+             for L, ref in zip(TABLE1_L, TABLE1[h], strict=False)
              if max_order is None or L <= max_order]
     return [(h, L, ref, mean_stresslet(h, "slit-multipole", L=L))
             for h, L, ref in tqdm(cells, desc="Table I, slit-multipole", unit="cell",
@@ -98,8 +99,8 @@ def format_table1_markdown(rows, mrows, models=SPHERE_MODELS):
 # "ensemble" f(ens, out, tiny)
 PAPER_FIGURES = {
     "fig01": ("geometry", "plain", schematic.fig01),
-    "fig02": ("sphere velocities", "plain", sphere.fig02),
-    "fig03": ("sphere stresslet", "plain", sphere.fig03),
+    "fig02": ("sphere velocities", "plain", sphere_figs.fig02),
+    "fig03": ("sphere stresslet", "plain", sphere_figs.fig03),
     "fig04": ("dumbbell angles", "orbit", orbit_figs.fig04),
     "fig05": ("period vs start height", "orbit", orbit_figs.fig05),
     "fig06": ("period distributions", "ensemble", startup_figs.fig06),
@@ -121,7 +122,7 @@ GROUPS = {"sphere": ("fig02", "fig03"),
           "orbits": ("fig04", "fig05", "fig07", "fig08", "fig09", "fig10", "fig12"),
           "rheology": ("fig06", "fig11", "fig13", "fig14", "fig15", "fig16", "fig17", "fig18",
                        "fig19"),
-          "all": tuple(PAPER_FIGURES) + ("table1",)}
+          "all": (*PAPER_FIGURES, "table1")}
 FIGURES = {**{k: f"paper Fig. {int(k[3:])}: {v[0]}" for k, v in PAPER_FIGURES.items()},
            "table1": "paper Table I: <S_sphere^H>/S_INF, ours vs the paper, column by column "
                      "for slit-multipole",
@@ -172,7 +173,7 @@ def run_figure(name, out_dir, trajectories=10000, threads=None, tiny=False, tabl
     if name == "table1":
         return _table1(out_dir, tiny)
     if name == "brownian":
-        from chainslit.figures.brownian import pe_sweep, startup_damping
+        from chainslit.figures.brownian_figs import pe_sweep, startup_damping
 
         start = time.perf_counter()
         with style.style_context():
@@ -237,7 +238,7 @@ def write_gallery(out_dir, gallery_dir, names, width=900):
         with open(os.path.join(out_dir, stem + ".md")) as fh:
             cap = fh.read().split("\n")
         parts += [f"## {cap[0].lstrip('# ')}", "", f"![{stem}](figures/{stem}.png)", ""]
-        parts += cap[1:] + [""]
+        parts += [*cap[1:], ""]
     keep = {f"{line.split('](figures/')[1][:-1]}" for line in parts if "](figures/" in line}
     for name in os.listdir(img_dir):      # thumbnails of figures no longer produced
         if name.endswith(".png") and name not in keep:

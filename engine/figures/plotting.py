@@ -1,5 +1,6 @@
 """Shared output helpers for the figure modules: headless matplotlib and CSV writing."""
 import csv
+import os
 
 
 def pyplot():
@@ -13,11 +14,14 @@ def pyplot():
 
 
 def write_csv(path, header, rows):
-    """Write ``rows`` under ``header`` to ``path`` (the data beside every PNG)."""
-    with open(path, "w", newline="") as fh:
+    """Write ``rows`` under ``header`` to ``path`` (the data beside every PNG), atomically
+    (temporary file + rename)."""
+    tmp = f"{path}.tmp"
+    with open(tmp, "w", newline="") as fh:
         w = csv.writer(fh)
         w.writerow(header)
         w.writerows(rows)
+    os.replace(tmp, path)
 
 
 def finish(fig, ax, path, xlabel, ylabel, title, dpi=120, legend_size=7):

@@ -1,9 +1,10 @@
-"""Start-up rheology outputs: ``chainslit rheology``'s files, and the paper's Figs. 6, 11, 13–19.
+"""``chainslit rheology``'s outputs: the files and the plot of one start-up ensemble.
 
-Each ``figNN(ens, out, tiny)`` draws one paper figure from the ensembles of an
-:class:`Ensembles` cache (compiled :func:`chainslit.startup`, 10⁴ trajectories per system by
-default, as in the paper) and writes its file set (:func:`chainslit.figures.style.save`).
-Stresslets over S_INF (paper Eqs. 18–22), times in 1/γ̇.
+:func:`write_startup` writes a :func:`chainslit.startup` result's time series, period and
+minimum-gap (eps_min) distributions (CSV) and its summary (JSON); :func:`plot_startup` draws its
+<S_xy>, <S1>, <S2> with early and late zooms (PNG).  Stresslets over S_INF (paper Eqs. 18–19),
+times in 1/γ̇.  The paper's start-up figures (Figs. 6, 11, 13–19) are drawn by
+:mod:`chainslit.figures.startup_figs`.
 """
 import json
 import os
@@ -13,12 +14,6 @@ import numpy as np
 from chainslit.figures.plotting import pyplot as _plt
 from chainslit.figures.plotting import write_csv as _csv
 
-RATIOS = (1.2, 1.5, 2.0, 3.0, 4.0)  # H/(N d) of the shipped tables (docs/tables.md)
-
-
-
-
-
 
 def write_startup(result, out_dir, stem):
     """Time series, distributions and summary of one ensemble: CSV + JSON."""
@@ -26,7 +21,7 @@ def write_startup(result, out_dir, stem):
     _csv(os.path.join(out_dir, f"{stem}_series.csv"),
          ("t", "Sxy", "Sxy_se", "S1", "S1_se", "S2", "S2_se"),
          zip(result.t, result.Sxy, result.Sxy_se, result.S1, result.S1_se, result.S2,
-             result.S2_se))
+             result.S2_se, strict=True))
     _csv(os.path.join(out_dir, f"{stem}_periods.csv"), ("period",),
          ((p,) for p in result.periods))
     _csv(os.path.join(out_dir, f"{stem}_eps_min.csv"), ("eps_min",),

@@ -1,7 +1,7 @@
 """The paper's Sec. V figures (6, 11, 13–19) from compiled start-up ensembles.
 
 :class:`Ensembles` computes each system's :func:`chainslit.startup` once (tables from the
-lookup order or built coarse when cheap, :class:`chainslit.figures.orbits.SceneSources`);
+lookup order or built coarse when cheap, :class:`chainslit.figures.orbit_figs.SceneSources`);
 ``figNN(ens, out, tiny)`` draws one figure and writes its file set.  Stresslets over S_INF,
 the confinement normalisation of paper Eqs. 20–22, times in 1/γ̇.
 """
@@ -10,17 +10,26 @@ import math
 import numpy as np
 from tqdm import tqdm
 
-from chainslit.dynamics.ensembles import confinement_summary
 from chainslit.figures import style as st
+
+
+def confinement_summary(result):
+    """:func:`chainslit.dynamics.ensembles.confinement_summary`, imported on first use: its
+    compiled kernels load on import, and ``chainslit --help`` imports this module (through
+    the figure registry) for the figure names."""
+    from chainslit.dynamics.ensembles import confinement_summary as summary
+
+    return summary(result)
+
 
 RATIOS = (1.2, 1.5, 2.0, 3.0, 4.0)
 """H/(N d) of the shipped tables."""
-RATIOS_11 = (1.1,) + RATIOS
+RATIOS_11 = (1.1, *RATIOS)
 """H/(N d) of Fig. 11: also 1.1 (chains longer than the gap; shipped tables too)."""
 RATIO_16 = 1.4
+"""H/(N d) of Fig. 16: the paper's N = 5 chains in H = 7 d."""
 SAMPLE_GREYS = ("0.25", "0.5", "0.7")
 """Line colours of single trajectories (broken lines), distinct from the colours of N."""
-"""H/(N d) of Fig. 16: the paper's N = 5 chains in H = 7 d."""
 
 
 class Ensembles:
@@ -34,7 +43,7 @@ class Ensembles:
     def get(self, n, h, eps_cut=1e-5, t_max=None):
         """The Startup of (n, h) or None when no table is available."""
         from chainslit.dynamics.ensembles import startup
-        from chainslit.dynamics.orbits import FreeChain
+        from chainslit.dynamics.orbit_replay import FreeChain
 
         key = (n, float(h), eps_cut, t_max)
         src = None if math.isinf(h) else self.srcs.get(n, h)   # marks the table as used
@@ -50,9 +59,9 @@ class Ensembles:
 
 
 def st_sources(ens):
-    from chainslit.figures.orbits import source_lines
+    from chainslit.figures.orbit_figs import source_lines
 
-    return source_lines(ens.srcs) + [f"{ens.trajectories} trajectories per ensemble (seed "
+    return [*source_lines(ens.srcs), f"{ens.trajectories} trajectories per ensemble (seed "
                                      f"{ens.seed}), compiled startup, rtol 1e-7"]
 
 
@@ -63,7 +72,7 @@ def _band(ax, t, mean, se, colour, label=None, ls="-"):
 
 def _series_rows(tag, r):
     return [(tag, *v) for v in zip(r.t, r.Sxy, r.Sxy_se, r.S1, r.S1_se, r.S2, r.S2_se,
-                                   r.Sxz, r.Sxz_se, r.Syz, r.Syz_se)]
+                                   r.Sxz, r.Sxz_se, r.Syz, r.Syz_se, strict=True)]
 
 
 SERIES = ("system", "t", "Sxy", "Sxy_se", "S1", "S1_se", "S2", "S2_se", "Sxz", "Sxz_se",
@@ -90,7 +99,7 @@ def fig06(ens, out, tiny=False):
         mid = 0.5 * (edges[1:] + edges[:-1])
         ax[0].plot(mid, counts / counts.max(), drawstyle="steps-mid", color=st.CYCLE[j],
                    label=f"$H/d = {h:g}$")
-        rows += [("left", n, h, m, c / counts.max()) for m, c in zip(mid, counts)]
+        rows += [("left", n, h, m, c / counts.max()) for m, c in zip(mid, counts, strict=True)]
         paper.append(f"N=2, H={h:g}: median T − T∞ = {np.median(r.periods) - t_inf:.3g}, "
                      f"{100 * np.mean(r.periods - t_inf < 10 ** (mid[np.argmax(counts)] + 0.3)):.0f}"
                      "% within 0.3 decades of the mode")
@@ -102,7 +111,7 @@ def fig06(ens, out, tiny=False):
         mid = 0.5 * (edges[1:] + edges[:-1])
         ax[1].plot(mid, counts / counts.max(), drawstyle="steps-mid", color=st.colour(n),
                    label=f"N = {n}, $H/d = {h:g}$")
-        rows += [("right", n, h, m, c / counts.max()) for m, c in zip(mid, counts)]
+        rows += [("right", n, h, m, c / counts.max()) for m, c in zip(mid, counts, strict=True)]
         paper.append(f"N={n}, H={h:g}: T from {r.periods.min():.2f} (sharp onset) to "
                      f"{np.quantile(r.periods, 0.99):.1f} (99th percentile), mode "
                      f"{mid[np.argmax(counts)]:.2f}")
@@ -150,11 +159,11 @@ def fig11(ens, out, tiny=False):
     for n in sorted({d[0] for d in data}):
         pts = [(q, 100 * r.near_contact_fraction(1e-3), r.eps_min.size) for m, q, r in data
                if m == n]
-        q, f, k = (np.array(v) for v in zip(*pts))
+        q, f, k = (np.array(v) for v in zip(*pts, strict=True))
         err = 100 * np.sqrt(np.maximum(f / 100 * (1 - f / 100), 1e-12) / k)
         ax.errorbar(q, f, err, fmt="o-", ms=3, capsize=2, color=st.colour(n), label=f"N = {n}")
-        rows += list(zip([n] * len(q), q, f, err))
-        paper.append(f"N={n}: " + ", ".join(f"{a:g}: {b:.2f}%" for a, b in zip(q, f)))
+        rows += list(zip([n] * len(q), q, f, err, strict=True))
+        paper.append(f"N={n}: " + ", ".join(f"{a:g}: {b:.2f}%" for a, b in zip(q, f, strict=True)))
     ax.set_xlabel(st.LABELS["confinement"])
     ax.set_ylabel(r"trajectories with $\epsilon_{\min} < 10^{-3}$ (%)")
     st.legend_outside(ax)
@@ -244,7 +253,8 @@ def fig15(ens, out, tiny=False):
     systems = ((2, 4.0),) if tiny else ((2, 2.5), (2, 7.0))
     p = st.plt()
     mosaic = [[f"M{k}", f"M{k}"] for k in range(len(systems))]
-    mosaic = [sum(mosaic, []), sum(([f"o{k}", f"l{k}"] for k in range(len(systems))), [])]
+    mosaic = [[name for row in mosaic for name in row],
+              [name for k in range(len(systems)) for name in (f"o{k}", f"l{k}")]]
     fig, ax = p.subplot_mosaic(mosaic, figsize=(4.3 * len(systems), 4.6),
                                height_ratios=[2, 1])
     rows, paper = [], []
@@ -355,12 +365,12 @@ def fig18(ens, out, tiny=False):
         for q, r in runs:
             c = confinement_summary(r)
             pts.append((q, *c["short"], *c["long"]))
-        q, s, ss, lo, ls = (np.array(v) for v in zip(*pts))
+        q, s, ss, lo, ls = (np.array(v) for v in zip(*pts, strict=True))
         ax.errorbar(q, s, ss, fmt="o--", ms=3, capsize=2, color=st.colour(n))
         ax.errorbar(q, lo, ls, fmt="s-", ms=3, capsize=2, color=st.colour(n), label=f"N = {n}")
-        rows += [(n, "all", a, b, c, d, e) for a, b, c, d, e in zip(q, s, ss, lo, ls)]
-        paper.append(f"N={n}: short " + ", ".join(f"{a:g}: {b:.3f}" for a, b in zip(q, s))
-                     + "; long " + ", ".join(f"{a:g}: {b:.3f}" for a, b in zip(q, lo)))
+        rows += [(n, "all", a, b, c, d, e) for a, b, c, d, e in zip(q, s, ss, lo, ls, strict=True)]
+        paper.append(f"N={n}: short " + ", ".join(f"{a:g}: {b:.3f}" for a, b in zip(q, s, strict=True))
+                     + "; long " + ", ".join(f"{a:g}: {b:.3f}" for a, b in zip(q, lo, strict=True)))
     nmax = max({d[0] for d in data})
     dots = []
     for q in (RATIOS[:2] if tiny else RATIOS):
@@ -369,18 +379,18 @@ def fig18(ens, out, tiny=False):
             c = confinement_summary(r)
             dots.append((q, *c["long"]))
     if dots:
-        q, lo, ls = (np.array(v) for v in zip(*dots))
+        q, lo, ls = (np.array(v) for v in zip(*dots, strict=True))
         ax.plot(q, lo, ":", color=st.colour(nmax), lw=1.6,
                 label=rf"N = {nmax}, $\epsilon_{{\min}} < 10^{{-3}}$ excluded")
         rows += [(nmax, "eps_min>=1e-3", a, np.nan, np.nan, b, c) for a, b, c in dots]
         paper.append(f"N={nmax}, long-time without eps_min < 1e-3: " + ", ".join(
-            f"{a:g}: {b:.3f}" for a, b in zip(q, lo)) + " (paper: nearly on the solid line)")
+            f"{a:g}: {b:.3f}" for a, b in zip(q, lo, strict=True)) + " (paper: nearly on the solid line)")
     free = []
     for n in ((1, 2) if tiny else (1, 2, 3, 4, 5)):
         r = ens.get(n, math.inf, t_max=150.0)
         c = confinement_summary(r)
         free.append((n, c["short"][0], c["long"][0]))
-    fn, fs, fl = (np.array(v) for v in zip(*free))
+    fn, fs, fl = (np.array(v) for v in zip(*free, strict=True))
     ins.plot(fn, fs, "o--", ms=2.5, color="0.3", lw=0.8)
     ins.plot(fn, fl, "s-", ms=2.5, color="0.3", lw=0.8)
     ins.set_xlabel("N")
@@ -430,14 +440,14 @@ def fig19(ens, out, tiny=False):
             scale = c["N1_amplitude"] / r.s1_amplitude if r.s1_amplitude else math.nan
             pts.append((q, c["N1_amplitude"], _amplitude_se(r, "S1") * scale,
                         c["N2_amplitude"], _amplitude_se(r, "S2") * scale))
-        q, a1, e1, a2, e2 = (np.array(v) for v in zip(*pts))
+        q, a1, e1, a2, e2 = (np.array(v) for v in zip(*pts, strict=True))
         ax[0].errorbar(q, a1, e1, fmt="o-", ms=3, capsize=2, color=st.colour(n), label=f"N = {n}")
         ax[1].errorbar(q, a2, e2, fmt="o-", ms=3, capsize=2, color=st.colour(n))
-        rows += list(zip([n] * len(q), q, a1, e1, a2, e2))
+        rows += list(zip([n] * len(q), q, a1, e1, a2, e2, strict=True))
         paper.append(f"N={n}: N1 amplitude " + ", ".join(f"{a:g}: {b:.3f}" for a, b in
-                                                         zip(q, a1))
-                     + "; N2 " + ", ".join(f"{b:.3f}±{c:.3f}" for b, c in zip(a2, e2)))
-    for a, lab in zip(ax, (r"$\Delta N_1$", r"$\Delta N_2$")):
+                                                         zip(q, a1, strict=True))
+                     + "; N2 " + ", ".join(f"{b:.3f}±{c:.3f}" for b, c in zip(a2, e2, strict=True)))
+    for a, lab in zip(ax, (r"$\Delta N_1$", r"$\Delta N_2$"), strict=True):
         a.set_xlabel(st.LABELS["confinement"])
         a.set_ylabel(lab + r" $/ (N \langle S^H_{sphere}\rangle)$")
     st.legend_outside(ax[1], handles=ax[0].get_legend_handles_labels()[0],

@@ -6,10 +6,9 @@ Markdown (what is shown, the command, the sources, the parameters, and what the 
 says with our numbers beside it).  Units follow docs/contract.md: lengths in d, times in
 1/gammadot, stresslets over S_INF.
 """
-import csv
 import os
 
-from chainslit.figures.plotting import pyplot
+from chainslit.figures.plotting import pyplot, write_csv
 
 DPI = 200
 """Resolution of the PNGs."""
@@ -72,16 +71,6 @@ def legend_outside(ax, **kwargs):
     return ax.legend(**kwargs)
 
 
-def write_csv(path, header, rows):
-    """Write ``rows`` under ``header`` to ``path`` (temporary file + rename)."""
-    tmp = f"{path}.tmp"
-    with open(tmp, "w", newline="") as fh:
-        w = csv.writer(fh)
-        w.writerow(header)
-        w.writerows(rows)
-    os.replace(tmp, path)
-
-
 def caption(number, title, shown, parameters, sources, paper, command=None, extra=()):
     """The Markdown caption of paper figure ``number``.
 
@@ -117,4 +106,4 @@ def save(fig, out_dir, stem, header, rows, text):
     write_csv(os.path.join(out_dir, f"{stem}.csv"), header, rows)
     with open(os.path.join(out_dir, f"{stem}.md"), "w") as fh:
         fh.write(text)
-    return names + [f"{stem}.csv", f"{stem}.md"]
+    return [*names, f"{stem}.csv", f"{stem}.md"]

@@ -9,7 +9,7 @@ import numpy as np
 
 from chainslit.chain.geometry import S_INF
 from chainslit.figures import style as st
-from chainslit.figures.orbits import source_lines
+from chainslit.figures.orbit_figs import source_lines
 
 THETAS = (30.0, 60.0, 80.0, 85.0, 89.0, 90.0)
 FLAT = 1e-6
@@ -53,12 +53,12 @@ def _trajectory_figure(srcs, out, number, stem, title, n, h, x, names, thetas, p
         if o is None:
             continue
         d = _half(o)
-        for a, name in zip(ax.ravel(), names):
+        for a, name in zip(ax.ravel(), names, strict=True):
             _panel(a, d["t"], d[name], st.CYCLE[j], f"{th:g}°", name)
-        rows += [(th, *vals) for vals in zip(*(d[k] for k in ["t", *names]))]
+        rows += [(th, *vals) for vals in zip(*(d[k] for k in ["t", *names]), strict=True)]
         paper.append(f"theta_par = {th:g}°: status {o.status}, T = {o.period:.4f}, eps_min "
                      f"{o.eps_min:.3g} at t = {o.t_eps_min:.3f}")
-    for a, name in zip(ax.ravel(), names):
+    for a, name in zip(ax.ravel(), names, strict=True):
         a.set_ylabel(YLAB[name])
         if name == "eps":
             a.set_yscale("log")
@@ -113,12 +113,12 @@ def fig10(srcs, out, tiny=False):
         if o is None:
             continue
         d = _half(o)
-        for a, name in zip(ax, ("sxy", "s1", "s2")):
+        for a, name in zip(ax, ("sxy", "s1", "s2"), strict=True):
             a.plot(d["t"], d[name], color=st.CYCLE[j], label=f"{th:g}°")
-        rows += [(th, *vals) for vals in zip(d["t"], d["sxy"], d["s1"], d["s2"])]
+        rows += [(th, *vals) for vals in zip(d["t"], d["sxy"], d["s1"], d["s2"], strict=True)]
         mean = np.trapezoid(d["sxy"], d["t"]) / (d["t"][-1] - d["t"][0])
         stats.append((th, d["sxy"].min(), mean, d["sxy"].max(), d["s1"].max(), d["s2"].max()))
-    for a, name in zip(ax, ("sxy", "s1", "s2")):
+    for a, name in zip(ax, ("sxy", "s1", "s2"), strict=True):
         a.set_ylabel(YLAB[name])
     ax[-1].set_xlabel(st.LABELS["t"])
     ax[0].legend(title=st.LABELS["theta_par"], loc="upper right", ncol=2)

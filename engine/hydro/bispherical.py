@@ -15,7 +15,7 @@ import scipy.linalg as sla
 from numpy.polynomial.legendre import leggauss
 from scipy.special import assoc_legendre_p_all
 
-__all__ = ["alpha", "harmonics", "fields", "STRAINS", "sphere_loads", "strain_scalars"]
+__all__ = ["STRAINS", "alpha", "fields", "harmonics", "sphere_loads", "strain_scalars"]
 
 
 def alpha(eps):

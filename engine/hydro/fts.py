@@ -163,7 +163,7 @@ def rpy_pair_block(r, a=A_RADIUS):
     blk[:, 6:, :3] = (f1s @ _EF).reshape(-1, 5, 3)
     blk[:, 6:, 3:6] = (f2 @ _ET).reshape(-1, 5, 3)
     blk[:, 6:, 6:] = ((g2 + a2 / 5 * l2).reshape(-1, 81) @ _ES).reshape(-1, 5, 5)
-    return blk.reshape(lead + (11, 11))
+    return blk.reshape((*lead, 11, 11))
 
 
 def self_block(a=A_RADIUS):

@@ -519,10 +519,7 @@ def wall_block(xi, xj, dy, dz, h, mode=MODE_SLIT, a=A_RADIUS, tol_scale=1.0):
     """
     rho = math.hypot(dy, dz)
     phr = math.atan2(dz, dy) if rho > 0 else 0.0
-    if mode == MODE_SLIT:
-        s_min = min(xi + xj, 2 * h - xi - xj)
-    else:
-        s_min = xi + xj
+    s_min = min(xi + xj, 2 * h - xi - xj) if mode == MODE_SLIT else xi + xj
     if mode == MODE_LOWER and rho == 0.0 and tol_scale == 1.0:
         # single wall, rho = 0: the integrand is a polynomial in k times
         # exp(-k (x + x')), so 24-point Gauss–Laguerre is exact (degree <= 47)
@@ -538,10 +535,7 @@ def wall_block(xi, xj, dy, dz, h, mode=MODE_SLIT, a=A_RADIUS, tol_scale=1.0):
     harm = wall_harmonics(nodes, weights, bess, float(xi), float(xj), float(h),
                           int(mode), float(a), SYM5, LEVI, EVEN, ODD, POL_COLS, TOR_COLS)
     # Y_j = sum_n i^n e^{i n phr} e^{-i n phi_j} I_n,   I_{-n} = (-1)^n I_n
-    if rho > 0:
-        coef = _HARM_PHASE * np.exp(1j * _HARM[None, :] * phr)
-    else:
-        coef = _HARM_PHASE0
+    coef = _HARM_PHASE * np.exp(1j * _HARM[None, :] * phr) if rho > 0 else _HARM_PHASE0
     res = _angular_sum(harm, coef, _ROTS)
     return res.real, float(np.abs(res.imag).max())
 

@@ -40,16 +40,33 @@ Where each function comes from:
   fitted to that exact solution on eps in [0.002, 0.03] (no published constants were found).
 """
 
+import math
+
 import numpy as np
 import scipy.linalg as sla
+
+from chainslit import flows
 
 from .bispherical import alpha as _alpha
 from .bispherical import strain_scalars
 from .fts import SYM5
 
-__all__ = ["MISSING", "xa_brenner", "xc_jeffery", "oneill_translation", "dean_oneill_rotation", "ya_oneill",
-           "yb_oneill", "yc_dean_oneill", "near_contact", "strain_functions",
-           "resistance_scalars", "near_field_resistance", "near_field_singular", "shear_fixed_sphere"]
+__all__ = [
+    "MISSING",
+    "dean_oneill_rotation",
+    "near_contact",
+    "near_field_resistance",
+    "near_field_singular",
+    "oneill_translation",
+    "resistance_scalars",
+    "shear_fixed_sphere",
+    "strain_functions",
+    "xa_brenner",
+    "xc_jeffery",
+    "ya_oneill",
+    "yb_oneill",
+    "yc_dean_oneill",
+]
 
 #: Entries of :func:`near_field_resistance` without a near-field function (all 11 scalars are covered).
 MISSING = ()
@@ -379,7 +396,7 @@ def strain_functions(eps):
     eps = _check_eps(eps)
     names = ("XG", "YG", "YH", "XM", "YM", "ZM")
     exact = np.array([strain_scalars(float(e)) if e >= EPS_STRAIN else (np.nan,) * 6 for e in eps.ravel()])
-    exact = exact.reshape(eps.shape + (6,))
+    exact = exact.reshape((*eps.shape, 6))
     small = np.minimum(eps, EPS_STRAIN)
     return {k: np.where(eps >= EPS_STRAIN, exact[..., j], near_contact(k, small))
             for j, k in enumerate(names)}
@@ -517,8 +534,12 @@ def shear_fixed_sphere(eps):
         (f_s, t_s): -> (1, 1) far from the wall, (1.70062, 0.94399) at contact (GCB II: 1.7005, 0.9440).
     """
     eps = _check_eps(eps)
-    e5 = np.einsum("aij,ij->a", SYM5, np.array([[0, 0.5, 0], [0.5, 0, 0], [0, 0, 0.0]]))
-    v = np.zeros(eps.shape + (11,))
-    v[..., 1], v[..., 5], v[..., 6:] = -(1.0 + eps), -0.5, -e5
+    shear = flows.UNIT_SHEAR
+    e5 = np.einsum("aij,ij->a", SYM5, shear.strain(0.0, math.inf))
+    v = np.zeros((*eps.shape, 11))
+    # the sphere (radius 1, centre at height 1 + eps) at rest relative to the ambient shear
+    v[..., 1] = -shear.velocity(1.0 + eps, math.inf)[..., 1]
+    v[..., 5] = -shear.vorticity(0.0, math.inf)[2]
+    v[..., 6:] = -e5
     p = np.einsum("...ij,...j->...i", near_field_resistance(eps, a=1.0), v)
     return -p[..., 1] / (6 * np.pi * (1.0 + eps)), -p[..., 5] / (4 * np.pi)

@@ -188,10 +188,7 @@ def chain_resistance(L, centres, p, h, walls="slit", a=A_RADIUS, tol_scale=1.0):
     x = np.zeros((n * nb, 11 * n), dtype=complex)
     for k in range(n):
         x[k * nb:(k + 1) * nb, 11 * k:11 * k + 11] = x1
-    if n == 1:
-        res = one_sphere_resistance(deg, g, x1)
-    else:
-        res = (x.conj().T @ np.linalg.solve(g, x)).real
+    res = one_sphere_resistance(deg, g, x1) if n == 1 else (x.conj().T @ np.linalg.solve(g, x)).real
     return 0.5 * (res + res.T)
 
 
@@ -238,7 +235,7 @@ def lubricated_resistance(L, centres, p, h, lubrication=True, a=A_RADIUS, tol_sc
     squeeze = []
     if lubrication:
         near = sorted({hh for x in centres[:, 0] for _, _, hh in mp.corrected_walls(x, h, a)})
-        rsw = dict(zip(near, single_wall_resistances(L, near, tol_scale, a)))
+        rsw = dict(zip(near, single_wall_resistances(L, near, tol_scale, a), strict=True))
         for k in range(n):
             d, sq = mp.wall_lubrication(L, centres[k, 0], h, a, tol_scale,
                                         lambda _L, height, _t, _a: rsw[float(height)])

@@ -16,7 +16,7 @@ components of spherical harmonics of degree <= L - 1, i.e. force moments up to
 order L in the paper's count, L = 1 the Stokeslet; e_0 = e_x, e_+-1 = (e_y +-
 i e_z)/sqrt2, polar axis e_x = the wall normal), tested with the same
 functions.  At L = 2 the space is the constant and linear densities (F, T, S)
-and the method is exactly the Faxén FTS level of chainslit.hydro.mobility.  Rotations
+and the method is exactly the Faxén FTS level of chainslit.hydro.grand_mobility.  Rotations
 about e_x commute with the walls, so one sphere's problem splits into sectors
 of total azimuthal number M = m + mu; the FTS resistance needs |M| <= 2.
 Chains couple the spheres in chainslit.hydro.multichain.
@@ -146,7 +146,7 @@ def basis_data(deg, M=None, phi=0.0):
         pw = np.array([kdot ** j for j in range(deg + 2)])               # (deg+2, n)
         c[s] = np.einsum("n,an,an->a", w, pw[lv], y)
         dm[s] = np.array([np.sum(w * u[:, 0] * pw[l - 1] * ya) if l > 0 else 0.0
-                          for l, ya in zip(lv, y)])
+                          for l, ya in zip(lv, y, strict=True)])
         dp[s] = np.einsum("n,n,an,an->a", w, u[:, 0], pw[lv + 1], y)
     chi = np.zeros((11, u.shape[0], 3))
     for j in range(3):
@@ -284,10 +284,6 @@ def free_pair_kernel(sd, k, dist, a=A_RADIUS):
     return np.exp(-k * dist)[:, None, None] / (4.0 * kk) * (s00 * m0 + kk * lin * m1)
 
 
-def _sector_mask(sd):
-    return sd["sector"][:, None] == sd["sector"][None, :]
-
-
 def wall_matrix(L, M, xc, h, a=A_RADIUS, tol_scale=1.0, phi=0.0):
     """Wall part of the sector-M Galerkin matrix of one sphere, (nb, nb) complex.
 
@@ -356,7 +352,7 @@ def wall_lubrication(L, xc, h, a=A_RADIUS, tol_scale=1.0, single_wall=None):
     D_FTS (chainslit.hydro.walllub) + R^sw_FTS - R^sw_L; dropped above walllub.EPS_MAX
     like the FTS correction.  Squeeze terms are (kappa, g (11,), (0, wall)).
     """
-    from chainslit.hydro.mobility import single_wall_fts_resistance
+    from chainslit.hydro.grand_mobility import single_wall_fts_resistance
     from chainslit.hydro.walllub import wall_correction
 
     single_wall = single_wall_resistance if single_wall is None else single_wall

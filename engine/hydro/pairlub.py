@@ -48,7 +48,7 @@ lambda = 1 the scalings are 6 pi a, 4 pi a^2, 8 pi a^3, 4 pi a^2, 8 pi a^3,
 (20/3) pi a^3), R2(xi) = R_pole / xi + R_log ln(1/xi) + R_const + ..., and
 projected with the rigid map Pi of the doublet.  Rigid motion and ambient
 strain leave the gap unchanged, so Pi^T R_pole Pi = Pi^T R_log Pi = 0 (checked
-by :func:`singular_parts`); as R_pole is positive semi-definite this also
+in tests/hydro/test_pairlub.py); as R_pole is positive semi-definite this also
 gives R_pole Pi = 0, so the O(xi) change of Pi with the gap adds nothing, and
 
     R_doublet = Pi^T R_const Pi       (lim xi -> 0, exact).
@@ -189,18 +189,6 @@ def doublet_map(a=A_RADIUS):
     """
     offs = np.array([[-a, 0.0, 0.0], [a, 0.0, 0.0]])
     return np.hstack([rigid_projection(offs), strain_drive(offs, -SYM5)])
-
-
-def singular_parts(a=A_RADIUS):
-    """(Pi^T R_pole Pi, Pi^T R_log Pi, R_pole, R_log): the singular parts of the pair.
-
-    The first two vanish (to rounding) when the singular coefficients of
-    :data:`NEAR_FIELD` are consistent: a rigid doublet has no squeeze flow.
-    """
-    pi = doublet_map(a)
-    r_pole = pair_resistance({k: v[0] for k, v in NEAR_FIELD.items()}, a)
-    r_log = pair_resistance({k: v[1] for k, v in NEAR_FIELD.items()}, a)
-    return pi.T @ r_pole @ pi, pi.T @ r_log @ pi, r_pole, r_log
 
 
 def doublet_resistance_exact(a=A_RADIUS):

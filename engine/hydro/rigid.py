@@ -1,5 +1,8 @@
 """Rigid-body kinematics of a chain of spheres in an ambient linear flow (paper Eqs. 3–5).
 
+The ambient flow is data (chainslit.flows): the solve takes its rate of strain at the
+chain centre; its velocity and angular velocity there are added back by the caller.
+
 Every model of :mod:`chainslit.chain.registry` gives the 11n x 11n grand resistance R
 of the spheres (11 generalized dof per sphere: U, Omega, and the strain E in the SYM5
 basis of :mod:`chainslit.hydro.fts`). A rigid chain moves with V = Pi Y + V_E, Y =
@@ -14,10 +17,6 @@ sign because F_k, S_k are exerted on the fluid). See docs/chain.md.
 import numpy as np
 
 from chainslit.hydro.fts import from_sym5, to_sym5
-
-E_SHEAR = 0.5 * (np.outer([1.0, 0, 0], [0, 1.0, 0]) + np.outer([0, 1.0, 0], [1.0, 0, 0]))
-OMEGA_SHEAR = np.array([0.0, 0.0, 0.5])
-"""Shear v = x e_y: strain rate E (gammadot) and vorticity Omega_inf = (0, 0, 1/2) (gammadot)."""
 
 
 def rigid_projection(offsets):

@@ -12,7 +12,7 @@ For every sphere and each wall the FTS resistance is corrected by
   O'Neill 1963, bispherical collocation for the strain problems, and their
   near-contact forms);
 * ``R^sw_FTS`` is the same problem at the FTS truncation, from the Fourier
-  core (chainslit.hydro.mobility.single_wall_fts_resistance), so the correction removes
+  core (chainslit.hydro.grand_mobility.single_wall_fts_resistance), so the correction removes
   exactly what the far-field model already contains.
 
 The squeeze singularity is split off: Delta R = D + kappa g g^T with
@@ -70,14 +70,14 @@ def squeeze_coefficient(eps, a=A_RADIUS):
 def delta_direct(eps, a=A_RADIUS):
     """D(eps) = R^sw_exact - R^sw_FTS - kappa g g^T computed directly (slow: ~30 ms)."""
     from chainslit.hydro import lubrication
-    from chainslit.hydro.mobility import single_wall_fts_resistance
+    from chainslit.hydro.grand_mobility import single_wall_fts_resistance
 
     r_ex = lubrication.near_field_resistance(eps, a)
     r_fts = single_wall_fts_resistance(a * (1.0 + eps), 1.0, a)
     return r_ex - r_fts - squeeze_coefficient(eps, a) * np.outer(G_LOWER, G_LOWER)
 
 
-def build_table(path=DATA_FILE, a=A_RADIUS):
+def build_near_field_data(path=DATA_FILE, a=A_RADIUS):
     """Tabulate D on N_GRID log-spaced gaps in [EPS_MIN, EPS_MAX] and save it (npz)."""
     eps = np.geomspace(EPS_MIN, EPS_MAX, N_GRID)
     vals = np.array([delta_direct(e, a) for e in eps])
@@ -139,4 +139,4 @@ def wall_correction(eps, wall="lower", a=A_RADIUS):
 
 
 if __name__ == "__main__":
-    print("wrote", build_table())
+    print("wrote", build_near_field_data())

@@ -499,7 +499,7 @@ def _pair_groups(centres, h, pairs):
         img = min(xs, 2.0 * h - xs, h - abs(centres[t, 0] - centres[s, 0])) \
             if math.isfinite(h) else xs
         pr, smin = groups.get(rho, ([], math.inf))
-        groups[rho] = (pr + [(t, s)], min(smin, img))
+        groups[rho] = ([*pr, (t, s)], min(smin, img))
     return groups
 
 

@@ -1,4 +1,4 @@
-"""Speed against accuracy: measurements, the chart, and tolerance-driven selection.
+"""Speed against accuracy: the measurements of ``chainslit bench`` and their CSV and markdown.
 
 ``chainslit bench`` measures, in one run on this machine, the cost and the
 error of every method/setting the engine offers for a scene:
@@ -14,12 +14,15 @@ error of every method/setting the engine offers for a scene:
   from the shipped table; error of the period and of eps_min against
   rtol = 1e-12);
 * ensemble size (start-up on the shipped N = 2, H = 4 table; the standard
-  error of <S_xy>(0)/S_INF against the cost).
+  error of <S_xy>(0)/S_INF against the cost);
+* converged tables (:func:`certified_rows`: the cost of one lookup and the certified
+  error against slit-multipole at L_ref).
 
-Each row is (method, setting, scene, cost_s, error) plus the scene's kind and
-parameters; :func:`write_outputs` writes them as CSV, a markdown table and a
-log-log chart.  ``--tolerance TOL`` on ``response``, ``orbit`` and
-``rheology`` is a lookup in such a file (default the committed
+Each row (:func:`chainslit.measure.speeddata.row`) is (method, setting, scene, cost_s,
+error) plus the scene's kind and (n, h, gap); :func:`write_data` writes them as CSV and a
+markdown table, and :func:`chainslit.figures.chart.write_outputs` adds the log-log chart.
+``--tolerance TOL`` on ``response``, ``orbit`` and ``rheology`` is a lookup in such a file
+(:mod:`chainslit.measure.lookup`; default the committed
 ``engine/measure/data/speed_accuracy.csv``): the cheapest measured row whose error
 meets TOL.  Nothing is extrapolated beyond the measured rows; the errors are
 those of the measurement (models against slit-multipole at a high order L,
@@ -30,7 +33,7 @@ import os
 import time
 from pathlib import Path
 
-from chainslit.measure.speeddata import markdown, row, write_csv
+from chainslit.measure.speeddata import markdown, row, write_speed_csv
 
 RESOLUTIONS = ("tiny", "coarse", "default")
 TABLE_ORDERS = (3, 1)
@@ -88,7 +91,7 @@ def table_rows(out_dir, resolutions=RESOLUTIONS, samples=200, seed=1, scene=TABL
     """
     from chainslit.tables.build import build_table, make_grid
     from chainslit.tables.check import measure_errors, sample_configurations
-    from chainslit.tables.table import Table, open_table
+    from chainslit.tables.table import Table, find_table
 
     n, h = scene
     rows = []
@@ -96,7 +99,7 @@ def table_rows(out_dir, resolutions=RESOLUTIONS, samples=200, seed=1, scene=TABL
         path = None
         if res == "default":
             try:
-                shipped = open_table(n, h, model="slit-fts")
+                shipped = find_table(n, h, model="slit-fts")
                 want = make_grid(n, h, res, shipped.lubricated)
                 if (shipped.grid.n_gap, shipped.grid.n_tilt) == (want.n_gap, want.n_tilt):
                     path = shipped.path
@@ -113,7 +116,7 @@ def table_rows(out_dir, resolutions=RESOLUTIONS, samples=200, seed=1, scene=TABL
                       if "extrapolated" not in label and b.get("max") is not None)
             x, p, _ = sample_configurations(n, h, samples, seed, table.grid.eps_min,
                                             table.grid.c_end)
-            cost = _best_time(lambda: table.response(x, p)) / len(x)
+            cost = _best_time(lambda: table.response(x, p)) / len(x)  # noqa: B023 (called at once)
             setting = f"{res} {table.grid.n_gap}x{table.grid.n_tilt}"
             rows.append(row(TABLE_METHODS[order], setting, f"table N={n} H={h:g}", cost, err,
                              "table", n, h))
@@ -136,11 +139,11 @@ def orbit_rows(rtols=RTOLS, direct=False, repeat=3, scene=ORBIT_SCENE):
     list of dict rows (kind ``orbit``).
     """
     from chainslit.chain.direct import Direct
-    from chainslit.dynamics.orbits import replay, start_state
-    from chainslit.tables.table import open_table
+    from chainslit.dynamics.orbit_replay import replay, start_state
+    from chainslit.tables.table import find_table
 
     n, h, x, theta = scene
-    table = open_table(n, h, model="slit-fts")
+    table = find_table(n, h, model="slit-fts")
     p0 = start_state(theta)
 
     def run(src, rtol):
@@ -157,7 +160,7 @@ def orbit_rows(rtols=RTOLS, direct=False, repeat=3, scene=ORBIT_SCENE):
     rows = []
     for rtol in rtols:
         o = run(table, rtol)
-        cost = _best_time(lambda: run(table, rtol), repeat)
+        cost = _best_time(lambda: run(table, rtol), repeat)  # noqa: B023 (called at once)
         rows.append(row("table replay", f"rtol={rtol:.0e}", ORBIT_LABEL, cost, error(o),
                          "orbit", n, h, ref.eps_min))
     if direct:
@@ -177,10 +180,10 @@ def orbit_rows(rtols=RTOLS, direct=False, repeat=3, scene=ORBIT_SCENE):
 def ensemble_rows(sizes=ENSEMBLES, t_max=50.0, scene=TABLE_SCENE):
     """Ensemble size: standard error of <S_xy>(0)/S_INF against wall time (shipped table)."""
     from chainslit.dynamics.ensembles import startup
-    from chainslit.tables.table import open_table
+    from chainslit.tables.table import find_table
 
     n, h = scene
-    table = open_table(n, h, model="slit-fts")
+    table = find_table(n, h, model="slit-fts")
     startup(table, 2, 1.0)  # compile
     rows = []
     for m in sizes:
@@ -216,7 +219,7 @@ def certified_rows(path=None, repeat=200):
         if (n - 1) * p[0] + 1.0 >= h:
             p = np.array([0.0, 0.6, 0.8])
         x = 0.5 * h
-        cost = _best_time(lambda: table.response(x, p), repeat)
+        cost = _best_time(lambda: table.response(x, p), repeat)  # noqa: B023 (called at once)
         e = cert["errors"]
         err = max(e["U'"], e["Omega"], e["S"] * cert["scale"]["max_abs_Sxy"] / S_INF)
         rows.append(row("converged table", f"L={table.options.get('L')} vs L={cert['reference']['L']}",
@@ -239,7 +242,7 @@ def measure(out_dir, bench_rows, quick=True):
 def write_data(rows, out_dir):
     """Write speed_accuracy.csv and speed_accuracy.md into ``out_dir``; return the markdown."""
     os.makedirs(out_dir, exist_ok=True)
-    write_csv(rows, os.path.join(out_dir, "speed_accuracy.csv"))
+    write_speed_csv(rows, os.path.join(out_dir, "speed_accuracy.csv"))
     text = markdown(rows)
     with open(os.path.join(out_dir, "speed_accuracy.md"), "w") as fh:
         fh.write(text + "\n")

@@ -50,7 +50,8 @@ def run_bench(out_dir, quick=True, write_accuracy=None):
         ref_notes.append(f"{label}: L={REFERENCE_L[n]}, change from L={REFERENCE_L[n] - 1} "
                          f"{difference(below, ref, x):.1e}")
         for name, setting, opts in settings(n):
-            cost = timeit(lambda: chain_response(n, h, x, p, model=name, **opts),
+            # B023: timeit calls the lambda at once, within this iteration
+            cost = timeit(lambda: chain_response(n, h, x, p, model=name, **opts),  # noqa: B023
                            repeat=2 if quick else 3, min_time=0.2 if n < 5 else 0.0)
             rows.append((label, name, setting, cost * 1e3,
                          scene_error(n, h, x, p, name, ref, opts)))
@@ -88,7 +89,7 @@ def orbit_rheology_lines(out_dir, quick):
     table, with scipy's solve_ivp on the same table right-hand side and (full run)
     from the direct engine; ensembles of N = 5, H = 7 to gammadot t = 1000.
     """
-    from chainslit.dynamics.orbits import source_for
+    from chainslit.dynamics.orbit_replay import source_for
 
     try:
         table = source_for(5, 7.0)
@@ -113,7 +114,7 @@ def orbit_benchmark(n=5, h=7.0, x=2.0, theta=80.0, rtol=1e-8, atol=1e-10, table=
     ----------
     n, h, x, theta : chain, slit (d) and start (d, degrees; phi = 90 deg).
     rtol, atol : tolerances for all three integrations.
-    table : a Table (default: ``open_table(n, h)``).
+    table : a Table (default: ``find_table(n, h)``).
     direct : also replay with the direct engine (about a minute for N = 5).
     repeat : best of this many runs for the table and scipy timings.
 
@@ -124,12 +125,12 @@ def orbit_benchmark(n=5, h=7.0, x=2.0, theta=80.0, rtol=1e-8, atol=1e-10, table=
     from scipy.integrate import solve_ivp
 
     from chainslit.chain.direct import Direct
-    from chainslit.dynamics.orbits import replay, start_state
+    from chainslit.dynamics.orbit_replay import replay, start_state
     from chainslit.tables.kernel import OUT_SIZE, table_point
-    from chainslit.tables.table import open_table
+    from chainslit.tables.table import find_table
 
     if table is None:
-        table = open_table(n, h, model="slit-fts")
+        table = find_table(n, h, model="slit-fts")
     p0 = start_state(theta)
     replay(table, x, p0, 5000.0, periods=1, rtol=rtol, atol=atol)  # warm-up
     best, orbit = math.inf, None
@@ -179,22 +180,20 @@ def orbit_benchmark(n=5, h=7.0, x=2.0, theta=80.0, rtol=1e-8, atol=1e-10, table=
 def integration_seconds(source, trajectories, seed=0, threads=None, t_limit=None, rtol=1e-7):
     """Wall time of integrating the trajectories of ``startup(source, trajectories, seed=seed)``
     alone (same kernel, same batches, no spline or sums): the baseline of the ensemble cost."""
-    from chainslit.dynamics import ensembles
-    from chainslit.dynamics.orbits import _source_parts, make_ctrl
+    from chainslit.dynamics.ensemble_kernel import BATCH
+    from chainslit.dynamics.ensembles import EnsemblePlan, run_ensemble_batches
+    from chainslit.dynamics.orbit_replay import source_parts
+    from chainslit.dynamics.runs import batch_range, check_threads
 
-    point, coef, geom, _, _ = _source_parts(source)
+    parts = source_parts(source)
     n, h = int(source.n), float(source.h)
-    t_limit = t_limit or 200.0 + 40.0 * 2 * math.pi * (n + 1.0 / n)
-    ctrl = make_ctrl(t_limit, n, h, rtol, 1e-10, 1e-10, 1e-2, 1_000_000, 3, 0.0, math.inf)
-    threads = ensembles._check_threads(threads)
-    bounds = ensembles._batch_bounds(trajectories)
-    times = np.zeros(1)
+    plan = EnsemblePlan.make(n, h, trajectories, seed, np.zeros(1), 1e-5, rtol, t_limit or None)
+    threads = check_threads(threads)
     t0 = time.perf_counter()
-    wave = 2 * threads
-    for w in range(0, len(bounds), wave):
-        ensembles.run_batches((point, coef, geom, ctrl), n, h, seed,
-                              list(range(w, min(w + wave, len(bounds)))), bounds, times, 1e-5,
-                              threads, integrate_only=True)
+    wave = 2 * threads * BATCH       # startup's waves
+    for lo in range(0, int(trajectories), wave):
+        batches = list(batch_range(lo, min(lo + wave, int(trajectories)), BATCH))
+        run_ensemble_batches(parts, plan, batches, threads, integrate_only=True)
     return time.perf_counter() - t0
 
 

@@ -10,6 +10,7 @@ import time
 
 import numpy as np
 
+from chainslit import flows
 from chainslit.chain.geometry import S_INF, orientation
 from chainslit.chain.registry import chain_response, models
 
@@ -44,7 +45,8 @@ def scenes(quick):
 
 def difference(r, ref, x):
     """max(|dU'|, |dOmega|, |dS|/S_INF) between two responses."""
-    du = np.abs((r.U - x * np.eye(3)[1]) - (ref.U - x * np.eye(3)[1])).max()
+    v = flows.DEFAULT.velocity(x, math.inf)
+    du = np.abs((r.U - v) - (ref.U - v)).max()
     dw = np.abs(r.Omega - ref.Omega).max()
     ds = np.abs(r.S - ref.S).max() / S_INF
     return float(max(du, dw, ds))

@@ -23,7 +23,7 @@ def row(method, setting, scene, cost_s, error, kind, n, h, gap=math.nan):
             "error": float(error), "kind": kind, "n": int(n), "h": float(h), "gap": float(gap)}
 
 
-def write_csv(rows, path):
+def write_speed_csv(rows, path):
     """Write rows (dicts with :data:`COLUMNS`) to ``path``, atomically (temp file + rename)."""
     tmp = f"{path}.tmp"
     with open(tmp, "w", newline="") as fh:

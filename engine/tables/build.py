@@ -5,7 +5,9 @@ gets only the store path and the tile index, reads the grid from the store,
 skips a tile that is already complete, computes the body functions of its
 nodes (chainslit.chain.orient.body_functions) and writes them straight into the store.
 No table data goes through the scheduler; an interrupted build resumes by
-computing only the tiles that still hold NaN.  When every tile is present
+computing only the tiles that still hold NaN.  The task and the loop over the
+missing tiles are those of every table kind (chainslit.tables.tiles); this
+module adds the node functions.  When every tile is present
 the client measures the interpolation error (chainslit.tables.check), writes the
 provenance attributes and consolidates the metadata (the last write).
 """
@@ -15,13 +17,15 @@ from importlib import metadata
 from pathlib import Path
 
 import numpy as np
+
 from chainslit.chain import geometry
 from chainslit.chain.orient import body_functions
-from chainslit.chain.registry import _check_options, get_model
+from chainslit.chain.registry import get_model, resolve_options
 from chainslit.tables import check as tablecheck
 from chainslit.tables import store as tablestore
-from chainslit.tables.executors import executor
+from chainslit.tables.executors import check_workers, executor
 from chainslit.tables.grid import DEFAULT_EPS_MIN, TableGrid, nearest_normal_velocity
+from chainslit.tables.tiles import fill_tile, run_missing_tiles
 
 PRESETS = {
     "tiny": {False: (12, 8), True: (12, 12)},
@@ -85,7 +89,7 @@ def parse_resolution(text, n, lubricated=False):
                 kw[name] = _num(conv, val, key)
             else:
                 raise ValueError(f"resolution: unknown or malformed item {item!r}; keys: "
-                                 f"{', '.join(list(keys) + ['tile'])}")
+                                 f"{', '.join([*keys, 'tile'])}")
     if n == 1:
         kw["n_tilt"] = 4
     return kw
@@ -115,7 +119,7 @@ def make_grid(n, h, resolution=None, lubricated=False):
     eps_min = kw.get("eps_min", DEFAULT_EPS_MIN)
     if n > 1 and h - 1.0 - 2.0 * eps_min < n - 1 and (resolution is None or resolution in PRESETS):
         # a chain longer than the slit: extra tilt nodes for the jam grading
-        kw["n_tilt"] = int(round(kw["n_tilt"] * JAM_TILT_FACTOR))
+        kw["n_tilt"] = round(kw["n_tilt"] * JAM_TILT_FACTOR)
         grading["floor_share"] = 0.3
     if lubricated and "eps_min" in kw:
         grading["tilt_floor"] = kw["eps_min"]
@@ -136,35 +140,6 @@ def node_values(n, h, x, c, eps, model, options, lubricated):
     return np.append(f, nearest_normal_velocity(n, f, c) / eps)
 
 
-def fill_tile(path, tile, values_at, kind=tablestore.STORE_KIND):
-    """Compute and write one tile of the store at ``path`` unless it is already complete.
-
-    ``values_at(grid, attrs, x, c, eps)`` gives the stored functions (k,) of one node;
-    ``kind`` is the store kind.  Returns a small dict: tile, computed (bool), nodes, seconds.
-    """
-    start = time.perf_counter()
-    attrs = tablestore.read_attrs(path, kind=kind)
-    grid = tablestore.grid_of(attrs)
-    arr = tablestore.open_values(path, mode="r+")
-    gs, ts = grid.tile_slices(tuple(tile))
-    try:
-        done = not np.isnan(arr[gs, ts, :]).any()
-    except Exception:  # damaged chunk: recompute it
-        done = False
-    if done:
-        return {"tile": list(tile), "computed": False, "nodes": 0,
-                "seconds": time.perf_counter() - start}
-    x, c, eps = grid.nodes()
-    xb, eb, cb = x[gs, ts], eps[gs, ts], c[ts]
-    block = np.empty(xb.shape + (arr.shape[2],))
-    for i in range(xb.shape[0]):
-        for j in range(xb.shape[1]):
-            block[i, j] = values_at(grid, attrs, xb[i, j], cb[j], eb[i, j])
-    arr[gs, ts, :] = block
-    return {"tile": list(tile), "computed": True, "nodes": int(block.shape[0] * block.shape[1]),
-            "seconds": time.perf_counter() - start}
-
-
 def _coefficient_values(grid, attrs, x, c, eps):
     return node_values(grid.n, grid.h, x, c, eps, attrs["model"], attrs.get("options", {}),
                        attrs["lubricated"])
@@ -181,13 +156,13 @@ def compute_tile(path, tile):
 def store_path(n, h, model, options, out):
     """Path of the store of (model, options, n, h) in directory ``out``."""
     mdl = get_model(model)
-    tag = tablestore.option_tag(_check_options(mdl, options), _check_options(mdl, {}))
+    tag = tablestore.option_tag(resolve_options(mdl, options), resolve_options(mdl, {}))
     return Path(out) / tablestore.store_name(model, tag, n, h)
 
 
 def prepare_store(n, h, model, options, grid, out, command):
     """Create the store or check that an existing one has the same definition; returns its path."""
-    resolved = _check_options(get_model(model), options)
+    resolved = resolve_options(get_model(model), options)
     lub = is_lubricated(model, grid.h, resolved)
     path = store_path(n, h, model, options, out)
     if path.exists():
@@ -242,41 +217,42 @@ def build_table(n, h, model="slit-fts", options=None, resolution=None, out=None,
     executor (None when the store was already complete), errors (the measured
     interpolation error or None), resumed (whether some tiles existed).
     """
-    from tqdm.auto import tqdm
-
     options = dict(options or {})
-    n, h = geometry._check_n(n), geometry._check_h(h)
-    resolved = _check_options(get_model(model), options)
+    n, h = geometry.check_n(n), geometry.check_h(h)
+    check_workers(workers)
+    resolved = resolve_options(get_model(model), options)
     grid = make_grid(n, h, resolution, is_lubricated(model, h, resolved))
-    out = Path(out) if out is not None else tablestore.build_dir()
+    out = tablestore.check_path(out, "out") if out is not None else tablestore.build_dir()
     command = command or (f"chainslit.tables.build.build_table(n={n}, h={h}, model={model!r}, "
                           f"options={options}, resolution={resolution!r})")
     path = store_path(n, h, model, options, out)
+    with tablestore.build_lock(path):
+        return _build_locked(n, h, model, options, grid, out, path, command, scheduler, workers,
+                             check_samples, seed, progress, manifest)
+
+
+def _build_locked(n, h, model, options, grid, out, path, command, scheduler, workers,
+                  check_samples, seed, progress, manifest):
+    """:func:`build_table` once it holds the store's build lock."""
+    clear_interrupted(path)
+    damaged = []
     if path.exists():
         prepare_store(n, h, model, options, grid, out, command)
         attrs = tablestore.read_attrs(path)
-        if attrs.get("status") == "complete" and not tablestore.missing_tiles(path, grid):
+        tablestore.repair_coordinates(path, grid)
+        damaged = tablestore.damaged_tiles(path, grid)
+        if attrs.get("status") == "complete" and not damaged and \
+                not tablestore.missing_tiles(path, grid):
             return {"path": path, "tiles": len(grid.tiles), "computed": [], "seconds": 0.0,
                     "executor": None, "errors": attrs.get("interpolation_error"),
-                    "resumed": True}
+                    "resumed": True, "damaged": []}
     start = time.perf_counter()
     started = tablestore.now_iso()
-    computed = []
     with executor(scheduler, workers) as ex:
         prepare_store(n, h, model, options, grid, out, command)
         attrs = tablestore.read_attrs(path)
-        missing = tablestore.missing_tiles(path, grid)
-        bar = tqdm(total=len(missing), desc=f"tabulate n={n} h={h:g}", unit="tile",
-                   disable=not progress, leave=False)
-        try:
-            for res in ex.run(compute_tile, [(str(path), t) for t in missing], bar):
-                if res["computed"]:
-                    computed.append(tuple(res["tile"]))
-        finally:
-            bar.close()
-        left = tablestore.missing_tiles(path, grid)
-        if left:
-            raise RuntimeError(f"{len(left)} tiles are still missing after the build: {left[:5]}")
+        missing, computed = run_missing_tiles(ex, path, grid, compute_tile,
+                                              f"tabulate n={n} h={h:g}", progress)
         tile_seconds = time.perf_counter() - start
         errors = None
         if check_samples:
@@ -298,5 +274,34 @@ def build_table(n, h, model="slit-fts", options=None, resolution=None, out=None,
     tablestore.consolidate(path)
     if manifest:
         tablestore.write_manifest(path.parent)
+    elif manifest is False:
+        tablestore.refresh_manifest(path)
     return {"path": path, "tiles": len(grid.tiles), "computed": computed, "seconds": seconds,
-            "executor": ex_name, "errors": errors, "resumed": len(missing) < len(grid.tiles)}
+            "executor": ex_name, "errors": errors, "resumed": len(missing) < len(grid.tiles),
+            "damaged": damaged}
+
+
+def clear_interrupted(path):
+    """Before a build (holding the store's lock): remove what an interrupted build left.
+
+    The temporary stores ``<store>.partial-<host>-<pid>`` of :func:`chainslit.tables.store.
+    create_store` (no build of this store is running, so they are abandoned) and a store
+    without identity (no ``kind``) and without data: an engine older than the atomic create
+    left it when killed while creating the store.  A store without identity that holds data
+    is left alone (:func:`chainslit.tables.store.read_attrs` then says how to remove it).
+    """
+    import json
+    import shutil
+
+    path = Path(path)
+    for tmp in path.parent.glob(path.name + ".partial-*"):
+        shutil.rmtree(tmp, ignore_errors=True)
+    if not path.is_dir():
+        return
+    try:
+        meta = json.loads((path / "zarr.json").read_text())
+    except (OSError, ValueError):
+        meta = None
+    has_data = (path / "values" / "c").is_dir() and any((path / "values" / "c").iterdir())
+    if (meta is None or "kind" not in (meta.get("attributes") or {})) and not has_data:
+        shutil.rmtree(path)

@@ -6,7 +6,10 @@ log-uniform in [eps_min, 1e-3] next to either wall, and a few with gaps in
 [eps_min/100, eps_min) where the table extrapolates (linearly in ln eps).  For each, the table and
 ``Direct(n, h, model, **options).response`` give
 
-    U' = U - x e_y (3), Omega' = Omega - e_z/2 (3), S_xx, S_xy, S_xz, S_yy, S_yz (5)
+    U' = U - v(x) (3), Omega' = Omega - Omega_inf(x) (3), S_xx, S_xy, S_xz, S_yy, S_yz (5)
+
+with v and Omega_inf the ambient flow's velocity and angular velocity (chainslit.flows; the
+paper's shear: x e_y and e_z/2)
 
 (units of docs/contract.md).  The error of a component is |table - direct|
 divided by the component's scale: the largest |direct value| of that
@@ -21,6 +24,7 @@ relative terms where it is not forced to vanish by the orientation
 import math
 
 import numpy as np
+from chainslit import flows
 from chainslit.chain import geometry
 from chainslit.chain.direct import Direct
 
@@ -68,13 +72,11 @@ def sample_configurations(n, h, count, seed, eps_min, c_end):
     return x, p, kind
 
 
-def components(x, u, om, s):
-    """(m, 11) compared components (see the module docstring)."""
+def components(x, u, om, s, flow=flows.DEFAULT, h=math.inf):
+    """(m, 11) compared components (see the module docstring) in the ambient ``flow``."""
     out = np.empty((len(x), 11))
-    out[:, 0:3] = u
-    out[:, 1] -= x
-    out[:, 3:6] = om
-    out[:, 5] -= 0.5
+    out[:, 0:3] = u - flow.velocity(x, h)
+    out[:, 3:6] = om - flow.vorticity(x, h)
     out[:, 6:11] = s[:, [0, 0, 0, 1, 1], [0, 1, 2, 1, 2]]
     return out
 

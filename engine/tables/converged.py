@@ -28,7 +28,7 @@ from pathlib import Path
 import numpy as np
 from scipy.interpolate import RectBivariateSpline
 
-from chainslit.chain.registry import _check_options, get_model
+from chainslit.chain.registry import resolve_options
 from chainslit.tables import store as tablestore
 from chainslit.tables.build import build_table, store_path
 from chainslit.tables.check import _random_orientations, reference
@@ -175,7 +175,7 @@ def interpolation_error(path, count=1000, seed=0, scheduler="serial", progress=T
 def _write(path, fts, values, options, coarse, base, seconds):
     """Write the converged store (all values at once, then its attributes; consolidated last)."""
     model = "slit-multipole"
-    resolved = _check_options(get_model(model), options)
+    resolved = resolve_options(model, options)
     header = {"model": model, "options": options, "resolved_options": resolved, "n": fts.n,
               "h": fts.h, "lubricated": fts.lubricated,
               "engine_version": fts.meta.get("engine_version"),

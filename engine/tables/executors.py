@@ -6,6 +6,7 @@
 processes get one BLAS/numba thread each so that they do not oversubscribe the cores.
 """
 import logging
+import numbers
 import os
 from contextlib import contextmanager
 
@@ -51,6 +52,16 @@ class DaskExecutor:
 _WORKER_ENV = ("NUMBA_NUM_THREADS", "OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
 
 
+def check_workers(workers):
+    """``workers`` as None or an int >= 1; ValueError naming ``workers`` otherwise (0 used to
+    mean "every CPU" silently)."""
+    if workers is None:
+        return None
+    if not isinstance(workers, numbers.Integral) or isinstance(workers, bool) or workers < 1:
+        raise ValueError(f"workers must be an integer >= 1 (or None: one per CPU), got {workers!r}")
+    return int(workers)
+
+
 @contextmanager
 def executor(scheduler=None, workers=None, threads_per_worker=1):
     """Context manager yielding an executor.
@@ -63,6 +74,7 @@ def executor(scheduler=None, workers=None, threads_per_worker=1):
         executor this function yielded (reused as it is).
     workers : int, LocalCluster workers (default: the CPU count).
     """
+    workers = check_workers(workers)
     if scheduler == "serial":
         yield SerialExecutor()
         return
@@ -104,9 +116,7 @@ def local_client(workers=None, threads_per_worker=1, processes=True):
     """
     from distributed import Client, LocalCluster
 
-    workers = int(workers or os.cpu_count() or 1)
-    if workers < 1:
-        raise ValueError(f"workers must be >= 1, got {workers}")
+    workers = check_workers(workers) or os.cpu_count() or 1
     saved = {k: os.environ.get(k) for k in _WORKER_ENV}
     os.environ.update({k: str(threads_per_worker) for k in _WORKER_ENV})
     try:

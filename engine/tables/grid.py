@@ -42,8 +42,9 @@ import math
 from dataclasses import asdict, dataclass
 
 import numpy as np
+from chainslit import flows
 from chainslit.chain import geometry
-from chainslit.chain.orient import FUNCTION_NAMES
+from chainslit.chain.orient import FUNCTION_NAMES, OMEGA_A
 
 GRID_KIND = "gap-tilt-v1"
 """Identifier of the coordinate definitions above (stored with the grid)."""
@@ -51,8 +52,14 @@ GRID_KIND = "gap-tilt-v1"
 SIGN_S1 = np.array([-1, 1, 1, -1, 1, -1, 1, -1, 1, 1, -1], dtype=float)
 """f(x, -c) = SIGN_S1 * f(x, c) for the 11 functions (order FUNCTION_NAMES): S1, p -> -p."""
 
-SIGN_S4 = np.array([1, -1, 1, -1, 1, -1, -1, -1, 1, 1, -1], dtype=float)
-"""f(h - x, -c) = SIGN_S4 * f(x, c): S4, rotation by pi about the midline (x -> h - x, p -> R p).
+S4_ROTATION = np.array([1, -1, 1, -1, 1, -1, -1, -1, 1, 1, -1], dtype=float)
+"""What the rotation by pi about the midline does to the 11 functions of a drive whose profile
+v(x) - v(H/2) is odd (simple shear: the rotated flow is the flow itself).  A drive with an
+even profile is reversed by the rotation, so its functions pick up the opposite signs."""
+
+SIGN_S4 = -flows.UNIT_SHEAR.parity(1.0) * S4_ROTATION
+"""f(h - x, -c) = SIGN_S4 * f(x, c) for the shear drive's functions: S4, rotation by pi about the
+midline (x -> h - x, p -> R p); the parity of chainslit.flows.UNIT_SHEAR (odd, -1) fixes the sign.
 
 With p = (c, s cos psi, s sin psi) the rotation R = diag(-1, -1, 1) sends psi to
 pi - psi and Q(pi - psi) = R Q(psi) M, M = diag(-1, 1, -1); so the E_A
@@ -66,7 +73,7 @@ GEOM_LAYOUT = ("n", "h", "eps_min", "n_gap", "n_tilt", "c_end", "tau_end", "shar
 """Entries of :meth:`TableGrid.kernel_geometry` (the ``geom`` vector of the kernels)."""
 
 ORDERS = {1: "tensor linear", 3: "tensor cubic B-spline"}
-"""Interpolation orders of a table (``order`` of chainslit.tables.table.Table / open_table)."""
+"""Interpolation orders of a table (``order`` of chainslit.tables.table.Table / find_table)."""
 
 
 def check_order(order):
@@ -92,7 +99,7 @@ def _check_int(value, name, low):
 
 
 def _check_positive(value, name, high=None):
-    if not geometry._is_real(value) or not math.isfinite(float(value)) or value <= 0:
+    if not geometry.is_real(value) or not math.isfinite(float(value)) or value <= 0:
         raise ValueError(f"{name} must be a positive finite number, got {value!r}")
     if high is not None and value >= high:
         raise ValueError(f"{name} must be < {high:g}, got {value!r}")
@@ -154,8 +161,8 @@ class TableGrid:
     tile_tilt: int = 8
 
     def __post_init__(self):
-        geometry._check_n(self.n)
-        h = geometry._check_h(self.h)
+        geometry.check_n(self.n)
+        h = geometry.check_h(self.h)
         if not math.isfinite(h):
             raise ValueError("h must be finite for a table (tabulate free space with a wide slit)")
         _check_int(self.n_gap, "n_gap", 4)
@@ -165,7 +172,7 @@ class TableGrid:
         _check_positive(self.eps_min, "eps_min", high=1e-2)
         _check_positive(self.tilt_floor, "tilt_floor")
         _check_positive(self.blend_gap, "blend_gap")
-        if not geometry._is_real(self.gap_linear) or not 0 <= self.gap_linear < 1e3:
+        if not geometry.is_real(self.gap_linear) or not 0 <= self.gap_linear < 1e3:
             raise ValueError(f"gap_linear must be a number in [0, 1000), got {self.gap_linear!r}")
         if 0.5 * (h - 1.0) <= 2.0 * self.eps_min:
             raise ValueError(f"h = {h!r} leaves no room above eps_min = {self.eps_min:g}")
@@ -178,8 +185,8 @@ class TableGrid:
     def create(cls, n, h, n_gap, n_tilt, eps_min=DEFAULT_EPS_MIN, tilt_floor=None,
                floor_share=None, gap_linear=2.0, blend_gap=0.1, tile_gap=8, tile_tilt=8):
         """Grid with the default tilt shares (:func:`default_shares`)."""
-        n = geometry._check_n(n)
-        h = geometry._check_h(h)
+        n = geometry.check_n(n)
+        h = geometry.check_h(h)
         eps_min = _check_positive(eps_min, "eps_min", high=1e-2)
         if n > 1 and h - 1.0 - 2.0 * eps_min <= 0:
             raise ValueError(f"h = {h!r} leaves no room above eps_min = {eps_min:g}")
@@ -372,8 +379,8 @@ def nearest_normal_velocity(n, funcs, c):
     With p = (c, s cos psi, s sin psi) and c >= 0, the lowest sphere (offset
     -(n - 1) p / 2) moves away from the lower wall with cos(psi) * vn
     (gammadot d): U'_x = cos(psi) u1 and (Omega x d_1)_x = cos(psi) (n - 1) s
-    (w3 + 1/2)/2, the 1/2 being the ambient rotation.
+    (w3 + 1/2)/2, the 1/2 being the unit shear drive's ambient rotation (OMEGA_A).
     """
     funcs = np.asarray(funcs, dtype=float)
     s = np.sqrt(np.clip(1.0 - np.asarray(c, dtype=float) ** 2, 0.0, None))
-    return funcs[..., 0] + 0.5 * (n - 1) * s * (funcs[..., 2] + 0.5)
+    return funcs[..., 0] + 0.5 * (n - 1) * s * (funcs[..., 2] + OMEGA_A[2])

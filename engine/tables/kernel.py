@@ -15,7 +15,9 @@ either the tensor cubic B-spline coefficients (``order`` 3) or the node
 values padded by one ghost layer on each side of both axes (``order`` 1,
 tensor linear: coef[i + 1, j + 1] is node (i, j)); ``geom`` the grid
 constants in the order :data:`chainslit.tables.grid.GEOM_LAYOUT`, its ``order`` entry
-selecting the interpolation.
+selecting the interpolation.  The kernels read ``geom`` by the slot names below
+(G_N, G_H, ... G_ORDER, then the flow's G_VY0 ... G_VZ2 from GEOM_FLOW on), never by
+bare numbers.
 
 Output ``out`` (OUT_SIZE = 17): U (3, gammadot d, lab frame), Omega (3,
 gammadot), S row-major (9, eta gammadot d^3), the chain gap eps (d) and
@@ -30,6 +32,24 @@ import numpy as np
 from numba import njit
 
 OUT_SIZE = 17
+# Slots of ``geom`` (chainslit.tables.grid.GEOM_LAYOUT, in that order; tests/tables/test_geom_slots.py
+# checks them).  Module-level ints: numba compiles them in as constants, and keeping them in this
+# file keeps numba's cache in step with them (see the module docstring).
+G_N, G_H, G_EPS_MIN, G_N_GAP, G_N_TILT, G_C_END, G_TAU_END = 0, 1, 2, 3, 4, 5, 6
+G_SHARE_UNIFORM, G_SHARE_FLOOR, G_SHARE_JAM, G_TILT_FLOOR, G_ASINH_NORM, G_JAM_NORM = 7, 8, 9, 10, 11, 12
+G_LUBRICATED, G_GAP_LINEAR, G_BLEND_GAP, G_ORDER = 13, 14, 15, 16
+GEOM_FLOW = 17
+"""First of the flow's six slots in a coefficient table's ``geom`` (after the grid constants of
+chainslit.tables.grid.GEOM_LAYOUT): v_y = vy0 + vy1 x + vy2 x^2, v_z = vz0 + vz1 x + vz2 x^2
+(chainslit.flows.KERNEL_LAYOUT).  The stored functions are the response to the unit shear
+drive (strain (e_x e_y + e_y e_x)/2); the kernel scales them by the flow's shear rate vy1
+and adds the flow's own velocity and angular velocity.  Flows with a quadratic part or a
+shear along z are refused before a kernel is called (chainslit.flows.PlaneFlow.require_tabulated)."""
+G_VY0, G_VY1, G_VY2, G_VZ0, G_VZ1, G_VZ2 = range(GEOM_FLOW, GEOM_FLOW + 6)
+"""The flow's slots (chainslit.flows.KERNEL_LAYOUT, in that order)."""
+DRIVE_OMEGA = 0.5
+"""Ambient angular velocity Omega_z of the unit shear drive (chainslit.flows.UNIT_SHEAR), per
+unit shear rate: part of the stored normal-velocity combination u1 + (n - 1)/2 s (w3 + 1/2)."""
 STATUS_OK, STATUS_EXTRAPOLATED, STATUS_OUTSIDE, STATUS_OVERLAP = 0, 1, 2, 3
 STATUS_NAMES = {0: "inside the table", 1: "gap below eps_min (extrapolated in ln eps)",
                 2: "outside the table (jammed tilt)", 3: "overlap or contact"}
@@ -85,22 +105,22 @@ def _fill_nan(out):
 def _coords(eps, c, geom):
     """Grid coordinates (s, chi) in [0, 1] of gap eps (d) and tilt cosine c of the
     fundamental domain (chainslit.tables.grid.TableGrid.s_of and chi_of_c)."""
-    n = geom[0]
-    h = geom[1]
-    eps_min = geom[2]
+    n = geom[G_N]
+    h = geom[G_H]
+    eps_min = geom[G_EPS_MIN]
     half = 0.5 * (n - 1.0)
     top = 0.5 * (h - 1.0) - half * c
-    w_lin = geom[14]
+    w_lin = geom[G_GAP_LINEAR]
     r0 = eps_min / top
     r = eps / top
     span = -math.log(r0) + w_lin * (1.0 - r0) + 0.5 * (1.0 - r0 * r0)
     s = (math.log(eps / eps_min) + w_lin * (r - r0) + 0.5 * (r * r - r0 * r0)) / span \
         if span > 0.0 else 0.0
-    chi = geom[7] * math.asin(c) / geom[6]
-    if geom[8] > 0.0:
-        chi += geom[8] * math.asinh(c / geom[10]) / geom[11]
-    if geom[9] > 0.0:
-        chi += geom[9] * math.log(0.5 * (h - 1.0) / top) / geom[12]
+    chi = geom[G_SHARE_UNIFORM] * math.asin(c) / geom[G_TAU_END]
+    if geom[G_SHARE_FLOOR] > 0.0:
+        chi += geom[G_SHARE_FLOOR] * math.asinh(c / geom[G_TILT_FLOOR]) / geom[G_ASINH_NORM]
+    if geom[G_SHARE_JAM] > 0.0:
+        chi += geom[G_SHARE_JAM] * math.log(0.5 * (h - 1.0) / top) / geom[G_JAM_NORM]
     return s, min(max(chi, 0.0), 1.0)
 
 
@@ -119,9 +139,9 @@ def _interp_n(s, chi, coef, geom, out, nk):
     row coef[i + a, j + b, :] (an inner loop over the functions that the compiler
     vectorises); order 1: the two-by-two nodes of the cell.
     """
-    m_s = int(geom[3])
-    m_c = int(geom[4])
-    order = int(geom[16])
+    m_s = int(geom[G_N_GAP])
+    m_c = int(geom[G_N_TILT])
+    order = int(geom[G_ORDER])
     i0, a0, a1, a2, a3 = _weights(s * (m_s - 1), m_s, order)
     j0, b0, b1, b2, b3 = _weights(chi * (m_c - 1), m_c, order)
     for k in range(nk):
@@ -157,7 +177,7 @@ def _fold(x, px, py, pz, geom):
     Returns (status, flip, c, eps, qy, qz): flip whether S4 was applied, c the tilt
     cosine, eps the lowest sphere's gap (d) and (qy, qz) the folded p_y, p_z.
     """
-    h = geom[1]
+    h = geom[G_H]
     flip = x > 0.5 * h
     if flip:
         xf, qx, qy, qz = h - x, -px, -py, pz
@@ -166,27 +186,27 @@ def _fold(x, px, py, pz, geom):
     if qx < 0.0:
         qx, qy, qz = -qx, -qy, -qz
     c = min(qx, 1.0)
-    eps = xf - 0.5 - 0.5 * (geom[0] - 1.0) * c
+    eps = xf - 0.5 - 0.5 * (geom[G_N] - 1.0) * c
     if not eps > 0.0:
         return STATUS_OVERLAP, flip, c, eps, qy, qz
-    if c > geom[5] * (1.0 + 1e-14):
+    if c > geom[G_C_END] * (1.0 + 1e-14):
         return STATUS_OUTSIDE, flip, c, eps, qy, qz
-    status = STATUS_EXTRAPOLATED if eps < geom[2] else STATUS_OK
-    return status, flip, min(c, geom[5]), eps, qy, qz
+    status = STATUS_EXTRAPOLATED if eps < geom[G_EPS_MIN] else STATUS_OK
+    return status, flip, min(c, geom[G_C_END]), eps, qy, qz
 
 
 @njit(cache=True)
 def _reconstruct(x, c, eps, flip, qy, qz, geom, nf, out):
     """The lab-frame answers of :func:`table_point` from the nf interpolated functions in
     out[:nf] (in place) at the folded configuration (see :func:`_fold`)."""
-    half = 0.5 * (geom[0] - 1.0)
+    half = 0.5 * (geom[G_N] - 1.0)
     u1, u2, w3, s11, s12, s22 = out[0], out[1], out[2], out[3], out[4], out[5]
     u3, w1, w2, s13, s23 = out[6], out[7], out[8], out[9], out[10]
     sb = math.sqrt(max(0.0, 1.0 - c * c))
-    rot = half * sb * (w3 + 0.5)
+    rot = half * sb * (w3 + DRIVE_OMEGA)
     if nf == 12:  # vn/eps stored: blend it in toward the wall (chainslit.tables.store.TRANSFORMS)
         q = out[11]
-        g = eps / geom[15]
+        g = eps / geom[G_BLEND_GAP]
         beta = 1.0 / (1.0 + g * g)
         rate = beta * q + (1.0 - beta) * (u1 + rot) / eps
         u1 = rate * eps - rot
@@ -199,29 +219,30 @@ def _reconstruct(x, c, eps, flip, qy, qz, geom, nf, out):
         cp, sp = 1.0, 0.0
     cc, ss, cs = cp * cp, sp * sp, cp * sp
     sign = -1.0 if flip else 1.0
-    out[0] = sign * cp * u1
-    out[1] = sign * (cc * u2 + ss * u3) + x
-    out[2] = cs * (u2 - u3)
-    out[3] = -sign * sp * w1
-    out[4] = -sign * cs * (w2 + w3)
-    out[5] = -ss * w2 + cc * w3 + 0.5
+    g = geom[G_VY1]   # the flow's shear rate dv_y/dx: the drive's amplitude
+    out[0] = g * (sign * cp * u1)
+    out[1] = g * (sign * (cc * u2 + ss * u3)) + (geom[G_VY0] + geom[G_VY1] * x)
+    out[2] = g * (cs * (u2 - u3)) + geom[G_VZ0]
+    out[3] = g * (-sign * sp * w1)
+    out[4] = g * (-sign * cs * (w2 + w3))
+    out[5] = g * (-ss * w2 + cc * w3) + 0.5 * geom[G_VY1]
     # S = Q B Q^T, B the body-frame stresslet (chainslit.chain.orient.reconstruct)
     b01, b02 = cp * s12, -sp * s13
     b11, b12, b22 = cp * s22, -sp * s23, -cp * (s11 + s22)
     sxy = cp * b01 - sp * b02
     sxz = sign * (sp * b01 + cp * b02)
     syz = sign * (cs * (b11 - b22) + (cc - ss) * b12)
-    out[6] = cp * s11
-    out[7] = sxy
-    out[8] = sxz
-    out[9] = sxy
-    out[10] = cc * b11 - 2.0 * cs * b12 + ss * b22
-    out[11] = syz
-    out[12] = sxz
-    out[13] = syz
-    out[14] = ss * b11 + 2.0 * cs * b12 + cc * b22
+    out[6] = g * (cp * s11)
+    out[7] = g * sxy
+    out[8] = g * sxz
+    out[9] = g * sxy
+    out[10] = g * (cc * b11 - 2.0 * cs * b12 + ss * b22)
+    out[11] = g * syz
+    out[12] = g * sxz
+    out[13] = g * syz
+    out[14] = g * (ss * b11 + 2.0 * cs * b12 + cc * b22)
     out[15] = eps
-    out[16] = cp * rate
+    out[16] = g * (cp * rate)
 
 
 @njit(cache=True)
@@ -251,14 +272,14 @@ def table_batch(x, p, coef, geom, out, status):
 
 
 # --------------------------------------------------------------------------
-# mobility tables (chainslit.tables.mobility)
+# mobility tables (chainslit.tables.mobility_tables)
 # --------------------------------------------------------------------------
 MOB_OUT = 52
 """Output of :func:`mobility_point`: M (6 x 6 row-major, lab frame), the divergence d (6)
 and the Brownian stress field B (3 x 3 row-major), both per unit kT, and the gap eps (d)."""
 MOB_FUNCTIONS = 18
 """Functions of a mobility kernel's ``coef``: the 12 mobility functions (the first three
-divided by the gap), d_x, d_y, d_rz, b_xx, b_xy, b_yy (chainslit.chain.mobility)."""
+divided by the gap), d_x, d_y, d_rz, b_xx, b_xy, b_yy (chainslit.chain.rigid_mobility)."""
 
 
 @njit(cache=True)
@@ -277,8 +298,8 @@ def mobility_point(x, px, py, pz, coef, geom, out):
 
     Body frame p0 = (c, sqrt(1 - c^2), 0): the even block (U_x, U_y, Omega_z) is stored in
     the contact basis a = U_x + (n - 1)/2 sqrt(1 - c^2) Omega_z (with the sphere–wall
-    squeeze, geom[13] = 1, its a-row divided by the gap, so that the normal mobility of the
-    lowest sphere vanishes like the gap), the odd block
+    squeeze, geom[G_LUBRICATED] = 1, its a-row divided by the gap, so that the normal mobility
+    of the lowest sphere vanishes like the gap), the odd block
     (U_z, Omega_x, Omega_y) as it is.  Q (rotation about e_x taking p0 to the folded p)
     and, for x > h/2, G = diag(-1, -1, 1, -1, -1, 1) (S4) map them to the lab frame.
     """
@@ -288,8 +309,8 @@ def mobility_point(x, px, py, pz, coef, geom, out):
         return status
     f = np.empty(MOB_FUNCTIONS)
     _interpolate(eps, c, coef, geom, f)
-    t = 0.5 * (geom[0] - 1.0) * math.sqrt(max(0.0, 1.0 - c * c))
-    g = eps if geom[13] > 0.0 else 1.0   # the a-row is stored divided by the gap
+    t = 0.5 * (geom[G_N] - 1.0) * math.sqrt(max(0.0, 1.0 - c * c))
+    g = eps if geom[G_LUBRICATED] > 0.0 else 1.0   # the a-row is stored divided by the gap
     aa, ay, az = f[0] * g, f[1] * g, f[2] * g
     yy, yz, zz = f[3], f[4], f[5]
     # even block back from the contact basis: M_e = T^-1 M' T^-T, T^-1 = I - t e_x e_z^T
@@ -361,7 +382,7 @@ def stored_batch(x, p, coef, geom, out, status, flips):
     p (m, 3): out (m, k), status (m,), flips (m,) 1 where S4 was applied."""
     buf = np.empty(coef.shape[2])
     for i in range(x.shape[0]):
-        st, flip, c, eps, qy, qz = _fold(x[i], p[i, 0], p[i, 1], p[i, 2], geom)
+        st, flip, c, eps, _, _ = _fold(x[i], p[i, 0], p[i, 1], p[i, 2], geom)
         status[i] = st
         flips[i] = 1 if flip else 0
         if st >= STATUS_OUTSIDE:
@@ -373,9 +394,10 @@ def stored_batch(x, p, coef, geom, out, status, flips):
 
 
 FACTOR_SIZE = 22
-"""Output of :func:`mobility_factors`: the lower Cholesky factors (l11, l21, l22, l31, l32,
-l33) of the even block in the contact basis and of the odd block, t, cos psi, sin psi,
-the S4 sign (+1 or -1), then the lab-frame divergence d (6, per unit kT)."""
+"""Output of :func:`_factors` (what a Brownian step needs at (x, p)): the lower Cholesky
+factors (l11, l21, l22, l31, l32, l33) of the even block in the contact basis and of the odd
+block, t, cos psi, sin psi, the S4 sign (+1 or -1), then the lab-frame divergence d (6, per
+unit kT)."""
 
 
 @njit(cache=True)
@@ -395,28 +417,17 @@ def _chol3(a, b, c, d, e, f, out, o):
 
 
 @njit(cache=True)
-def mobility_factors(x, px, py, pz, coef, geom, f, out):
-    """What a Brownian step needs at (x, p), into ``out`` (FACTOR_SIZE,); returns the status.
+def _factors(f, eps, c, flip, qy, qz, geom, out):
+    """Into ``out`` (FACTOR_SIZE,), from the interpolated mobility functions f at (x, p).
 
     M = G Q6 blockdiag(T^-1 L' L'^T T^-T, L_o L_o^T) Q6^T G (see :func:`mobility_point`),
     so L xi for six standard normals xi is :func:`factor_noise` of these factors: two 3 x 3
-    Cholesky factors instead of the lab-frame 6 x 6 one.  ``f`` (MOB_FUNCTIONS,) is scratch.
+    Cholesky factors instead of the lab-frame 6 x 6 one.
     """
-    status, flip, c, eps, qy, qz = _fold(x, px, py, pz, geom)
-    if status >= STATUS_OUTSIDE:
-        return status
-    _interpolate(eps, c, coef, geom, f)
-    _factors(f, eps, c, flip, qy, qz, geom, out)
-    return status
-
-
-@njit(cache=True)
-def _factors(f, eps, c, flip, qy, qz, geom, out):
-    """:func:`mobility_factors` from the interpolated mobility functions f."""
-    g = eps if geom[13] > 0.0 else 1.0
+    g = eps if geom[G_LUBRICATED] > 0.0 else 1.0
     _chol3(f[0] * g, f[1] * g, f[2] * g, f[3], f[4], f[5], out, 0)
     _chol3(f[6], f[7], f[8], f[9], f[10], f[11], out, 6)
-    out[12] = 0.5 * (geom[0] - 1.0) * math.sqrt(max(0.0, 1.0 - c * c))
+    out[12] = 0.5 * (geom[G_N] - 1.0) * math.sqrt(max(0.0, 1.0 - c * c))
     sl = math.sqrt(qy * qy + qz * qz)
     cp, sp = (qy / sl, qz / sl) if sl > 0.0 else (1.0, 0.0)
     sg = -1.0 if flip else 1.0
@@ -446,7 +457,7 @@ def velocity_coefficients(coef):
 def brownian_point(x, px, py, pz, vcoef, nv, nf, sgeom, mcoef, mgeom, same, f, sbuf, fac):
     """One Brownian step's lookups: U and Omega of the coefficient table into ``sbuf[0:6]`` (as
     :func:`table_point`; the stresslet slots are not filled) and the mobility table's
-    :func:`mobility_factors` into ``fac``, with one fold and, when the two grids share their
+    :func:`_factors` into ``fac``, with one fold and, when the two grids share their
     coordinates (``same``: every entry of the geometries but the node counts equal), one
     coordinate computation.  ``vcoef``, ``nv``: :func:`velocity_coefficients` of a table
     with ``nf`` stored functions; only those nv and the mobility and drift functions are
@@ -472,7 +483,7 @@ def brownian_point(x, px, py, pz, vcoef, nv, nf, sgeom, mcoef, mgeom, same, f, s
 
 @njit(cache=True)
 def factor_noise(fac, xi, out):
-    """out (6,) = L xi in the lab frame, L L^T = M, from :func:`mobility_factors`."""
+    """out (6,) = L xi in the lab frame, L L^T = M, from :func:`_factors`."""
     a = fac[0] * xi[0]
     uy = fac[1] * xi[0] + fac[2] * xi[1]
     wz = fac[3] * xi[0] + fac[4] * xi[1] + fac[5] * xi[2]

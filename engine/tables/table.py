@@ -1,4 +1,4 @@
-"""Coefficient tables for reading: ``chainslit.open_table(n, h)`` -> :class:`Table`.
+"""Coefficient tables for reading: :class:`Table` and the lookup :func:`find_table`.
 
 A table answers any (x, p) exactly as the engine would, up to interpolation
 error: the 11 functions of (x, c) (chainslit.chain.orient) are interpolated on the
@@ -10,8 +10,11 @@ spacing, only C0) and the orientation dependence is reconstructed exactly.
 Below eps_min the interpolant continues linearly in ln eps (the lubrication
 asymptote), flagged by a status.
 Layout and attributes of the stores: :mod:`chainslit.tables.store`; building:
-:mod:`chainslit.tables.build`.
+:mod:`chainslit.tables.build`.  The public ``chainslit.open_table``
+(:mod:`chainslit.tables.ondemand`) is :func:`find_table` plus an optional build of a
+missing table.
 """
+import copy
 import math
 import os
 from dataclasses import dataclass
@@ -19,15 +22,22 @@ from pathlib import Path
 
 import numpy as np
 from numpy.typing import ArrayLike
+from chainslit import flows
 from chainslit.chain import geometry
-from chainslit.chain.registry import _check_options, get_model
+from chainslit.chain.registry import resolve_options
 from chainslit.tables import store as tablestore
 from chainslit.tables.grid import SIGN_S1, SIGN_S4, check_order
-from chainslit.tables.kernel import OUT_SIZE, STATUS_NAMES, table_batch, table_point
+from chainslit.tables.kernel import GEOM_FLOW, OUT_SIZE, STATUS_NAMES, table_batch, table_point
 
 
 class TableNotFoundError(FileNotFoundError):
     """No table for the requested (model, options, n, h); the message lists those available."""
+
+
+class IncompleteTableError(TableNotFoundError):
+    """The store for the requested (n, h) was found but its build never finished (interrupted):
+    a :class:`TableNotFoundError` (no usable table; ``open_table(..., build=...)`` resumes it)
+    whose message names that store and the command that resumes it."""
 
 
 def spline_matrix(m, end="not-a-knot"):
@@ -146,7 +156,7 @@ def _check_points(n, h, x, p, p_tol=geometry.P_TOL):
     try:
         xa = np.asarray(x, dtype=float)
         pa = np.asarray(p, dtype=float)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):
         raise ValueError("x and p must be numbers: x (m,) heights, p (m, 3) orientations") from None
     scalar = xa.ndim == 0
     if xa.ndim > 1:
@@ -163,7 +173,8 @@ def _check_points(n, h, x, p, p_tol=geometry.P_TOL):
         raise ValueError(f"x must be finite, got {float(xs[i])!r} at index {i}")
     if not np.all(np.isfinite(pa)):
         raise ValueError(f"p must be finite (index {int(np.argmin(np.isfinite(pa).all(1)))})")
-    norm = np.linalg.norm(pa, axis=1)
+    with np.errstate(over="ignore"):     # |p| ~ 1e308 overflows to inf: refused below
+        norm = np.linalg.norm(pa, axis=1)
     bad = np.abs(norm - 1.0) > p_tol
     if bad.any():
         i = int(np.argmax(bad))
@@ -193,19 +204,24 @@ class Table:
     order : int, interpolation order: 3 (tensor cubic B-spline, default) or 1
         (tensor linear between the nodes); ValueError naming ``order`` otherwise.
         The stored ``interpolation_error`` (meta) was measured for order 3.
+    flow : the ambient flow of the answers (chainslit.flows; default the paper's shear).  A
+        table holds the response to the unit shear drive (``drives``), so any flow linear in
+        x that shears along y is answered from it (:meth:`with_flow`).
 
     Attributes
     ----------
     n, h, model, options : the chain, slit and model of the table.
     order : the interpolation order (1 or 3).
+    flow, drives : the ambient flow of the answers and the drives the store holds.
     grid : :class:`chainslit.tables.grid.TableGrid` rebuilt from the store.
     meta : dict, the store's attributes (provenance, units, measured errors) plus ``path``.
     values : (n_gap, n_tilt, k) stored functions at the nodes (k = 11, or 12 with vn/eps).
     kernel : :class:`TableKernel` for compiled callers.
     """
 
-    def __init__(self, path, require_complete=True, order=3):
+    def __init__(self, path, require_complete=True, order=3, flow=None):
         order = check_order(order)
+        flow = flows.check_flow(flow)
         zarr = tablestore._zarr()
         path = Path(path)
         if not (path / "zarr.json").is_file():
@@ -214,9 +230,10 @@ class Table:
             consolidated = _has_consolidated(path)
             root = zarr.open_group(str(path), mode="r", use_consolidated=consolidated)
             attrs = dict(root.attrs)
-        except (ValueError, KeyError, RuntimeError, OSError) as exc:
+        except (ValueError, KeyError, TypeError, RuntimeError, OSError) as exc:
             raise _corrupt(path, exc) from None
         tablestore.check_schema(attrs, path)
+        tablestore.verify_digest(path, attrs)
         if require_complete and (attrs.get("status") != "complete" or not consolidated):
             raise ValueError(f"table {path} is incomplete (interrupted build?); resume it with "
                              f"'chainslit tabulate' and the same arguments")
@@ -230,16 +247,40 @@ class Table:
         try:
             self.values = np.asarray(root["values"][...])
         except (ValueError, KeyError, RuntimeError, OSError) as exc:
-            raise _corrupt(path, exc) from None
+            raise _corrupt(path, exc, attrs) from None
         if np.isnan(self.values).any():
             raise ValueError(f"table {path} has missing tiles; resume it with 'chainslit tabulate'")
         self.order = order
+        self.drives = tuple(attrs.get("drives", tablestore.DRIVES))
         self.kernel = TableKernel(coef=interpolation_coefficients(self.values, order),
                                   geom=self.grid.kernel_geometry(self.lubricated, order))
+        self._bind(flow)
+
+    def _bind(self, flow):
+        """Make ``flow`` the ambient flow of this table's answers (its kernel's flow slots)."""
+        flow.require_tabulated(self.h, f"a table of the drives {list(self.drives)}")
+        self.flow = flow
+        grid_geom = self.kernel.geom[:GEOM_FLOW]
+        self.kernel = TableKernel(coef=self.kernel.coef,
+                                  geom=np.concatenate([grid_geom, flow.kernel_vector(self.h)]))
+        self.meta["flow"] = flow.describe()
+
+    def with_flow(self, flow):
+        """The same table answering for another ambient flow (chainslit.flows): the stored
+        response to the unit shear drive, scaled by the flow's shear rate, plus the flow's own
+        velocity and angular velocity.  No data is copied."""
+        flow = flows.check_flow(flow)
+        if flow == self.flow:
+            return self
+        other = copy.copy(self)
+        other.meta = dict(self.meta)
+        other._bind(flow)
+        return other
 
     def __repr__(self):
+        flow = "" if self.flow == flows.DEFAULT else f"flow={self.flow!r}, "
         return (f"Table(n={self.n}, h={self.h:g}, model={self.model!r}, options={self.options}, "
-                f"grid={self.grid.n_gap}x{self.grid.n_tilt}, order={self.order}, "
+                f"grid={self.grid.n_gap}x{self.grid.n_tilt}, order={self.order}, {flow}"
                 f"path={str(self.path)!r})")
 
     def evaluate(self, x, p):
@@ -258,20 +299,27 @@ class Table:
         return TableEvaluation(U=out[:, 0:3], Omega=out[:, 3:6], S=out[:, 6:15].reshape(-1, 3, 3),
                                gap=out[:, 15], gap_rate=out[:, 16], status=status)
 
-    def response(self, x: ArrayLike, p: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def response(self, x: ArrayLike, p: ArrayLike, *, return_status: bool = False):
         """U, Omega, S of chains at heights x with orientations p (same meaning as chain_response).
 
         Parameters
         ----------
         x : float or (m,), centre heights (d).
         p : (3,) or (m, 3), unit orientations.
+        return_status : bool, keyword only; True appends the status of each answer
+            (:data:`STATUS_NAMES`): 0 inside the table, 1 chain gap below the grid's
+            eps_min, answered by extrapolation.
 
         Returns
         -------
         U (m, 3) in gammadot d (lab frame), Omega (m, 3) in gammadot, S (m, 3, 3)
         in eta gammadot d^3; single arrays (3,), (3,), (3, 3) for a scalar x.
+        With ``return_status=True``: (U, Omega, S, status), status an int array (m,)
+        (an int for a scalar x).
         Chain gaps below the grid's eps_min (1e-10 by default) are answered by
-        linear extrapolation in ln(gap) (see :meth:`evaluate` for the status).
+        linear extrapolation in ln(gap), the lubrication asymptote (status 1: its
+        error grows as the gap shrinks, e.g. tens of percent at a gap of 1e-16);
+        ask for ``return_status=True`` (or use :meth:`evaluate`) to see which.
 
         Raises
         ------
@@ -288,9 +336,12 @@ class Table:
             raise ValueError(f"p: tilt |p_x| = {abs(ps[i, 0]):.9g} at index {i} is beyond the "
                              f"table's c_end = {self.grid.c_end:.9g} (both chain ends within "
                              f"eps_min = {self.grid.eps_min:g} of the walls)")
+        if not isinstance(return_status, (bool, np.bool_)):
+            raise ValueError(f"return_status must be True or False, got {return_status!r}")
         if scalar:
-            return ev.U[0], ev.Omega[0], ev.S[0]
-        return ev.U, ev.Omega, ev.S
+            out = (ev.U[0], ev.Omega[0], ev.S[0])
+            return (*out, int(ev.status[0])) if return_status else out
+        return (ev.U, ev.Omega, ev.S, ev.status) if return_status else (ev.U, ev.Omega, ev.S)
 
     def dense(self, nx=32, ntheta=19, nphi=36):
         """The literal (x, theta, phi) grid over the whole channel.
@@ -315,11 +366,11 @@ class Table:
                 "gap": ev.gap.reshape(shape), "status": ev.status.reshape(shape)}
 
 
-def _corrupt(path, exc):
-    """ValueError for a store that cannot be read (one line, names the store)."""
-    detail = " ".join(str(exc).split())[:200]
-    return ValueError(f"table {path} is corrupt or unreadable ({type(exc).__name__}: {detail}); "
-                      f"rebuild it with 'chainslit tabulate'")
+def _corrupt(path, exc, attrs=None):
+    """:class:`chainslit.tables.store.CorruptTableError` (a ValueError) for a store that cannot
+    be read: one line naming the store, what is wrong and the command that repairs it."""
+    return tablestore.corrupt_error(path, "corrupt or unreadable: "
+                                    + tablestore.describe_exception(exc), attrs)
 
 
 def _has_consolidated(path):
@@ -338,11 +389,6 @@ def _table_from_store(path):
 # --------------------------------------------------------------------------
 # lookup
 # --------------------------------------------------------------------------
-def resolved_options(model, options):
-    """The model's full option dict (defaults filled in); ValueError for a bad option."""
-    return _check_options(get_model(model), dict(options))
-
-
 def available_tables(path=None):
     """Tables in ``path`` or, by default, in every directory of the lookup order.
 
@@ -350,7 +396,18 @@ def available_tables(path=None):
     a store name found in an earlier directory hides the same name in a later
     one (see :func:`chainslit.tables.store.search_dirs`).
     """
-    out, seen = [], set()
+    return _scan(path)[0]
+
+
+def damaged_stores(path=None):
+    """Stores in the lookup order (or ``path``) whose metadata cannot be read or that carry no
+    identity: list of (path, :class:`chainslit.tables.store.CorruptTableError`)."""
+    return _scan(path)[1]
+
+
+def _scan(path=None):
+    """(tables as :func:`available_tables`, damaged stores as :func:`damaged_stores`)."""
+    out, seen, damaged = [], set(), []
     for directory in tablestore.search_dirs(path):
         if not directory.is_dir():
             continue
@@ -359,6 +416,10 @@ def available_tables(path=None):
                 continue
             try:
                 attrs = tablestore.read_attrs(p)
+            except tablestore.CorruptTableError as exc:
+                damaged.append((p, exc))
+                seen.add(p.name)
+                continue
             except (ValueError, FileNotFoundError):
                 continue
             seen.add(p.name)
@@ -369,7 +430,7 @@ def available_tables(path=None):
                         "n": attrs.get("n"), "h": attrs.get("h"), "status": attrs.get("status"),
                         "converged": bool(attrs.get("construction")),
                         "certified": bool(cert.get("met"))})
-    return out
+    return out, damaged
 
 
 DEFAULT_MODELS = ("slit-multipole", "slit-fts")
@@ -387,13 +448,14 @@ def _best(found, n, h):
     if conv:
         return conv[0]
     fts = [e for e in same if e["model"] == "slit-fts"
-           and e["resolved_options"] == resolved_options("slit-fts", {})]
+           and e["resolved_options"] == resolve_options("slit-fts")]
     return fts[0] if fts else None
 
 
-def open_table(n: int, h: float, path: str | os.PathLike | None = None, model: str | None = None,
+def find_table(n: int, h: float, path: str | os.PathLike | None = None, model: str | None = None,
                order: int = 3, **options) -> "Table":
-    """Open the table of a chain of n spheres in a slit h.
+    """Find and open the table of a chain of n spheres in a slit h (lookup only: nothing is
+    built; ``chainslit.open_table`` builds a missing one when asked to).
 
     Parameters
     ----------
@@ -419,12 +481,13 @@ def open_table(n: int, h: float, path: str | os.PathLike | None = None, model: s
     ValueError for a bad n, h, order, model or option, or an unknown schema version;
     :class:`TableNotFoundError` listing the (n, h) available otherwise.
     """
-    n = geometry._check_n(n)
-    h = geometry._check_h(h)
+    n = geometry.check_n(n)
+    h = geometry.check_h(h)
+    path = tablestore.check_path(path)
     order = check_order(order)
     if model is None and options:
         model = "slit-fts"          # options without a model are slit-fts options, as before
-    want = resolved_options(model, options) if model is not None else None
+    want = resolve_options(model, options) if model is not None else None
     if path is not None and (Path(path) / "zarr.json").is_file():
         table = Table(path, order=order)
         model = table.model if model is None else model
@@ -432,11 +495,16 @@ def open_table(n: int, h: float, path: str | os.PathLike | None = None, model: s
             raise ValueError(f"path: the table at {path} is n = {table.n}, h = {table.h:g}, "
                              f"model {table.model!r}, not n = {n}, h = {h:g}, model {model!r}")
         return table
-    found = available_tables(path)
+    found, damaged = _scan(path)
+    key = f"_N{n}_H{tablestore.format_h(h)}"
+    for p, exc in damaged:        # a damaged store that may be the one asked for: say so
+        if key + "_" in p.name or p.name.endswith(key + f"_s{tablestore.SCHEMA_VERSION}.zarr"):
+            raise exc
     if model is None:
         entry = _best(found, n, h)
         if entry is not None:
             return Table(entry["path"], order=order)
+        _raise_incomplete(found, n, h, model, want)
         raise TableNotFoundError(_not_found(n, h, None, options, found, path))
     for entry in found:
         if (entry["n"] == n and math.isclose(float(entry["h"]), h, rel_tol=1e-9)
@@ -445,8 +513,27 @@ def open_table(n: int, h: float, path: str | os.PathLike | None = None, model: s
     raise TableNotFoundError(_not_found(n, h, model, options, found, path))
 
 
+def _raise_incomplete(found, n, h, model, want):
+    """Raise :class:`IncompleteTableError` for a store of (n, h) whose build did not finish and
+    that would have been the answer (``model`` None: a slit-fts table at default options or a
+    converged one), rather than report it as missing and list it among the "nearest"."""
+    for e in found:
+        if (e["n"] == n and math.isclose(float(e["h"]), h, rel_tol=1e-9)
+                and e["status"] != "complete"
+                and (e["model"] == model and e["resolved_options"] == want if model is not None
+                     else (e["model"] == "slit-fts"
+                           and e["resolved_options"] == resolve_options("slit-fts"))
+                     or (e["model"] == DEFAULT_MODELS[0] and e["converged"]))):
+            cmd = tablestore.repair_command(e["path"]) or "chainslit tabulate"
+            raise IncompleteTableError(
+                f"table {e['path']} for n = {n}, h = {h:g} is incomplete (status "
+                f"{e['status']!r}: an interrupted build?); resume it with '{cmd}' (or "
+                f"chainslit.open_table(..., build='coarse')), or remove it ('rm -r {e['path']}')")
+
+
 def _not_found(n, h, model, options, found, path):
     """One short line: what is missing, the nearest tables, and the two ways out."""
+    found = [e for e in found if e["status"] == "complete"]     # usable ones only
     same = [e for e in found if model is None or e["model"] == model] or found
 
     def distance(e):
@@ -463,10 +550,11 @@ def _not_found(n, h, model, options, found, path):
     build = model or "slit-fts"
     return (f"no table for n = {n}, h = {h:g}, {what}{where}; nearest available: "
             f"{listing}; build one with 'chainslit tabulate --n {n} --h {h:g} --model {build}"
-            f"{opts}' (or open_table(..., build='coarse')), or use the direct engine "
+            f"{opts}' (or chainslit.open_table(..., build='coarse')), or use the direct engine "
             f"('--source direct')")
 
 
-__all__ = ["Table", "TableEvaluation", "TableKernel", "TableNotFoundError", "open_table",
-           "available_tables", "spline_coefficients", "linear_coefficients",
+__all__ = ["IncompleteTableError", "Table", "TableEvaluation", "TableKernel", "TableNotFoundError",
+           "find_table",
+           "available_tables", "damaged_stores", "spline_coefficients", "linear_coefficients",
            "interpolation_coefficients", "STATUS_NAMES"]

@@ -8,7 +8,7 @@ import pytest
 pytest.importorskip("panel")
 hv = pytest.importorskip("holoviews")
 
-from chainslit.app import data, ensembles, orbit, plots, tolerance  # noqa: E402,I001
+from chainslit.app import data, ensembles, orbit, plots, tolerance  # noqa: E402
 from chainslit.cli.main import main as cli_main  # noqa: E402
 from chainslit.measure import lookup  # noqa: E402
 
@@ -36,18 +36,14 @@ def _rendered(obj):
 # --------------------------------------------------------------------------
 # unit tests: data frames and pure plots
 # --------------------------------------------------------------------------
-def test_orbit_plots_and_chain_drawing(system):
+def test_orbit_and_chain_frames(system):
     n, h = system
-    orb, x_used = data.orbit(n, h, 0.5 * h, 80.0, 90.0)
+    orb, _x_used = data.orbit(n, h, 0.5 * h, 80.0, 90.0)
     assert math.isfinite(orb.period) and orb.period > 0
     frame = data.orbit_frame(orb)
     assert {"t", "theta_deg", "phi_deg", "gap", "Sxy", "S1", "S2"} <= set(frame.columns)
-    layout = plots.orbit_plots(frame, marker=hv.VLine(1.0), title="t")
-    assert isinstance(layout, hv.Layout) and len(layout) == len(plots._ORBIT_PANELS) == 8
-    clock = hv.streams.Stream.define("Time", t=0.0)()
-    moving = plots.orbit_plots(frame, marker=plots.time_marker(clock))
-    _rendered(moving)
-    clock.event(t=0.5 * orb.period)  # moves the marker of the rendered plot
+    drawn = {col for col, _, _ in plots._ORBIT_PANELS} - {"p"} | {"px", "py", "pz"}
+    assert drawn <= set(frame.columns)  # every column the orbit explorer draws
     x, p = data.orbit_state(orb, 0.5 * orb.period)
     chain = data.chain_frame(n, x, p)
     assert len(chain) == n
@@ -56,10 +52,6 @@ def test_orbit_plots_and_chain_drawing(system):
     if n > 1:  # touching spheres: neighbours one diameter apart along p
         steps = np.diff(chain[["x", "y", "z"]].to_numpy(), axis=0)
         np.testing.assert_allclose(np.linalg.norm(steps, axis=1), 1.0, atol=1e-12)
-    drawing = plots.chain_plot(chain, h)
-    assert isinstance(drawing, hv.Layout)
-    _rendered(layout)
-    _rendered(drawing)
 
 
 def test_orbit_start_is_clamped_and_bad_orientation_named(system):
@@ -80,7 +72,7 @@ def test_table_maps(system):
     angles = data.angle_frame(tab, 0.5 * h, "S_xy", ntheta=13, nphi=25)
     assert len(angles) == 13 * 25 and np.isfinite(angles["value"]).any()
     assert isinstance(plots.angle_map(angles, "S_xy / S_INF"), hv.Image)
-    for name in data.stored_functions(tab)[:2] + ["s12"]:
+    for name in [*data.stored_functions(tab)[:2], "s12"]:
         funcs = data.function_frame(tab, name)
         assert np.isfinite(funcs["value"]).all()
         for log_gap in (False, True):
@@ -101,8 +93,8 @@ def test_ensemble_plots_and_progress(system):
     assert again is res and seconds_again == 0.0  # cached per (N, H, size, seed)
     frame = data.stress_frame(res)
     median = float(np.median(res.periods))
-    layout = plots.stress_plot(frame, median, title="x")
-    assert isinstance(layout, hv.Layout) and len(layout) == 9
+    layout = hv.Layout([plots.stress_panel(frame, i // 3, i % 3, median, "x")  # as the view
+                        for i in range(9)]).cols(3)
     pipe = hv.streams.Pipe(data=(frame, median, "x"))
     late = hv.DynamicMap(lambda data: plots.stress_panel(data[0], 0, 2, *data[1:]),
                          streams=[pipe])
@@ -227,7 +219,7 @@ def test_tolerance_picks_the_ensemble_size(system, app_speed_data):
              ensembles.ConfinementSummary([system])]
     links = [tolerance.link(control, v) for v in views]  # one control shared by three views
     pick = lookup.pick_ensemble(0.06)
-    for view, link in zip(views, links):
+    for view, link in zip(views, links, strict=True):
         assert view.size == pick["trajectories"] == 40 and 40 in view.param.size.objects
         assert link.line.object.startswith("tolerance 0.06 → picked 40 trajectories "
                                            "(measured error 0.05, cost 100 ms): ")
@@ -236,7 +228,7 @@ def test_tolerance_picks_the_ensemble_size(system, app_speed_data):
     views[0].size = data.ENSEMBLE_SIZES[0]   # a size chosen by hand
     assert "by hand" in links[0].line.object and links[0].line.alert_type == "warning"
     control.text = "1e-30"
-    for view, link in zip(views, links):
+    for link in links:
         assert link.line.object.startswith("no measured ensemble size meets tolerance 1e-30")
         assert link.line.visible and link.line.alert_type == "warning"
     assert views[1].size == 40  # not applied: the size stays

@@ -9,6 +9,7 @@ is bounded.
 """
 import hashlib
 import os
+import pathlib
 import re
 import shutil
 import socket
@@ -26,6 +27,16 @@ pytest.importorskip("playwright.sync_api", reason="playwright is not installed")
 
 CHROMIUM_ARGS = ["--no-sandbox", "--disable-gpu", "--disable-background-networking",
                  "--disable-component-update", "--disable-sync", "--no-first-run"]
+
+
+def _without_bokeh_close_race(text):
+    """The server log without Bokeh's own websocket-close race: a page closed before its
+    session was created makes bokeh/server/views/ws.py assert ``self._session is not None``
+    in on_close (a library assertion, logged by tornado; no chainslit frame in it)."""
+    blocks = re.split(r"(?=ERROR:tornado\.application:Uncaught exception)", text)
+    return "".join(b for b in blocks if not ("notify_connection_lost" in b
+                                             and "assert self._session is not None" in b
+                                             and "chainslit" not in b))
 
 
 def _free_port():
@@ -48,7 +59,7 @@ def served(tmp_path_factory):
     port = _free_port()
     env = dict(os.environ, CHAINSLIT_BENCH_CSV=str(bench), OPENBLAS_NUM_THREADS="1",
                OMP_NUM_THREADS="1", CHAINSLIT_TABLES=str(tmp / "tables"))
-    log = open(tmp / "server.log", "w")
+    log = open(tmp / "server.log", "w")  # noqa: SIM115 (open across the yield; closed in finally)
     start = time.perf_counter()
     proc = subprocess.Popen([sys.executable, "-m", "chainslit", "serve", "--port", str(port),
                              "--tolerance", "1e-4"],
@@ -112,7 +123,95 @@ def _show_tab(page, title, ready_text, timeout=60000):
     page.locator("canvas:visible").first.wait_for(timeout=timeout)
 
 
-def test_dashboard_in_browser(served, tmp_path):
+FIGURES_JS = r"""() => {
+  // Every Bokeh plot shown on the page (on the active tab): its plot area (the frame, from
+  // Bokeh's own layout) and what is drawn inside it, read back from its canvases.
+  const ink = (r, g, b) => Math.max(r, g, b) - Math.min(r, g, b) > 40 || Math.max(r, g, b) < 170;
+  const kept = (r, g, b) => b - r > 60 && g - r > 30 && r < 200;    // blue: a kept orbit
+  const out = [];
+  for (const view of Bokeh.index.all_views()) {
+    if (view.frame == null || view.canvas_view == null || !view.el.isConnected ||
+        !view.el.checkVisibility({visibilityProperty: true}))
+      continue;              // not a plot, or not shown (hidden tabs have visibility: hidden)
+    const frame = view.frame.bbox;
+    const axis = (view.model.left || [])[0];
+    const fig = {title: view.model.title ? view.model.title.text : "",
+                 ylabel: axis ? String(axis.axis_label) : "",
+                 width: frame.width, height: frame.height, ink: 0, columns: 0, kept: 0};
+    out.push(fig);
+    if (!(frame.width > 0 && frame.height > 0))
+      continue;
+    const canvas = view.canvas_view.compose().canvas;           // all layers of the plot
+    const scale = canvas.width / view.canvas_view.bbox.width;   // device pixels per CSS px
+    // inside the frame, less 1 px at each edge (its outline)
+    const x0 = Math.ceil((frame.left + 1) * scale), y0 = Math.ceil((frame.top + 1) * scale);
+    const w = Math.floor((frame.width - 2) * scale), h = Math.floor((frame.height - 2) * scale);
+    if (w <= 0 || h <= 0)
+      continue;
+    const px = canvas.getContext("2d").getImageData(x0, y0, w, h).data;
+    const columns = new Set();
+    for (let i = 0; i < px.length; i += 4) {
+      if (px[i + 3] == 0 || !ink(px[i], px[i + 1], px[i + 2]))
+        continue;                            // background, grid lines, light fills
+      fig.ink += 1;
+      columns.add((i / 4) % w);
+      if (kept(px[i], px[i + 1], px[i + 2]))
+        fig.kept += 1;
+    }
+    fig.columns = columns.size / scale;
+  }
+  return out;
+}"""
+
+
+def _drawn(fig):
+    """A plot area with data in it: more than the dashed time marker of the orbit plots (a
+    vertical line, at most 3 px columns wide)."""
+    return fig["width"] > 0 and fig["height"] > 0 and fig["columns"] >= 5 and fig["ink"] >= 20
+
+
+def _check_figures(page, shots, name, count=1, kept_in=(), seconds=20.0):
+    """Assert that every Bokeh figure on the shown tab (at least ``count`` of them) has a
+    non-empty plot area (Bokeh's layout frame) and data drawn in it (non-background canvas
+    pixels inside the frame), and that the figures whose y label starts with one of
+    ``kept_in`` draw a kept orbit (blue); waits up to ``seconds`` for the drawing.  Writes a
+    screenshot of the page as ``name``.png to every folder in ``shots``."""
+    def ok(figs):
+        blue = {f["ylabel"] for f in figs if f["kept"] > 20}
+        return (len(figs) >= count and all(_drawn(f) for f in figs) and
+                all(any(b.startswith(k) for b in blue) for k in kept_in))
+
+    end = time.perf_counter() + seconds
+    figs = page.evaluate(FIGURES_JS)
+    while not ok(figs) and time.perf_counter() < end:
+        page.wait_for_timeout(250)
+        figs = page.evaluate(FIGURES_JS)
+    # (a page busy redrawing, a sweep in progress on a loaded machine, can take a while)
+    png = page.screenshot(full_page=True, timeout=60000)
+    for folder in shots:
+        (folder / f"{name}.png").write_bytes(png)
+    table = [(f["ylabel"] or f["title"], round(f["width"]), round(f["height"]), f["ink"],
+              round(f["columns"]), f["kept"]) for f in figs]
+    assert ok(figs), (f"{name}: {len(figs)} figures (at least {count} expected, kept orbit in "
+                      f"{kept_in}); (y label, plot area w, h, ink px, ink columns, blue px): "
+                      f"{table}")
+
+
+@pytest.fixture
+def shots(tmp_path):
+    """Folders for the screenshots: under pytest's tmp_path, and $CHAINSLIT_SCREENSHOTS."""
+    folders = [tmp_path / "screenshots"]
+    if os.environ.get("CHAINSLIT_SCREENSHOTS"):
+        folders.append(pathlib.Path(os.environ["CHAINSLIT_SCREENSHOTS"]))
+    for folder in folders:
+        folder.mkdir(parents=True, exist_ok=True)
+    print(f"screenshots: {', '.join(map(str, folders))}")
+    return folders
+
+
+def test_dashboard_in_browser(served, tmp_path, shots):
+    """Every tab, with every Bokeh figure checked for a plot area and data drawn in it
+    (_check_figures) and a screenshot of each tab written (fixture shots)."""
     from playwright.sync_api import expect, sync_playwright
 
     url, start_seconds, _, log = served
@@ -138,6 +237,8 @@ def test_dashboard_in_browser(served, tmp_path):
             summary = page.get_by_text("period γ̇T").first
             summary.wait_for(timeout=30000)
             page.locator("canvas:visible").first.wait_for(timeout=30000)
+            # the chain's two views and the eight time series (one Bokeh grid)
+            _check_figures(page, shots, "1-orbit-explorer", count=10)
             picked = page.get_by_text(re.compile(r"^tolerance 1e-4 → picked rtol=\S+ \(table"))
             expect(picked).to_be_visible()  # from serve --tolerance 1e-4
             box = page.get_by_label("tolerance (measured error)")  # shared by the views
@@ -157,6 +258,26 @@ def test_dashboard_in_browser(served, tmp_path):
             expect(page.get_by_text(re.compile(r"θ0 \[deg\].*: 85"))).to_be_visible()
             expect(summary).not_to_have_text(before_text, timeout=15000)
             assert _canvas_changes(page, before_plot)
+            _check_figures(page, shots, "1b-orbit-after-input", count=10)
+            # kept for comparison: drawn in colour under the next orbit
+            page.get_by_role("button", name="Keep for comparison").click()
+            expect(summary).to_contain_text("1 orbit(s) kept", timeout=15000)
+            theta.focus()
+            for _ in range(5):
+                page.keyboard.press("ArrowRight")
+            expect(page.get_by_text(re.compile(r"θ0 \[deg\].*: 90"))).to_be_visible()
+            _check_figures(page, shots, "1c-orbit-kept", count=10, kept_in=("θ", "S_xy"))
+            # hidden by an invalid H/d, shown again by the valid one it had
+            _set_h(page, "0.5")
+            expect(page.get_by_text("No orbit shown").first).to_be_visible(timeout=15000)
+            expect(page.locator("canvas:visible")).to_have_count(0, timeout=15000)
+            _set_h(page, "4")
+            expect(summary).to_contain_text("H/d=4", timeout=15000)
+            _check_figures(page, shots, "1d-orbit-invalid-then-valid", count=10,
+                           kept_in=("θ", "S_xy"))
+            page.set_viewport_size({"width": 1280, "height": 900})
+            _check_figures(page, shots, "1e-orbit-resized-1280", count=10)
+            page.set_viewport_size({"width": 1500, "height": 1100})
             scrubbed = _canvas_hash(page)  # the time slider moves the chain and the markers
             page.locator(".noUi-handle").filter(visible=True).nth(3).focus()
             for _ in range(3):
@@ -175,15 +296,27 @@ def test_dashboard_in_browser(served, tmp_path):
 
             # 2-6. every other view renders a plot
             _show_tab(page, "Period distribution", "closed orbits")
+            _check_figures(page, shots, "2-period-distribution")
             _show_tab(page, "Stress decay", "kept")
+            _check_figures(page, shots, "3-stress-decay", count=9)
             stress = page.get_by_text(re.compile(r"kept \d+ of \d+")).filter(visible=True).first
             before = stress.inner_text()
             _set_h(page, "7")
             expect(stress).to_contain_text("H/d=7", timeout=30000)
             assert stress.inner_text() != before
+            _check_figures(page, shots, "3b-stress-decay-after-input", count=9)
             _show_tab(page, "Confinement summary", re.compile(r"[1-9]\d* of \d+ systems computed"))
+            # its figures are checked when it is shown again below: while its sweep runs, each
+            # update keeps the browser busy for seconds (10-50 s for the check and screenshot)
             _show_tab(page, "Table explorer", "Download (x, c) CSV")
+            _check_figures(page, shots, "5-table-explorer", count=2)
             _show_tab(page, "Speed–accuracy", "3 rows")
+            _check_figures(page, shots, "6-speed-accuracy")
+            # the calculator has no figure (its result is a table; Compute is checked in
+            # test_calculator_in_the_browser): a screenshot, and no broken figure
+            _tab(page, "Calculator").click()
+            page.get_by_text("Choose a configuration").filter(visible=True).first.wait_for()
+            _check_figures(page, shots, "7-calculator", count=0)
             # Brownian chains: a small run shows its steady values; a larger one is cancelled
             _tab(page, "Brownian chains").click()
             page.get_by_label("chains", exact=True).filter(visible=True).select_option(label="250")
@@ -191,6 +324,7 @@ def test_dashboard_in_browser(served, tmp_path):
             page.get_by_text(re.compile(r"steady \(t ≥")).filter(visible=True).first.wait_for(
                 timeout=120000)
             page.locator("canvas:visible").first.wait_for(timeout=30000)
+            _check_figures(page, shots, "8-brownian-chains", count=5)   # after its cheapest run
             page.get_by_label("chains", exact=True).filter(visible=True).select_option(label="2000")
             expect(page.get_by_text(re.compile("show the previous run"))).to_be_visible(timeout=30000)
             page.get_by_role("button", name="Run").filter(visible=True).click()
@@ -198,7 +332,14 @@ def test_dashboard_in_browser(served, tmp_path):
             expect(page.get_by_text(re.compile(r"^cancelled"))).to_be_visible(timeout=60000)
             # back to views updated while hidden: their resources must still be local
             _show_tab(page, "Stress decay", "kept")
+            _check_figures(page, shots, "3c-stress-decay-shown-again", count=9)
             _show_tab(page, "Confinement summary", "systems computed")
+            _check_figures(page, shots, "4-confinement-summary", count=3, seconds=30.0)
+            _tab(page, "Guide").click()                   # text only: a screenshot
+            page.get_by_text("What each tab shows").filter(visible=True).wait_for()
+            _check_figures(page, shots, "9-guide", count=0)
+            _tab(page, "Orbit explorer").click()          # shown again after all the others
+            _check_figures(page, shots, "1f-orbit-shown-again", count=10)
         finally:
             browser.close()
     assert not failed, failed
@@ -269,7 +410,8 @@ def test_build_a_table_from_the_app_and_stale_outputs(served):
             # an orientation that cannot fit clears every output
             page.get_by_label("N (spheres in the chain)").filter(visible=True).select_option("4")
             _set_h(page, "3")
-            expect(summary).to_contain_text("N=4, H/d=3", timeout=15000)
+            # first use of N = 4 on a fresh clone compiles its kernels: allow for it
+            expect(summary).to_contain_text("N=4, H/d=3", timeout=60000)
             phi = page.locator(".noUi-handle").filter(visible=True).nth(2)
             theta = page.locator(".noUi-handle").filter(visible=True).nth(1)
             phi.focus()
@@ -409,5 +551,5 @@ def test_several_users_at_once(served):
             assert quiet is not None, "the abandoned run kept the server busy for 20 s"
         finally:
             browser.close()
-    text = log.read_text()
+    text = _without_bokeh_close_race(log.read_text())
     assert "Traceback" not in text and "_roots" not in text, text[-3000:]

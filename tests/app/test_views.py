@@ -17,7 +17,7 @@ from chainslit.app import (  # noqa: E402
     data,
     ensembles,
     orbit,
-    orbitplots,  # noqa: E402
+    orbitplots,
     plots,
 )
 
@@ -55,6 +55,9 @@ def test_invalid_inputs_clear_every_orbit_output(shipped):
     view.h_text = "abc"
     assert "H/d must be a number" in view.table_note.object and view.orbit is None
     assert "No orbit shown" in view.summary.object
+    view.h_text = "3"                       # the H/d of before the typo: the orbit is back
+    assert view.orbit is not None and all(p.visible for p in view._curves.panes)
+    assert "H/d must" not in view.table_note.object and "No orbit shown" not in view.summary.object
 
 
 def test_missing_table_offers_a_build_with_its_cost(shipped):
@@ -145,7 +148,7 @@ def test_calculator_matches_the_engine():
     p = (math.sin(math.radians(80)) * math.cos(math.radians(30)),
          math.sin(math.radians(80)) * math.sin(math.radians(30)), math.cos(math.radians(80)))
     ref = chainslit.chain_response(3, 5.0, 2.5, p, model="slit-multipole", L=3)
-    val = dict(zip(frame["quantity"], frame["value"]))
+    val = dict(zip(frame["quantity"], frame["value"], strict=True))
     assert val["U'_y"] == pytest.approx(ref.U[1] - 2.5, abs=1e-12) and seconds > 0
     assert val["S1 = S_yy − S_xx"] == pytest.approx((ref.S[1, 1] - ref.S[0, 0]) /
                                                     (5 * math.pi / 12), abs=1e-12)
@@ -158,7 +161,7 @@ def test_calculator_matches_the_engine():
 def test_sweep_systems_and_axes():
     got = ensembles.sweep_systems([2, 3], 1.1, 4.0, 3)
     assert got[0] == (2, 2.2) and (3, 12.0) in got and len(got) == 6
-    with pytest.raises(ValueError, match="H/d = 0.8"):
+    with pytest.raises(ValueError, match=r"H/d = 0\.8"):
         ensembles.sweep_systems([2], 0.4, 1.0, 2)
     with pytest.raises(ValueError, match="N: choose"):
         ensembles.sweep_systems([], 1.1, 2.0, 2)

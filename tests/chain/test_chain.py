@@ -3,9 +3,10 @@ import math
 
 import numpy as np
 import pytest
+from chain_oracles import body_residuals
 
 import chainslit
-from chainslit.chain.orient import body_functions, body_residuals, reconstruct
+from chainslit.chain.orient import body_functions, reconstruct
 
 RY = np.diag([-1.0, -1.0, 1.0])
 MY = np.diag([1.0, -1.0, 1.0])
@@ -55,7 +56,7 @@ def test_symmetries_s1_to_s4(model, n, h):
         assert max(rel(u4, RY @ u), rel(om4, RY @ om), rel(s4, RY @ s @ RY)) < 1e-10
 
 
-@pytest.mark.parametrize("model", MODELS + ("free",))
+@pytest.mark.parametrize("model", (*MODELS, "free"))
 @pytest.mark.parametrize("n, h", [(1, 2.0), (2, 4.0), (5, 7.0)])
 def test_stresslet_symmetric_traceless(model, n, h):
     for x, p in random_configs(n, h, 2, seed=10 + n):
@@ -99,8 +100,9 @@ def test_gap_rate_vanishes_linearly_and_stays_accurate_to_1e10():
     """
     import mpmath as mp
 
+    from chainslit.chain.orient import E_A as E_SHEAR
     from chainslit.chain.registry import chain_system
-    from chainslit.hydro.rigid import E_SHEAR, rigid_projection, strain_drive
+    from chainslit.hydro.rigid import rigid_projection, strain_drive
 
     n, h = 2, 6.0
     th = math.radians(60)

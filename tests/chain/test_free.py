@@ -6,13 +6,15 @@ import pytest
 
 import chainslit
 from chainslit.chain.freechains import bretherton_constant
+from chainslit.chain.orient import E_A as E_SHEAR
+from chainslit.chain.orient import OMEGA_A as OMEGA_SHEAR
 from chainslit.chain.registry import (
-    _check_options,
     get_model,
+    resolve_options,
     sphere_resistance,
     with_pair_corrections,
 )
-from chainslit.hydro.rigid import E_SHEAR, OMEGA_SHEAR, rigid_projection
+from chainslit.hydro.rigid import rigid_projection
 
 A = 0.5
 
@@ -20,7 +22,7 @@ A = 0.5
 def chain_resistance(n, p, h=math.inf, model="free", x=0.0, **options):
     """6x6 rigid-chain resistance (F, T on the fluid per U, Omega) about the chain centre."""
     mdl = get_model(model)
-    opts = _check_options(mdl, options)
+    opts = resolve_options(mdl, options)
     p = np.asarray(p, float) / np.linalg.norm(p)
     offs = chainslit.chain.geometry.sphere_offsets(n)[:, None] * p[None, :]
     res, sq = sphere_resistance(mdl, offs + np.array([x, 0, 0]), h, opts)

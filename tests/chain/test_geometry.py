@@ -42,7 +42,7 @@ def test_angles_orientation_round_trip_random():
     rng = np.random.default_rng(20240611)
     theta = rng.uniform(0.0, math.pi, 500)
     phi = rng.uniform(-math.pi, math.pi, 500)
-    for th, ph in zip(theta, phi):
+    for th, ph in zip(theta, phi, strict=True):
         p = orientation(th, ph)
         assert np.linalg.norm(p) == pytest.approx(1.0, abs=1e-15)
         th2, ph2 = angles(p)
@@ -235,7 +235,7 @@ def test_validate_chain_names_bad_argument(kwargs, match):
         (3, 6.0, 1.2, (-1.0, 0.0, 0.0), r"lower wall.*sphere 3 of 3 has gap -0\.3"),
         (1, 2.0, 1.6, (0.0, 1.0, 0.0), r"overlaps the upper wall \(x = h = 2\).*gap -0\.1"),
         (1, 2.0, 1.5, (0.0, 0.0, 1.0), r"upper wall.*the gap must be > 0"),  # touching
-        (1, 1e9, 2e9, (0.0, 0.0, 1.0), r"upper wall"),
+        (1, 1e8, 2e8, (0.0, 0.0, 1.0), r"upper wall"),  # the largest finite h (H_MAX)
         (3, 2.5, 1.25, (1.0, 0.0, 0.0), r"does not fit.*n = 3.*h must be > 3 \(got h = 2\.5\)"),
         (3, 3.0, 1.5, (1.0, 0.0, 0.0), r"does not fit"),  # would touch both walls
     ],

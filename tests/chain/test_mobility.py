@@ -3,8 +3,9 @@ import math
 
 import numpy as np
 import pytest
+from chain_oracles import body_residual
 
-from chainslit.chain import mobility as mb
+from chainslit.chain import rigid_mobility as mb
 from chainslit.hydro.lubrication import xa_brenner
 
 
@@ -37,7 +38,7 @@ def test_symmetric_positive_definite(n, h, x, model, opts):
 def test_reduction_reconstructs_any_azimuth(n, h, x, c):
     """The 27 body functions at (x, c) give M and S_F at every azimuth psi (to 1e-10)."""
     f = mb.body_fields(n, h, x, c)
-    assert mb.body_residual(n, h, x, c) < 1e-12
+    assert body_residual(n, h, x, c) < 1e-12
     s = math.sqrt(1 - c * c)
     for psi in (-2.5, -0.4, 0.9, 2.2):
         p = np.array([c, s * math.cos(psi), s * math.sin(psi)])
@@ -73,7 +74,7 @@ def test_divergence_rotation_about_the_normal_is_exact():
     """The exact x-rotation term of divergence_from equals central differences of the engine."""
     n, h, x = 2, 3.0, 1.2
     p = _unit([0.4, 0.5, 0.6])
-    m0, sf0, d, b = mb.divergences(n, h, x, p)
+    _m0, _sf0, d, b = mb.divergences(n, h, x, p)
     step = 1e-5
     dx = 1e-5
     mp, sp = mb.mobility(n, h, x + dx, p)

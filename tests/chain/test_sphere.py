@@ -5,8 +5,8 @@ import numpy as np
 import pytest
 
 import chainslit
-from chainslit.chain.registry import _check_options, get_model, sphere_resistance
-from chainslit.chain.sphere import TABLE1, mean_stresslet, sphere_state
+from chainslit.chain.registry import get_model, resolve_options, sphere_resistance
+from chainslit.chain.sphere_results import TABLE1, mean_stresslet, sphere_state
 
 A = 0.5
 P = chainslit.orientation(math.pi / 2, math.pi / 2)
@@ -15,7 +15,7 @@ BRENNER = {1.1: 11.459, 1.5: 3.2054, 2.0: 2.1255, 3.0: 1.5692}
 
 
 def normal_resistance(h_over_a, h, model="slit-fts", **options):
-    opts = _check_options(get_model(model), options)
+    opts = resolve_options(model, options)
     res, squeeze = sphere_resistance(get_model(model), np.array([[A * h_over_a, 0, 0]]), h, opts)
     r = res + sum(k * np.outer(g, g) for k, g, _ in squeeze)
     return r[0, 0] / (6 * np.pi * A)

@@ -113,8 +113,8 @@ def test_response_text_output(fake_engine, capsys):
 
 
 def test_response_options_and_model(fake_engine, capsys):
-    argv = RESPONSE + ["--model", "free", "--option", "L=4", "--option", "tol=1e-8",
-                       "--option", "method=lu", "--option", "refine=true", "--option", "h_cut=inf"]
+    argv = [*RESPONSE, "--model", "free", "--option", "L=4", "--option", "tol=1e-8",
+            "--option", "method=lu", "--option", "refine=true", "--option", "h_cut=inf"]
     assert cli.main(argv) == 0
     (call,) = fake_engine
     assert call["model"] == "free"
@@ -173,10 +173,10 @@ def _assert_one_line_error(capsys, pattern):
          r"lower wall.*gap must be > 0"),
         (["response", "--n", "2", "--h", "4", "--x", "2", "--theta", "nan", "--phi", "0"],
          r"theta must be a finite number"),
-        (RESPONSE + ["--model", "nope"], r"unknown model 'nope'; available: free, slit-fts"),
-        (RESPONSE + ["--option", "L"], r"--option must be KEY=VALUE"),
-        (RESPONSE + ["--option", "L=2", "--option", "L=3"], r"--option L given more than once"),
-        (RESPONSE + ["--option", "x=3"], r"--option x=\.\.\. is not a model option"),
+        ([*RESPONSE, "--model", "nope"], r"unknown model 'nope'; available: free, slit-fts"),
+        ([*RESPONSE, "--option", "L"], r"--option must be KEY=VALUE"),
+        ([*RESPONSE, "--option", "L=2", "--option", "L=3"], r"--option L given more than once"),
+        ([*RESPONSE, "--option", "x=3"], r"--option x=\.\.\. is not a model option"),
         (["response", "--n", "two", "--h", "4", "--x", "2", "--theta", "90", "--phi", "0"],
          r"argument --n: invalid int value: 'two'"),
         (["response", "--n", "2"], r"required"),
@@ -198,13 +198,17 @@ def test_errors_from_the_model_are_one_line(monkeypatch, capsys):
     _assert_one_line_error(capsys, r"no table for n=2, h=4 available: \(3, 6\)")
 
 
-def test_other_exceptions_are_not_swallowed(monkeypatch):
+def test_other_exceptions_are_one_line_and_not_swallowed_with_debug(monkeypatch, capsys):
+    # docs/contract.md section 9: a bug is one 'internal error' line (exit 2) and --debug
+    # re-raises it, traceback and all
     def broken(*args, **kwargs):
         raise RuntimeError("bug")
 
     monkeypatch.setattr(chainslit, "chain_response", broken, raising=False)
+    assert cli.main(RESPONSE) == 2
+    _assert_one_line_error(capsys, r"internal error \(RuntimeError: bug\)")
     with pytest.raises(RuntimeError, match="bug"):
-        cli.main(RESPONSE)
+        cli.main(["--debug", *RESPONSE])
 
 
 @pytest.mark.parametrize(

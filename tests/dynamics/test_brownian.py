@@ -7,22 +7,24 @@ harmonic Galerkin solution of the Smoluchowski equation (itself checked against 
 small-Pe expansion and its convergence in the degree).
 """
 import math
+from itertools import pairwise
 
 import numpy as np
 import pytest
+from dynamics_oracles import small_pe
 
 import chainslit
 from chainslit.dynamics import smoluchowski as sm
-from chainslit.dynamics.brownian import brownian
+from chainslit.dynamics.brownian_runs import brownian
 from chainslit.hydro.lubrication import xa_brenner
-from chainslit.tables.mobility import open_mobility
+from chainslit.tables.mobility_tables import open_mobility
 
 
 def expected_height(edges, n, h, m=2000):
     """Bin probabilities of x/h under rho_eq: at height x the allowed |p_x| <= (room)/half."""
     half = 0.5 * (n - 1)
     out = []
-    for a, b in zip(edges[:-1] * h, edges[1:] * h):
+    for a, b in zip(edges[:-1] * h, edges[1:] * h, strict=True):
         x = a + (np.arange(m) + 0.5) * (b - a) / m
         room = np.minimum(x, h - x) - 0.5
         out.append(np.clip(room / half, 0, 1).mean() * (b - a))
@@ -33,7 +35,7 @@ def expected_height(edges, n, h, m=2000):
 def expected_tilt(edges, n, h, m=2000):
     """Bin probabilities of p_x under rho_eq: the allowed range of centres h - 1 - (n-1)|p_x|."""
     out = []
-    for a, b in zip(edges[:-1], edges[1:]):
+    for a, b in pairwise(edges):
         c = a + (np.arange(m) + 0.5) * (b - a) / m
         out.append(np.clip(h - 1 - (n - 1) * np.abs(c), 0, None).mean() * (b - a))
     out = np.array(out)
@@ -128,7 +130,7 @@ def test_free_shear_agrees_with_smoluchowski(free_dimer, pe, t_max):
 
 def test_galerkin_small_pe_limit_and_convergence():
     particle = sm.free_particle(3)
-    small = sm.small_pe(particle, 1e-3)
+    small = small_pe(particle, 1e-3)
     gal = sm.solve(particle, 1e-3, L=8)
     assert gal.stresses["pxpy"] == pytest.approx(small["pxpy"], rel=1e-5)
     for key in ("hydro.Sxy", "brownian.Sxy", "total.Sxy"):

@@ -15,7 +15,7 @@ from chainslit.chain.geometry import S_INF
 from chainslit.dynamics import ensemble_kernel as ek
 from chainslit.dynamics import ensembles
 from chainslit.dynamics.ensembles import Cancelled, initial_configurations, startup
-from chainslit.dynamics.orbits import FreeChain, replay
+from chainslit.dynamics.orbit_replay import FreeChain, replay
 
 
 @pytest.fixture(scope="module")
@@ -28,7 +28,7 @@ def _reference(source, count, t_max, seed, n_times, eps_cut=1e-5):
     x, p = initial_configurations(source.n, source.h, count, seed)
     times = np.linspace(0.0, t_max, n_times)
     acc, kept, periods, eps = np.zeros((n_times, 5)), 0, [], []
-    for x0, p0 in zip(x, p):
+    for x0, p0 in zip(x, p, strict=True):
         orb = replay(source, x0, p0, 2000.0, rtol=1e-7, periods=1)
         if not math.isfinite(orb.period):
             continue

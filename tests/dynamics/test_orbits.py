@@ -9,17 +9,17 @@ import math
 
 import numpy as np
 import pytest
+from dynamics_oracles import jeffery_constant, jeffery_orientation
 
 import chainslit
 from chainslit.dynamics import stepper as integrate
-from chainslit.dynamics.orbits import (
+from chainslit.dynamics.orbit_replay import (
     FreeChain,
-    jeffery_constant,
-    jeffery_orientation,
     make_ctrl,
     python_point,
     replay,
     run_stepper,
+    source_parts,
     start_state,
 )
 from chainslit.tables.kernel import OUT_SIZE
@@ -36,14 +36,14 @@ def _finite(orbit):
 def tables(tmp_path_factory):
     """Small tables: N=2, H=4 (32x24, a few seconds) and N=3, H=2.5 (H < N, tiny grid)."""
     from chainslit.tables.build import build_table
-    from chainslit.tables.table import open_table
+    from chainslit.tables.table import find_table
 
     out = tmp_path_factory.mktemp("orbit-tables")
     for n, h, res in ((2, 4.0, "32x24"), (3, 2.5, "tiny")):
         build_table(n, h, resolution=res, out=out, scheduler="serial", check_samples=0,
                     progress=False, manifest=False)
-    return {"dir": out, (2, 4.0): open_table(2, 4.0, path=out),
-            (3, 2.5): open_table(3, 2.5, path=out)}
+    return {"dir": out, (2, 4.0): find_table(2, 4.0, path=out),
+            (3, 2.5): find_table(3, 2.5, path=out)}
 
 
 # --------------------------------------------------------------------------
@@ -63,7 +63,7 @@ def test_free_chain_is_the_engine_free_model(free3):
         p = rng.normal(size=3)
         p /= np.linalg.norm(p)
         x = rng.uniform(-2, 2)
-        for a, b in zip(free3.response(x, p), direct.response(x, p)):
+        for a, b in zip(free3.response(x, p), direct.response(x, p), strict=True):
             np.testing.assert_allclose(a, b, atol=1e-12)
 
 
@@ -98,9 +98,10 @@ def test_compiled_and_interpreted_stepper_agree(free3):
     """dp45 compiled over the numba point function equals dp45.py_func over a Python callback."""
     ctrl = make_ctrl(40.0, 3, math.inf, rtol=1e-7, atol=1e-9)
     state = np.array([0.4, 0.0, 0.0, *start_state(70.0, 20.0)])
-    k = free3.kernel
-    a = run_stepper(k.point, k.coef, k.geom, ctrl, state, 0, compiled=True)
-    b = run_stepper(python_point(free3), k.coef, k.geom, ctrl, state, 0, compiled=False)
+    parts = source_parts(free3)
+    assert parts.compiled
+    a = run_stepper(parts, ctrl, state, 0)
+    b = run_stepper(parts._replace(point=python_point(free3), compiled=False), ctrl, state, 0)
     # identical arithmetic up to round-off; the error estimate (a small difference) turns
     # round-off into step-size jitter, so the trajectories agree far below the tolerance
     assert a["n_accept"] == b["n_accept"] and a["status"] == b["status"] == integrate.STOP_T_END
@@ -112,9 +113,9 @@ def test_buffer_growth_is_seamless(free3):
     """A run in 16-record chunks equals one in a single chunk (resume keeps state, h and signs)."""
     ctrl = make_ctrl(60.0, 3, math.inf, rtol=1e-9, atol=1e-11)
     state = np.array([0.0, 0.0, 0.0, *start_state(50.0, 90.0)])
-    k = free3.kernel
-    a = run_stepper(k.point, k.coef, k.geom, ctrl, state, 0, capacity=16)
-    b = run_stepper(k.point, k.coef, k.geom, ctrl, state, 0, capacity=100000)
+    parts = source_parts(free3)
+    a = run_stepper(parts, ctrl, state, 0, capacity=16)
+    b = run_stepper(parts, ctrl, state, 0, capacity=100000)
     assert abs(len(a["t"]) - len(b["t"])) <= 2 and len(a["t"]) > 16
     np.testing.assert_allclose(a["yc"][-1], b["yc"][-1], rtol=0, atol=1e-8)
     np.testing.assert_allclose(a["crossings"], b["crossings"], rtol=1e-9)
@@ -144,8 +145,8 @@ def _random_starts(rng, count, n, h):
     return out
 
 
-@pytest.mark.parametrize("x, theta", [(2.0, 60.0), (1.0, 85.0)]
-                         + _random_starts(np.random.default_rng(7), 1, 2, 4.0))
+@pytest.mark.parametrize("x, theta", [(2.0, 60.0), (1.0, 85.0),
+                                      *_random_starts(np.random.default_rng(7), 1, 2, 4.0)])
 def test_table_replay_matches_direct(tables, x, theta):
     """Paper Fig. 4 configurations (N=2, H=4, centred and near a wall) and a random one."""
     tab = tables[(2, 4.0)]
@@ -324,12 +325,12 @@ def test_cli_orbit(tables, tmp_path, capsys):
 def table_n4_h6(tmp_path_factory):
     """The coarse N=4, H=6 table (about 15 s to build)."""
     from chainslit.tables.build import build_table
-    from chainslit.tables.table import open_table
+    from chainslit.tables.table import find_table
 
     out = tmp_path_factory.mktemp("fig7-table")
     build_table(4, 6.0, resolution="coarse", out=out, scheduler="serial", check_samples=0,
                 progress=False, manifest=False)
-    return open_table(4, 6.0, path=out)
+    return find_table(4, 6.0, path=out)
 
 
 @pytest.mark.slow

@@ -7,7 +7,7 @@ import pytest
 import chainslit
 from chainslit.chain.geometry import S_INF
 from chainslit.dynamics.ensembles import initial_configurations, startup
-from chainslit.dynamics.orbits import FreeChain
+from chainslit.dynamics.orbit_replay import FreeChain
 
 
 @pytest.fixture(scope="module")

@@ -109,7 +109,7 @@ def test_jeffery_values_and_limits():
 @pytest.mark.parametrize("eps", [0.003, 0.03, 0.2, 0.6])
 def test_oneill_against_chaoui_feuillebois(eps):
     f_t, t_t = lub.oneill_translation(eps)
-    f_r, t_r = lub.dean_oneill_rotation(eps)
+    _f_r, t_r = lub.dean_oneill_rotation(eps)
     assert f_t == pytest.approx(cf_fit(CF_FT, eps), rel=1e-8)
     assert t_t == pytest.approx(cf_fit(CF_TT, eps), rel=1e-8)
     assert t_r == pytest.approx(cf_fit(CF_TR, eps), rel=1e-8)

@@ -7,6 +7,7 @@ Acrivos 1973 via chainslit.hydro.pairlub); brute-force angular quadrature; rotat
 invariance of free space.
 """
 import math
+from itertools import pairwise
 
 import numpy as np
 import pytest
@@ -87,7 +88,7 @@ def test_free_doublet_converges_to_the_exact_touching_doublet():
     """
     ex = doublet_resistance_exact(A)
     axial = [_doublet(L)[0, 0] / (12 * np.pi * A) for L in (2, 3, 4, 6, 8)]
-    assert all(b > a for a, b in zip(axial, axial[1:]))
+    assert all(b > a for a, b in pairwise(axial))
     assert abs(axial[-1] - 0.64514) < 2e-5
     r8 = _doublet(8)
     diag = np.diag(ex)
@@ -118,10 +119,10 @@ def test_chain_mirror_symmetry_and_positive_definite():
     """x -> H - x with p_x -> -p_x maps R by MIRROR11 per sphere (the S4 symmetry)."""
     h, x, p = 3.0, 1.2, orientation(1.1, 0.5)
     offs = np.array([-0.5, 0.5])[:, None] * p
-    r = mc.chain_resistance(3, offs + [x, 0, 0], p, h)
+    r = mc.chain_resistance(3, offs + np.array([x, 0.0, 0.0]), p, h)  # (2, 3) + (3,): broadcast
     pm = p * np.array([-1.0, 1.0, 1.0])
     offm = np.array([-0.5, 0.5])[:, None] * pm
-    rm = mc.chain_resistance(3, offm + [h - x, 0, 0], pm, h)
+    rm = mc.chain_resistance(3, offm + np.array([h - x, 0.0, 0.0]), pm, h)
     d = np.concatenate([MIRROR11, MIRROR11])
     assert np.abs(rm - d[:, None] * r * d[None, :]).max() < 1e-10 * np.abs(r).max()
     assert np.linalg.eigvalsh(r).min() > 0
@@ -140,18 +141,18 @@ def test_tabulate_with_slit_multipole(tmp_path):
     """`chainslit tabulate --model slit-multipole --L 3` builds a store that records L and
     answers within its own measured interpolation error of the direct engine."""
     from chainslit.cli import main as cli
-    from chainslit.tables.table import open_table
+    from chainslit.tables.table import find_table
 
     out = tmp_path / "mp"
     assert cli.main(["tabulate", "--n", "1", "--h", "2.4", "--model", "slit-multipole",
                      "--L", "3", "--resolution", "tiny", "--out", str(out),
                      "--scheduler", "serial", "--check-samples", "40"]) == 0
-    table = open_table(1, 2.4, path=str(out), model="slit-multipole", L=3)
+    table = find_table(1, 2.4, path=str(out), model="slit-multipole", L=3)
     meta = table.meta
     assert meta["options"] == {"L": 3} and "--L 3" in meta["command"]
     p = orientation(0.3, 1.1)
     direct = chainslit.chain_response(1, 2.4, 0.9, p, model="slit-multipole", L=3)
-    u, om, s = table.response(np.array([0.9]), p[None])
+    _u, om, s = table.response(np.array([0.9]), p[None])
     err = meta["interpolation_error"]["bands"]["gap >= 1e-3"]["max"]
     assert np.abs(om[0] - direct.Omega).max() <= 2 * err
     assert np.abs(s[0] - direct.S).max() / chainslit.S_INF <= 2 * err

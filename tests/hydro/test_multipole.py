@@ -9,13 +9,14 @@ chainslit.hydro.fts convention.  Each tolerance states the measured accuracy beh
 """
 import functools
 import math
+from itertools import pairwise
 
 import numpy as np
 import pytest
 from scipy.special import sph_harm_y
 
 import chainslit
-from chainslit.chain.sphere import TABLE1, TABLE1_L, mean_stresslet
+from chainslit.chain.sphere_results import TABLE1, TABLE1_L, mean_stresslet
 from chainslit.hydro import multipole as mp
 from chainslit.hydro.greens import MIRROR11
 from chainslit.hydro.lubrication import near_field_resistance
@@ -25,7 +26,7 @@ P = chainslit.orientation(math.pi / 2, math.pi / 2)
 STOKES = np.diag([6 * np.pi * A] * 3 + [8 * np.pi * A**3] * 3 + [20 / 3 * np.pi * A**3] * 5)
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def ours(h, L):
     """<S_sphere^H>/S_INF of slit-multipole at order L (cached: shared by the Table I tests)."""
     return mean_stresslet(h, model="slit-multipole", L=L)
@@ -127,7 +128,7 @@ def test_single_wall_resistance_grows_with_order():
     semi-definite (measured smallest eigenvalue 5.7e-13 at L = 10, eps = 1, above the 1e-13
     floating-point floor of |R| ~ 20) and the normal drag X^A strictly increases."""
     rs = [mp.single_wall_resistance(L, 1.0) for L in range(2, 12)]
-    for lo, hi in zip(rs[:-1], rs[1:]):
+    for lo, hi in pairwise(rs):
         d = hi - lo
         assert np.linalg.eigvalsh(0.5 * (d + d.T)).min() > -1e-13
     assert np.all(np.diff([r[0, 0] for r in rs]) > 0)
@@ -163,7 +164,9 @@ def test_wide_slit_midplane_matches_faxen():
 # paper: L >= 4 at most 0.30% (H = 1.01, L = 4 and 10); L = 3 at H >= 1.2 at most 0.49%
 # (H = 1.2: 2.4440 vs 2.456, a thin margin below 0.5%).  The two implementations differ in
 # lubrication and quadrature details, so the same truncation order need not agree exactly.
-TABLE_CASES = [(h, L, ref) for h in sorted(TABLE1) for L, ref in zip(TABLE1_L, TABLE1[h])
+# (strict=False: the rows at larger H stop before the highest orders of TABLE1_L)
+TABLE_CASES = [(h, L, ref) for h in sorted(TABLE1)
+               for L, ref in zip(TABLE1_L, TABLE1[h], strict=False)
                if L >= 4 or (L == 3 and h >= 1.2)]
 FAST_TABLE = {(1.2, 3), (1.2, 4), (1.2, 5), (2.4, 4), (10.0, 3)}
 
@@ -183,7 +186,7 @@ def _check_l2_between(h, l_ref):
     """Our L = 2 lies above our higher-order value and below the paper's L = 2, i.e. it
     overestimates, like the paper's L = 2, but by less than the paper's L = 2 overestimates
     the paper's own value at that order."""
-    paper = dict(zip(TABLE1_L, TABLE1[h]))
+    paper = dict(zip(TABLE1_L, TABLE1[h], strict=False))  # shorter rows at larger H
     assert ours(h, l_ref) < ours(h, 2) < paper[2]
     assert ours(h, 2) - ours(h, l_ref) < paper[2] - paper[l_ref]
 

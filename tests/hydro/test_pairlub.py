@@ -15,12 +15,14 @@ import math
 
 import numpy as np
 import pytest
+from hydro_oracles import singular_parts
 from scipy.special import zeta
 
+from chainslit.chain.orient import E_A as E_SHEAR
 from chainslit.hydro import pairlub
 from chainslit.hydro.fts import SYM5, rpy_pair_block, self_block, to_sym5
-from chainslit.hydro.mobility import grand_mobility
-from chainslit.hydro.rigid import E_SHEAR, solve_rigid
+from chainslit.hydro.grand_mobility import grand_mobility
+from chainslit.hydro.rigid import solve_rigid
 
 A = 0.5
 PI = math.pi
@@ -81,7 +83,7 @@ def test_perpendicular_rotation_matches_nir_acrivos(r_exact):
 
 
 def test_singular_parts_cancel_under_rigid_projection():
-    pp, pl, r_pole, r_log = pairlub.singular_parts(A)
+    pp, pl, r_pole, r_log = singular_parts(A)
     assert np.abs(r_pole).max() > 1.0 and np.abs(r_log).max() > 1.0
     assert np.abs(pp).max() < 1e-12 * np.abs(r_pole).max()
     assert np.abs(pl).max() < 1e-12 * np.abs(r_log).max()
@@ -91,7 +93,7 @@ def test_singular_parts_cancel_under_rigid_projection():
 
 
 def test_isolated_sphere_normalisation():
-    vals = {k: 0.0 for k in pairlub.NEAR_FIELD}
+    vals = dict.fromkeys(pairlub.NEAR_FIELD, 0.0)
     for k in ("XA11", "YA11", "XC11", "YC11", "XM11", "YM11", "ZM11"):
         vals[k] = 1.0
     r2 = pairlub.pair_resistance(vals, A)

@@ -6,6 +6,7 @@ integrates every pair on a k rule at least as fine as the pair's own.  Both rule
 converged to ~1e-12 relative (tests/hydro/test_greens.py), so the two must agree to that.
 """
 import math
+from itertools import pairwise
 
 import numpy as np
 import pytest
@@ -13,7 +14,7 @@ import pytest
 from chainslit.chain import geometry
 from chainslit.hydro import greens, slitchain
 from chainslit.hydro.fts import rpy_pair_block, self_block
-from chainslit.hydro.mobility import grand_mobility
+from chainslit.hydro.grand_mobility import grand_mobility
 
 QUAD_TOL = 1e-12  # the k rules' own accuracy, relative to the largest block entry
 
@@ -67,8 +68,8 @@ def test_union_rule_is_finer_than_each_pair_rule():
     h = 12.0
     edges = slitchain._union_edges(s, rho, 0.5 / h, 1.0)
     assert edges[-1] == pytest.approx(slitchain.KMAX_DECAYS / s.min())
-    for lo, hi in zip(edges[:-1], edges[1:]):
-        for sp, rp in zip(s, rho):
+    for lo, hi in pairwise(edges):
+        for sp, rp in zip(s, rho, strict=True):
             if lo >= slitchain.KMAX_DECAYS / sp:
                 continue
             w = min(max(lo, 0.5 / h, slitchain.FLOOR / sp), slitchain.CAP / sp)

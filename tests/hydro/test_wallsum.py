@@ -86,7 +86,7 @@ def test_fast_single_wall_resistance_is_the_per_sector_one():
 def test_batched_single_wall_resistances_match_one_at_a_time():
     heights = [0.5 + 1e-6, 0.52, 0.9, 3.0]
     batch = mc.single_wall_resistances(4, heights)
-    for h_, r in zip(heights, batch):
+    for h_, r in zip(heights, batch, strict=True):
         ref = mp.single_wall_resistance(4, h_)
         assert np.abs(r - ref).max() < 1e-10 * np.abs(ref).max()
 

@@ -15,10 +15,10 @@ import pytest
 
 import chainslit
 from chainslit.cli import main as cli
-from chainslit.dynamics.orbits import replay, start_state
+from chainslit.dynamics.orbit_replay import replay, start_state
 from chainslit.figures import chart
 from chainslit.measure import accuracy, lookup, speeddata
-from chainslit.tables.table import Table, open_table
+from chainslit.tables.table import Table, find_table
 
 ROWS = [
     ("free", "defaults", "N=2 H=4 centre", 0.0004, 0.2, "model", 2, 4.0, 1.0),
@@ -120,14 +120,14 @@ def test_committed_data_holds_every_kind():
 
 def test_cli_tolerance(data, tmp_path, capsys):
     base = ["response", "--n", "2", "--h", "4", "--x", "2", "--theta", "80", "--phi", "60"]
-    assert cli.main(base + ["--tolerance", "0.05"]) == 0
+    assert cli.main([*base, "--tolerance", "0.05"]) == 0
     out = capsys.readouterr().out
     assert "picked model superposition" in out and "measured error 0.01" in out
-    assert cli.main(base + ["--tolerance", "0.05", "--json"]) == 0
+    assert cli.main([*base, "--tolerance", "0.05", "--json"]) == 0
     assert "superposition" in json.loads(capsys.readouterr().out)["selection"]
-    assert cli.main(base + ["--tolerance", "1e-30"]) == 2
+    assert cli.main([*base, "--tolerance", "1e-30"]) == 2
     _one_line_error(capsys, r"no measured model .* meets --tolerance 1e-30")
-    assert cli.main(base + ["--tolerance", "0.05", "--model", "free"]) == 2
+    assert cli.main([*base, "--tolerance", "0.05", "--model", "free"]) == 2
     _one_line_error(capsys, "do not give --model")
     out_dir = tmp_path / "orbit"
     assert cli.main(["orbit", "--n", "4", "--h", "6", "--x", "1.2", "--theta", "80",
@@ -189,8 +189,8 @@ def test_gaps_down_to_the_floor_are_finite_and_monotone():
         sxy = np.array([r.S[0, 1] for r in rs])
         assert all(np.all(np.isfinite(a)) for a in (uy, wz, sxy))
         assert np.all(np.diff(uy) < 0) and np.all(np.diff(wz) < 0) and np.all(np.diff(sxy) > 0)
-    tab = open_table(2, 4.0, model="slit-fts")
-    U, Om, S = tab.response(0.5 + np.array(GAPS), np.tile([0.0, 1.0, 0.0], (len(GAPS), 1)))
+    tab = find_table(2, 4.0, model="slit-fts")
+    U, _Om, _S = tab.response(0.5 + np.array(GAPS), np.tile([0.0, 1.0, 0.0], (len(GAPS), 1)))
     assert np.all(np.isfinite(U)) and np.all(np.diff(U[:, 1]) < 0)
     np.testing.assert_allclose(U[:, 1], [r.U[1] for r in rs], rtol=1e-4)
 
@@ -200,7 +200,7 @@ def test_narrow_slit_sphere_direct_and_table_agree(h):
     """H -> 1: the midplane sphere moves with the midplane fluid (symmetry), spins below 1/2."""
     p = np.array([1.0, 0.0, 0.0])
     r = chainslit.chain_response(1, h, h / 2, p)
-    U, Om, _ = open_table(1, h, model="slit-fts").response([h / 2], [p])
+    U, Om, _ = find_table(1, h, model="slit-fts").response([h / 2], [p])
     assert r.U[1] == pytest.approx(h / 2, rel=1e-12) and 0 < r.Omega[2] < 0.5
     assert Om[0, 2] == pytest.approx(r.Omega[2], rel=1e-6) and U[0, 1] == pytest.approx(h / 2)
 
@@ -211,7 +211,7 @@ def test_chain_spanning_the_channel():
     with pytest.raises(ValueError, match="chain does not fit between the walls"):
         chainslit.chain_response(4, 3.0, 1.5, np.array([1.0, 0.0, 0.0]))
     assert np.all(np.isfinite(chainslit.chain_response(4, 3.0, 1.5, np.array([0.0, 1.0, 0.0])).U))
-    tab = open_table(4, 3.0)
+    tab = find_table(4, 3.0)
     c = 0.5 * (tab.grid.c_end + 2.0 / 3.0)
     o = replay(tab, 1.5, np.array([c, math.sqrt(1 - c * c), 0.0]), 10.0)
     assert o.status == "outside_table" and len(o.t) == 1
@@ -220,7 +220,7 @@ def test_chain_spanning_the_channel():
 def test_p_along_vorticity_response():
     p = np.array([0.0, 0.0, 1.0])
     r = chainslit.chain_response(2, 4.0, 1.2, p)
-    U, Om, _ = open_table(2, 4.0, model="slit-fts").response([1.2], [p])
+    U, Om, _ = find_table(2, 4.0, model="slit-fts").response([1.2], [p])
     assert np.abs(r.Omega[:2]).max() < 1e-12 and np.abs(Om[0, :2]).max() < 1e-9
     np.testing.assert_allclose(U[0], r.U, atol=1e-5)
 
@@ -230,13 +230,13 @@ def test_pole_vault_orbits_near_contact_close_with_a_status():
     contact (eps_min down to ~1e-10) and the orbit still closes with finite arrays (slit-fts
     table). The converged table brings the chain closer (measured eps_min 2.9e-9 against 1.1e-8
     from x = 0.6): from x = 0.55 it reaches the 1e-10 gap floor and stops there with that status."""
-    tab = open_table(4, 6.0, model="slit-fts")
+    tab = find_table(4, 6.0, model="slit-fts")
     for x, theta in ((0.6, 89.0), (0.55, 90.0)):
         o = replay(tab, x, start_state(theta), 3000.0, periods=1)
         assert o.status == "periods" and o.period > 0 and o.eps_min >= 1e-10 * (1 - 1e-9)
         assert np.all(np.isfinite(o.r)) and np.all(np.isfinite(o.S))
     assert o.eps_min < 1e-9
-    conv = open_table(4, 6.0)
+    conv = find_table(4, 6.0)
     assert conv.meta.get("construction")
     near = replay(conv, 0.6, start_state(89.0), 3000.0, periods=1)
     far = replay(tab, 0.6, start_state(89.0), 3000.0, periods=1)
@@ -263,20 +263,20 @@ def test_step_size_collapse_is_a_status_not_a_hang():
 
 
 def test_corrupt_missing_and_unknown_stores(tmp_path, capsys):
-    src = open_table(2, 4.0).path
+    src = find_table(2, 4.0).path
     bad = tmp_path / src.name
     shutil.copytree(src, bad)
     chunk = next(p for p in sorted((bad / "values").rglob("*")) if p.is_file())
     chunk.write_bytes(b"garbage")
-    with pytest.raises(ValueError, match="is corrupt or unreadable"):
+    with pytest.raises(ValueError, match="is damaged: corrupt or unreadable"):
         Table(bad)
     argv = ["orbit", "--n", "2", "--h", "4", "--x", "1.2", "--theta", "80",
             "--table-dir", str(bad), "--out", str(tmp_path / "o")]
     assert cli.main(argv) == 2
-    _one_line_error(capsys, "is corrupt or unreadable")
+    _one_line_error(capsys, "is damaged: corrupt or unreadable")
     (bad / "zarr.json").write_text("{")
     assert cli.main(argv) == 2
-    _one_line_error(capsys, "is corrupt or unreadable")
+    _one_line_error(capsys, "is damaged: corrupt or unreadable")
     argv[argv.index("--table-dir") + 1] = str(tmp_path / "empty")
     assert cli.main(argv) == 2
     _one_line_error(capsys, r"no table for n = 2, h = 4")

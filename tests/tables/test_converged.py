@@ -17,7 +17,7 @@ from chainslit.tables import build as tablebuild
 from chainslit.tables import converged
 from chainslit.tables import store as tablestore
 from chainslit.tables.grid import TableGrid
-from chainslit.tables.table import Table, open_table
+from chainslit.tables.table import Table, find_table
 
 xr = pytest.importorskip("xarray")
 
@@ -135,11 +135,11 @@ def test_table_check_remeasures_the_certificate(pair, capsys):
 
 def test_open_table_prefers_the_converged_table(pair):
     fts, conv, _ = pair
-    assert open_table(2, 3.0, path=conv.parent).path == conv
-    assert open_table(2, 3.0, path=conv.parent, model="slit-fts").path == fts
-    assert open_table(2, 3.0, path=conv.parent, model="slit-multipole", L=3).path == conv
+    assert find_table(2, 3.0, path=conv.parent).path == conv
+    assert find_table(2, 3.0, path=conv.parent, model="slit-fts").path == fts
+    assert find_table(2, 3.0, path=conv.parent, model="slit-multipole", L=3).path == conv
     with pytest.raises(ValueError, match="L"):          # options alone are slit-fts options
-        open_table(2, 3.0, path=conv.parent, L=3)
+        find_table(2, 3.0, path=conv.parent, L=3)
 
 
 def test_every_shipped_converged_store_carries_both_measurements():
@@ -184,13 +184,13 @@ def test_every_shipped_certificate_meets_the_targets_of_its_chain():
 
 
 def test_shipped_default_lookup_is_converged_where_one_ships():
-    table = open_table(2, 4.0)
+    table = find_table(2, 4.0)
     assert table.model == "slit-multipole" and table.meta["construction"]["method"] == converged.METHOD
     assert table.meta["certificate"]["met"]
 
 
 def test_a_shipped_store_opens_in_xarray_with_labelled_axes():
-    table = open_table(5, 7.0, model="slit-fts")
+    table = find_table(5, 7.0, model="slit-fts")
     ds = xr.open_zarr(table.path)
     assert ds["values"].dims == ("gap", "tilt", "function")
     s, chi = table.grid.axes()

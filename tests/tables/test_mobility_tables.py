@@ -4,9 +4,9 @@ import math
 import numpy as np
 import pytest
 
-from chainslit.chain import mobility as mb
-from chainslit.tables import mobility as tm
-from chainslit.tables.mobility import FLIP6, open_mobility
+from chainslit.chain import rigid_mobility as mb
+from chainslit.tables import mobility_tables as tm
+from chainslit.tables.mobility_tables import FLIP6, open_mobility
 
 
 @pytest.fixture(scope="module")

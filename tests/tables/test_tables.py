@@ -27,8 +27,8 @@ from chainslit.tables.kernel import OUT_SIZE, _weights, table_point
 from chainslit.tables.table import (
     Table,
     TableNotFoundError,
+    find_table,
     linear_coefficients,
-    open_table,
     spline_coefficients,
 )
 
@@ -376,15 +376,15 @@ def test_bad_input_messages(tiny, tmp_path, monkeypatch):
     with pytest.raises(ValueError, match="same length"):
         table.response(np.array([1.0, 1.2]), p[None])
     with pytest.raises(ValueError, match="n must be"):
-        open_table(0, 3.0, path=tiny.parent)
+        find_table(0, 3.0, path=tiny.parent)
     with pytest.raises(ValueError, match="h must be"):
-        open_table(2, 0.5, path=tiny.parent)
+        find_table(2, 0.5, path=tiny.parent)
     with pytest.raises(ValueError, match="unknown model"):
-        open_table(2, 3.0, path=tiny.parent, model="nope")
+        find_table(2, 3.0, path=tiny.parent, model="nope")
     with pytest.raises(ValueError, match="option 'foo'"):
-        open_table(2, 3.0, path=tiny.parent, foo=1)
+        find_table(2, 3.0, path=tiny.parent, foo=1)
     with pytest.raises(TableNotFoundError, match=r"available: \(n=2, h=3\)"):
-        open_table(2, 4.0, path=tiny.parent, **NOLUB)
+        find_table(2, 4.0, path=tiny.parent, **NOLUB)
     with pytest.raises(ValueError, match="resolution"):
         tablebuild.parse_resolution("gap=ten", 2)
     with pytest.raises(ValueError, match="n_gap must be"):
@@ -459,7 +459,7 @@ def test_bad_order_names_order(tiny, bad):
     with pytest.raises(ValueError, match="order must be one of 1 .* 3"):
         Table(tiny, order=bad)
     with pytest.raises(ValueError, match="order must be one of 1"):
-        open_table(2, 3.0, path=tiny, order=bad, **NOLUB)
+        find_table(2, 3.0, path=tiny, order=bad, **NOLUB)
     with pytest.raises(ValueError, match="order must be one of 1"):
         TableGrid.create(2, 3.0, 6, 6).kernel_geometry(False, bad)
 

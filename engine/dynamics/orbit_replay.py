@@ -3,8 +3,10 @@
 A source is a :class:`chainslit.tables.table.Table` (compiled stepper over the table
 kernel), :class:`FreeChain` (analytic free space, compiled), or anything
 with ``response(x, p)``, ``n`` and ``h`` such as :class:`chainslit.Direct`
-(the same stepper, interpreted, calling back).  Units: lengths in d, time in
-1/gammadot, U in gammadot d, Omega in gammadot, S in eta gammadot d^3.
+(the same stepper, interpreted, calling back).  The protocol a source follows
+(what it must have, what each entry point needs) is docs/sources.md; :func:`source_parts`
+checks it.  Units: lengths in d, time in 1/gammadot, U in gammadot d, Omega in gammadot,
+S in eta gammadot d^3.
 
 Periods come from crossings of p_x = 0 (p in the flow–vorticity plane,
 phi = pi/2 mod pi): successive same-direction crossings are one period T
@@ -14,18 +16,23 @@ crossing t_c: x(t_c + s) = x(t_c - s), p_x(t_c + s) = -p_x(t_c - s),
 p_y, p_z even; so consecutive crossings are exactly T/2 apart.  Both serve
 as checks (:attr:`Orbit.symmetry_error`, :attr:`Orbit.period_from_half`).
 """
+import copy
 import math
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
+from numba.extending import is_jitted
 from numpy.typing import ArrayLike
 
+from chainslit import flows
 from chainslit.chain import geometry
+from chainslit.chain.orient import E_A
 from chainslit.chain.registry import chain_response
 from chainslit.dynamics import stepper as ig
-from chainslit.hydro.rigid import E_SHEAR
 
 STATUS_TEXT = {
     "t_end": "reached t_end",
@@ -178,17 +185,18 @@ class PointKernel:
 class FreeChain:
     """Analytic free-space source for the engine's free chain (no walls, h = inf).
 
-    Omega = e_z/2 + B_N p x (E.p) (Bretherton), U = x e_y, and the stresslet
+    Omega = Omega_inf + B_N p x (E.p) (Bretherton), U = v(x), and the stresslet
     of an axisymmetric body S = a (p.E.p)(pp - I/3) + b (p(E.p) + (E.p)p -
-    2/3 (p.E.p) I) + c E; B_N and (a, b, c) are fitted to
-    ``chain_response(n, inf, 0, p, model)`` at four orientations
+    2/3 (p.E.p) I) + c E, for the ambient ``flow`` (chainslit.flows, linear, shearing along
+    y; default the paper's v = x e_y); B_N and (a, b, c) are fitted to
+    ``chain_response(n, inf, 0, p, model)`` at four orientations in the unit shear
     (``fit_residual``: the largest misfit, eta gammadot d^3 and gammadot).
     """
 
-    def __init__(self, n, model="free", **options):
+    def __init__(self, n, model="free", flow=None, **options):
         from chainslit.chain.freechains import bretherton_constant
 
-        self.n, self.h = geometry._check_n(n), math.inf
+        self.n, self.h = geometry.check_n(n), math.inf
         self.model, self.options = model, dict(options)
         self.b = bretherton_constant(self.n, model, **options)
         probes = np.array([[0.48, 0.6, 0.64], [0.9, 0.1, -0.42], [-0.2, 0.7, 0.3],
@@ -196,23 +204,44 @@ class FreeChain:
         rows, rhs, resp = [], [], []
         for p in probes / np.linalg.norm(probes, axis=1)[:, None]:
             r = chain_response(self.n, math.inf, 0.0, p, model=model, **options)
-            ep = E_SHEAR @ p
+            ep = E_A @ p
             pep = p @ ep
             basis = (pep * (np.outer(p, p) - np.eye(3) / 3),
-                     np.outer(p, ep) + np.outer(ep, p) - 2 / 3 * pep * np.eye(3), E_SHEAR)
+                     np.outer(p, ep) + np.outer(ep, p) - 2 / 3 * pep * np.eye(3), E_A)
             rows.append(np.stack([m.ravel() for m in basis], axis=1))
             rhs.append(r.S.ravel())
             resp.append((p, r))
         coef, *_ = np.linalg.lstsq(np.concatenate(rows), np.concatenate(rhs), rcond=None)
-        self.kernel = PointKernel(coef=np.zeros((1, 1, 1)), geom=np.array([self.n, self.b, *coef]),
+        self.flow = flows.DEFAULT
+        self.kernel = PointKernel(coef=np.zeros((1, 1, 1)),
+                                  geom=np.array([self.n, self.b, *coef,
+                                                 *self.flow.kernel_vector(math.inf)]),
                                   point=free_point)
         misfit = 0.0
         for p, r in resp:
-            u, om, s = self.response(0.0, p)
+            _, om, s = self.response(0.0, p)
             misfit = max(misfit, np.abs(s - r.S).max(), np.abs(om - r.Omega).max())
         self.fit_residual = float(misfit)
         self.meta = {"source": "free-chain", "model": model, "options": self.options,
                      "n": self.n, "h": self.h, "B": self.b}
+        if flow is not None:
+            self._bind(flows.check_flow(flow))
+
+    def _bind(self, flow):
+        flow.require_tabulated(math.inf, "FreeChain")
+        self.flow = flow
+        geom = np.concatenate([self.kernel.geom[:FREE_FLOW], flow.kernel_vector(math.inf)])
+        self.kernel = PointKernel(coef=self.kernel.coef, geom=geom, point=free_point)
+        self.meta = dict(self.meta, flow=flow.describe())
+
+    def with_flow(self, flow):
+        """The same free chain in another ambient flow (linear, shearing along y)."""
+        flow = flows.check_flow(flow)
+        if flow == self.flow:
+            return self
+        other = copy.copy(self)
+        other._bind(flow)
+        return other
 
     def response(self, x, p):
         """U, Omega, S like :meth:`chainslit.Direct.response` (x (m,), p (m, 3), or a scalar x)."""
@@ -232,55 +261,37 @@ class FreeChain:
         return f"FreeChain(n={self.n}, model={self.model!r}, B={self.b:.10g})"
 
 
-def jeffery_orientation(b, p0, t):
-    """Jeffery's closed form p(t) (m, 3) for Bretherton constant b from p0 at t = 0.
-
-    q' = (W + b E) q with W q = e_z x q / 2 is linear: q_x = p0x cos(wt) -
-    p0y sin(wt)/r_e, q_y = p0y cos(wt) + r_e p0x sin(wt), q_z = p0z,
-    w = sqrt(1 - b^2)/2, r_e = sqrt((1 + b)/(1 - b)); p = q/|q|.
-    """
-    re = math.sqrt((1 + b) / (1 - b))
-    w = 0.5 * math.sqrt(1 - b * b)
-    t = np.asarray(t, dtype=float)
-    c, s = np.cos(w * t), np.sin(w * t)
-    q = np.stack([p0[0] * c - p0[1] / re * s, p0[1] * c + re * p0[0] * s,
-                  np.full_like(t, p0[2])], axis=-1)
-    return q / np.linalg.norm(q, axis=-1)[..., None]
-
-
-def jeffery_constant(b, p):
-    """Orbit constant C = sqrt(p_x^2 + p_y^2/r_e^2)/|p_z|
-    = tan(theta) sqrt(cos^2 phi + sin^2 phi/r_e^2) (Jeffery 1922)."""
-    re = math.sqrt((1 + b) / (1 - b))
-    p = np.asarray(p, dtype=float)
-    with np.errstate(divide="ignore"):
-        return np.sqrt(p[..., 0] ** 2 + (p[..., 1] / re) ** 2) / np.abs(p[..., 2])
-
-
 # --------------------------------------------------------------------------
 # point functions and the stepper driver
 # --------------------------------------------------------------------------
+FREE_FLOW = 5
+"""First of the flow's six slots (chainslit.flows.KERNEL_LAYOUT) in :func:`free_point`'s geom."""
+
+
 @njit(ig.POINT_SIG, cache=True)
 def free_point(x, px, py, pz, coef, geom, out):
-    """Analytic free-space chain: U = x e_y, Omega = e_z/2 + B p x (E.p), S of an axisymmetric body.
+    """Analytic free-space chain: U = v(x), Omega = Omega_inf + B p x (E.p), S of an axisymmetric body.
 
-    geom = (n, B, a, b, c): S = a (p.E.p)(pp - I/3) + b (p(E.p) + (E.p)p - 2/3 (p.E.p) I) + c E
-    (eta gammadot d^3), E = (e_x e_y + e_y e_x)/2; coef is unused.  Gap inf, rate 0.
+    geom = (n, B, a, b, c, vy0, vy1, vy2, vz0, vz1, vz2): S = a (p.E.p)(pp - I/3) + b (p(E.p)
+    + (E.p)p - 2/3 (p.E.p) I) + c E (eta gammadot d^3), E = g (e_x e_y + e_y e_x)/2 with the
+    flow's shear rate g = vy1, v = (0, vy0 + g x, vz0), Omega_inf = (0, 0, g/2) (the flow's
+    slots, FREE_FLOW on); coef is unused.  Gap inf, rate 0.
     """
     b = geom[1]
-    ep0, ep1, ep2 = 0.5 * py, 0.5 * px, 0.0
+    g = geom[FREE_FLOW + 1]
+    ep0, ep1, ep2 = 0.5 * g * py, 0.5 * g * px, 0.0
     pep = px * ep0 + py * ep1
     out[0] = 0.0
-    out[1] = x
-    out[2] = 0.0
+    out[1] = geom[FREE_FLOW] + g * x
+    out[2] = geom[FREE_FLOW + 3]
     out[3] = b * (py * ep2 - pz * ep1)
     out[4] = b * (pz * ep0 - px * ep2)
-    out[5] = 0.5 + b * (px * ep1 - py * ep0)
+    out[5] = 0.5 * g + b * (px * ep1 - py * ep0)
     p = (px, py, pz)
     ep = (ep0, ep1, ep2)
     for i in range(3):
         for j in range(3):
-            eij = 0.5 if (i == 0 and j == 1) or (i == 1 and j == 0) else 0.0
+            eij = 0.5 * g if (i == 0 and j == 1) or (i == 1 and j == 0) else 0.0
             dij = 1.0 if i == j else 0.0
             out[6 + 3 * i + j] = (geom[2] * pep * (p[i] * p[j] - dij / 3.0)
                                   + geom[3] * (p[i] * ep[j] + ep[i] * p[j] - 2.0 / 3.0 * pep * dij)
@@ -329,15 +340,17 @@ def python_point(source):
     return point
 
 
-def run_stepper(point, coef, geom, ctrl, state, chart, t0=0.0, compiled=True, capacity=4096):
+def run_stepper(parts, ctrl, state, chart, t0=0.0, capacity=4096):
     """Run :func:`chainslit.dynamics.stepper.dp45` to a stop, growing the buffers as needed.
 
     Parameters
     ----------
-    point, coef, geom, ctrl : as for :func:`chainslit.dynamics.stepper.dp45`.
+    parts : :class:`SourceParts` (:func:`source_parts`): point, coef and geom as for
+        :func:`chainslit.dynamics.stepper.dp45`; ``parts.compiled`` runs the compiled stepper
+        (point must be a compiled point function) or its interpreted twin
+        (``stepper.interpreted()``, any Python callable).
+    ctrl : as for dp45 (:func:`make_ctrl`).
     state : (6,) start (q, y, z, p) in ``chart``; t0 : start time (gammadot^-1).
-    compiled : run the compiled stepper (point must be a compiled point
-        function) or its interpreted twin (``stepper.interpreted()``, any Python callable).
     capacity : records per buffer chunk.
 
     Returns
@@ -346,6 +359,7 @@ def run_stepper(point, coef, geom, ctrl, state, chart, t0=0.0, compiled=True, ca
     pstatus, hs, dq (m, 6, 4), crossings, directions, n_eval, n_accept,
     n_reject, eps_min, t_eps_min.
     """
+    point, coef, geom, compiled, _ = parts
     run = ig.dp45 if compiled else ig.interpreted()
     ctrl = np.ascontiguousarray(ctrl, dtype=float)
     st = np.array(state, dtype=float)
@@ -402,47 +416,98 @@ def make_ctrl(t_end, n, h, rtol=1e-8, atol=1e-10, gap_floor=1e-10, log_gap=1e-2,
 # replay
 # --------------------------------------------------------------------------
 def _positive(value, name, upper=None):
-    if not geometry._is_real(value) or not math.isfinite(float(value)) or value <= 0:
-        raise ValueError(f"{name} must be a positive finite number, got {value!r}")
+    if not geometry.is_real(value) or not math.isfinite(geometry._float(value)) or value <= 0:
+        raise ValueError(f"{name} must be a positive finite number, got {geometry._short(value)}")
     if upper is not None and value >= upper:
         raise ValueError(f"{name} must be < {upper:g}, got {value!r}")
     return float(value)
 
 
-def _source_parts(source):
-    """(point, coef, geom, compiled, description) of a source."""
+def source_with_flow(source, flow):
+    """``source`` driven by ``flow`` (chainslit.flows): itself when flow is None, else its
+    ``with_flow(flow)`` (Table, Direct and FreeChain provide it); ValueError naming ``flow``
+    for a source that cannot change its flow."""
+    if flow is None:
+        return source
+    flow = flows.check_flow(flow)
+    change = getattr(source, "with_flow", None)
+    if change is None:
+        if getattr(source, "flow", flows.DEFAULT) == flow:
+            return source
+        raise ValueError(f"flow: the source {type(source).__name__} has no with_flow(flow); "
+                         "build it for this flow instead")
+    return change(flow)
+
+
+class SourceParts(NamedTuple):
+    """What the stepper takes from a source (:func:`source_parts`; docs/sources.md).
+
+    point : the point function ``point(x, px, py, pz, coef, geom, out) -> status`` of
+        chainslit.dynamics.stepper; a numba njit function when ``compiled``, else a Python
+        callable (:func:`python_point`).
+    coef : C-contiguous float64 array of 3 dimensions, passed to ``point`` unchanged.
+    geom : C-contiguous float64 array of 1 dimension, passed to ``point`` unchanged.
+    compiled : whether ``point`` is compiled (the compiled stepper, ``startup``) or runs in
+        the interpreted stepper (``replay`` only).
+    description : {"type", "n", "h"} plus "model", "options", "path", "B", "flow" where the
+        source's ``meta`` has them (``Orbit.source``).
+    """
+
+    point: Callable
+    coef: np.ndarray
+    geom: np.ndarray
+    compiled: bool
+    description: dict
+
+
+def source_parts(source) -> SourceParts:
+    """Check ``source`` against the source protocol (docs/sources.md) and return its
+    :class:`SourceParts`: the compiled kernel's point function and arrays when the source has
+    a ``kernel``, else :func:`python_point` around its ``response``.
+
+    Raises ValueError naming ``source`` when ``n``, ``h`` or a callable ``response`` is
+    missing, or when its kernel does not fit the stepper (outputs, array shapes, not compiled).
+    """
     for attr in ("n", "h"):
         if not hasattr(source, attr):
             raise ValueError(f"source must be a Table, Direct or FreeChain (with n, h and "
                              f"response(x, p)); {type(source).__name__} has no attribute {attr!r}")
+    if not callable(getattr(source, "response", None)):
+        raise ValueError(f"source must have response(x, p), got {type(source).__name__}")
     kernel = getattr(source, "kernel", None)
     meta = dict(getattr(source, "meta", {}))
     desc = {"type": type(source).__name__, "n": int(source.n), "h": float(source.h)}
-    for key in ("model", "options", "path", "B"):
+    for key in ("model", "options", "path", "B", "flow"):
         if key in meta:
             desc[key] = meta[key]
     if kernel is not None and hasattr(kernel, "coef") and hasattr(kernel, "geom"):
         if getattr(kernel, "out_size", ig.OUT_SIZE) != ig.OUT_SIZE:
             raise ValueError(f"source: its kernel writes {kernel.out_size} outputs, the stepper "
                              f"reads {ig.OUT_SIZE} (chainslit.dynamics.stepper)")
+        point = getattr(kernel, "point", None)
+        if not is_jitted(point):
+            raise ValueError(f"source: its kernel's point must be a numba njit function with "
+                             f"the stepper's POINT_SIG, got {type(point).__name__}")
         coef = np.ascontiguousarray(kernel.coef, dtype=float)
         geom = np.ascontiguousarray(kernel.geom, dtype=float)
-        return kernel.point, coef, geom, True, desc
-    if not callable(getattr(source, "response", None)):
-        raise ValueError(f"source must have response(x, p), got {type(source).__name__}")
-    return python_point(source), np.zeros((1, 1, 1)), np.zeros(1), False, desc
+        if coef.ndim != 3 or geom.ndim != 1:
+            raise ValueError(f"source: its kernel needs coef of 3 dimensions and geom of 1, "
+                             f"got {coef.ndim} and {geom.ndim}")
+        return SourceParts(point, coef, geom, True, desc)
+    return SourceParts(python_point(source), np.zeros((1, 1, 1)), np.zeros(1), False, desc)
 
 
 def replay(source, x0: float, p0: ArrayLike, t_end: float, *, rtol: float = 1e-8,
            atol: float = 1e-10, gap_floor: float = 1e-10, log_gap: float = 1e-2,
            periods: float | None = None, max_steps: int = 1_000_000,
            first_step: float | None = None, max_step: float | None = None,
-           r0: tuple[float, float] = (0.0, 0.0)) -> "Orbit":
+           r0: tuple[float, float] = (0.0, 0.0), flow=None) -> "Orbit":
     """Integrate one chain orbit (paper Eqs. 8–9) with Dormand–Prince 5(4).
 
     Parameters
     ----------
-    source : Table, Direct, FreeChain or any object with n, h and response(x, p).
+    source : Table, Direct, FreeChain or any object with n, h and response(x, p)
+        (the source protocol, docs/sources.md).
     x0 : float, start height of the centre (d).
     p0 : (3,) unit orientation at the start (see chainslit.orientation).
     t_end : float > 0, end time (1/gammadot); with ``periods``, the time limit.
@@ -453,6 +518,8 @@ def replay(source, x0: float, p0: ArrayLike, t_end: float, *, rtol: float = 1e-8
         first crossing of p_x = 0 (the start itself when p0_x = 0).
     max_steps : limit on accepted steps; first_step, max_step : step sizes (1/gammadot).
     r0 : (y0, z0) start of the lateral position (d).
+    flow : the ambient flow (chainslit.flows; default: the source's own, the paper's shear):
+        see :func:`source_with_flow`.
 
     Returns
     -------
@@ -463,7 +530,8 @@ def replay(source, x0: float, p0: ArrayLike, t_end: float, *, rtol: float = 1e-8
     ValueError naming the bad argument (x0 overlapping a wall, |p0| != 1,
     non-positive t_end or tolerance, ...).
     """
-    point, coef, geom, compiled, desc = _source_parts(source)
+    source = source_with_flow(source, flow)
+    parts = source_parts(source)
     n, h = int(source.n), float(source.h)
     n, h, x0, p = geometry.validate_chain(n, h, x0, p0)
     t_end = _positive(t_end, "t_end")
@@ -478,7 +546,7 @@ def replay(source, x0: float, p0: ArrayLike, t_end: float, *, rtol: float = 1e-8
         halves = 2 * _positive(periods, "periods")
         if abs(halves - round(halves)) > 1e-9:
             raise ValueError(f"periods must be a multiple of 1/2, got {periods!r}")
-        stop = 1 + int(round(halves))
+        stop = 1 + round(halves)
     first = 0.0 if first_step is None else _positive(first_step, "first_step")
     mstep = math.inf if max_step is None else _positive(max_step, "max_step")
     y0, z0 = (float(v) for v in r0)
@@ -491,12 +559,11 @@ def replay(source, x0: float, p0: ArrayLike, t_end: float, *, rtol: float = 1e-8
             chart = 1 if lo.min() <= up.min() else 2
             q = math.log(min(lo.min(), up.min()))
     start = time.perf_counter()
-    res = run_stepper(point, coef, geom, ctrl, np.array([q, y0, z0, *p]), chart,
-                              compiled=compiled)
+    res = run_stepper(parts, ctrl, np.array([q, y0, z0, *p]), chart)
     seconds = time.perf_counter() - start
     options = {"rtol": rtol, "atol": atol, "gap_floor": gap_floor, "log_gap": log_gap,
                "periods": periods, "t_end": t_end, "max_steps": max_steps}
-    return _make_orbit(res, n, h, desc, options, seconds)
+    return _make_orbit(res, n, h, parts.description, options, seconds)
 
 
 def _make_orbit(res, n, h, desc, options, seconds):
@@ -573,6 +640,6 @@ def source_for(n, h, table_dir=None):
     """Table for (n, h) (free-space analytic chain for h = inf)."""
     if math.isinf(h):
         return FreeChain(n)
-    from chainslit.tables.table import open_table
+    from chainslit.tables.table import find_table
 
-    return open_table(n, h, path=table_dir)
+    return find_table(n, h, path=table_dir)

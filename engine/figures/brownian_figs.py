@@ -13,7 +13,7 @@ import math
 
 import numpy as np
 
-from chainslit.dynamics.brownian import default_t_max, relaxation_times
+from chainslit.dynamics.brownian_runs import default_t_max, relaxation_times
 from chainslit.figures import style as st
 
 PE_SWEEP = (1.0, 10.0, 100.0)
@@ -61,7 +61,7 @@ def plot_runs(results, out, stem="brownian"):
     axes[2].set_ylabel("probability density (steady)")
     axes[2].legend(fontsize=6)
     fig.suptitle(f"Brownian chains, N = {n}, H = {h:g} d", fontsize=9)
-    header = ("Pe", "t") + tuple(f"{part}_{q}" for part in PART_STYLE for q in ("Sxy", "S1", "S2"))
+    header = ("Pe", "t", *(f"{part}_{q}" for part in PART_STYLE for q in ("Sxy", "S1", "S2")))
     text = (f"# Brownian chains N = {n}, H = {h:g}\n\nLeft: ensemble mean <S_xy>/S_INF after the "
             f"onset of shear from the equilibrium distribution (hydrodynamic dashed, Brownian "
             f"dotted, total solid). Middle and right: steady height and tilt distributions "
@@ -89,7 +89,7 @@ def pe_sweep(out, trajectories=1000, threads=None, tiny=False, table_dir=None, p
     free-space Galerkin solution; returns the file names written."""
     from tqdm.auto import tqdm
 
-    from chainslit.dynamics.brownian import brownian
+    from chainslit.dynamics.brownian_runs import brownian
     from chainslit.tables.ondemand import open_table
 
     ns = (2,) if tiny else (2, 3, 4, 5)
@@ -106,7 +106,7 @@ def pe_sweep(out, trajectories=1000, threads=None, tiny=False, table_dir=None, p
         for j, q in enumerate(("Sxy", "S1", "S2")):
             axes[i, j].plot(pes, [g[f"total.{q}"] for g in gal], "k-", lw=0.8,
                             label="free space (Smoluchowski)")
-        rows += [(n, "inf", pe, q, g[f"total.{q}"], 0.0, "galerkin") for pe, g in zip(pes, gal)
+        rows += [(n, "inf", pe, q, g[f"total.{q}"], 0.0, "galerkin") for pe, g in zip(pes, gal, strict=True)
                  for q in ("Sxy", "S1", "S2")]
         for k, ratio in enumerate(ratios):
             h = round(ratio * n, 1)
@@ -166,7 +166,7 @@ def startup_damping(out, n=2, h=3.0, pes=(10.0, 100.0, 1000.0), trajectories=200
     det = chainslit.startup(src, max(trajectories, 2), t_max, seed=3, threads=threads)
     p = st.plt()
     fig, axes = p.subplots(1, 2, figsize=(9.0, 3.2))
-    rows = [(math.inf, t, a, b) for t, a, b in zip(det.t, det.Sxy, det.S1)]
+    rows = [(math.inf, t, a, b) for t, a, b in zip(det.t, det.Sxy, det.S1, strict=True)]
     axes[0].plot(det.t, det.Sxy, color="black", lw=1.0, label="non-Brownian (paper)")
     axes[1].plot(det.t, det.S1, color="black", lw=1.0, label="non-Brownian (paper)")
     lines = [f"non-Brownian: {det.kept} kept of {trajectories}"]
@@ -177,11 +177,11 @@ def startup_damping(out, n=2, h=3.0, pes=(10.0, 100.0, 1000.0), trajectories=200
         axes[0].plot(r.t, r.mean["total"]["Sxy"], color=col, label=f"Pe = {pe:g}")
         axes[1].plot(r.t, r.mean["total"]["S1"], color=col, label=f"Pe = {pe:g}")
         rows += [(pe, t, a, b) for t, a, b in zip(r.t, r.mean["total"]["Sxy"],
-                                                  r.mean["total"]["S1"])]
+                                                  r.mean["total"]["S1"], strict=True)]
         m, s = r.steady["total.Sxy"]
         lines.append(f"Pe = {pe:g}: <S_xy> over the last quarter {m:.4f} ± {s:.4f}; "
                      f"rejected steps {r.rejected}")
-    for ax, key in zip(axes, ("sxy", "s1")):
+    for ax, key in zip(axes, ("sxy", "s1"), strict=True):
         ax.set_xlabel(st.LABELS["t"])
         ax.set_ylabel(st.LABELS[key])
     axes[1].legend(fontsize=6)

@@ -99,7 +99,7 @@ class SceneSources:
 
     def get(self, n, h):
         """Table of (n, h) or None (with a note saying why)."""
-        from chainslit.tables.table import TableNotFoundError, open_table
+        from chainslit.tables.table import TableNotFoundError, find_table
 
         key = (n, float(h))
         if key in self._cache:
@@ -109,7 +109,7 @@ class SceneSources:
             if d is not None and not os.path.isdir(d):
                 continue
             try:
-                table = open_table(n, h, path=d)
+                table = find_table(n, h, path=d)
             except (TableNotFoundError, FileNotFoundError, ValueError):
                 continue
             g = table.grid
@@ -129,7 +129,7 @@ class SceneSources:
     def _build(self, n, h):
         from chainslit.chain.orient import body_functions
         from chainslit.tables.build import build_table, make_grid
-        from chainslit.tables.table import open_table
+        from chainslit.tables.table import find_table
 
         grid = make_grid(n, h, self.resolution, lubricated=True)  # slit-fts defaults
         x = min(0.5 * h, 1.0 + 0.5 * (n - 1) * 0.3)
@@ -149,7 +149,7 @@ class SceneSources:
         os.makedirs(self.cache, exist_ok=True)
         res = build_table(n, h, resolution=self.resolution, out=self.cache, scheduler="serial",
                           check_samples=64, progress=False)
-        table = open_table(n, h, path=res["path"])
+        table = find_table(n, h, path=res["path"])
         self._model[(n, float(h))] = _model_name(table)
         self.notes.append(f"N={n}, H={h:g}: table {table.path.name} built ({self.resolution}, "
                           f"{table.grid.n_gap}x{table.grid.n_tilt} nodes, interpolation error "
@@ -169,7 +169,7 @@ def _model_name(table):
 
 
 def _replay(src, x, theta, periods=1.0, phi=90.0, t_end=5000.0):
-    from chainslit.dynamics.orbits import replay, start_state
+    from chainslit.dynamics.orbit_replay import replay, start_state
 
     return replay(src, x, start_state(theta, phi), t_end, periods=periods)
 
@@ -199,7 +199,7 @@ def fig04(srcs, out, tiny=False):
             o = _replay(src, x, th)
             periods.append(o.period)
             rows += [(h, x, th, t, math.degrees(a), math.degrees(b))
-                     for t, a, b in zip(o.t, o.phi, o.theta)]
+                     for t, a, b in zip(o.t, o.phi, o.theta, strict=True)]
             ax[k, 0].plot(o.t, np.degrees(o.phi), color=st.CYCLE[j], label=f"{th:g}°")
             ax[k, 1].plot(o.t, np.degrees(o.theta), color=st.CYCLE[j])
         ax[k, 0].set_ylabel(st.LABELS["phi"])
@@ -246,7 +246,7 @@ def fig05(srcs, out, tiny=False):
             if x == xs[-1]:
                 mid[n] = o.period
                 ax[1].plot(o.t, np.degrees(o.phi), color=st.colour(n), label=f"N = {n}")
-        ax[0].plot(*zip(*ts), "o-", ms=3, color=st.colour(n), label=f"N = {n}")
+        ax[0].plot(*zip(*ts, strict=True), "o-", ms=3, color=st.colour(n), label=f"N = {n}")
     ax[0].set_xlabel(st.LABELS["x_par"])
     ax[0].set_ylabel(st.LABELS["T"])
     ax[1].set_xlabel(st.LABELS["t"] + r"  ($x_\parallel = H/2$)")
@@ -260,7 +260,7 @@ def fig05(srcs, out, tiny=False):
                      f"{', '.join(map(str, nn))}: about linear, slope {fit[0]:.2f} per sphere "
                      "(paper: T grows roughly linearly with N).")
         near = {r[0]: r[2] for r in rows if r[1] == xs[0]}
-        paper.append("T(x_par = {:g})/T(H/2): ".format(xs[0]) + ", ".join(
+        paper.append(f"T(x_par = {xs[0]:g})/T(H/2): " + ", ".join(
             f"N={k}: {near[k] / mid[k]:.2f}" for k in nn if k in near)
             + " (paper: the period grows as the chain starts closer to a wall).")
     text = st.caption(5, "period against start height", "Left: period γ̇T against the start "
@@ -288,7 +288,7 @@ def fig08(srcs, out, tiny=False):
         if src is None:
             continue
         em = [_replay(src, x, th, periods=0.5).eps_min for th in thetas]
-        rows += [(panel, n, x, th, e) for th, e in zip(thetas, em)]
+        rows += [(panel, n, x, th, e) for th, e in zip(thetas, em, strict=True)]
         col = st.CYCLE[j % len(st.CYCLE)] if panel == 0 else st.colour(n)
         lab = f"$x_\\parallel/d = {x:g}$" if panel == 0 else f"N = {n}"
         ax[panel].semilogy(thetas, em, "o-", ms=3, color=col, label=lab)
@@ -301,7 +301,7 @@ def fig08(srcs, out, tiny=False):
         a.legend(loc="lower left")
     ax[0].set_ylabel(st.LABELS["eps_min"])
     if at90:
-        paper.append("x_par = 1.2: eps_min at theta_par = {:g}° ".format(thetas[-1]) + ", ".join(
+        paper.append(f"x_par = 1.2: eps_min at theta_par = {thetas[-1]:g}° " + ", ".join(
             f"N={n}: {e:.2g}" for n, e, _ in at90) + f"; at {thetas[0]:g}°: " + ", ".join(
             f"{e0:.2g}" for _, _, e0 in at90) + " (paper: of the order of the initial gap "
             "for small theta_par, very small near 90°, smaller for longer chains).")

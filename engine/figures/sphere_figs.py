@@ -22,7 +22,7 @@ def sphere_profiles(models=SPHERE_MODELS, heights=FIG_H, points=41):
     """Rows (model, H, x, scaled gap, U'_y, Omega_z, S_xy/S_INF) across the channel.
 
     Cached: Figs. 2 and 3 draw the same profiles (``models``, ``heights`` tuples)."""
-    from chainslit.chain.sphere import sphere_state
+    from chainslit.chain.sphere_results import sphere_state
 
     rows = []
     jobs = [(m, h) for m in models for h in heights]
@@ -38,7 +38,7 @@ def sphere_profiles(models=SPHERE_MODELS, heights=FIG_H, points=41):
 
 def mean_stress_curve(models=SPHERE_MODELS, h_minus_1=None):
     """Rows (model, H, <S>/S_INF) for paper Fig. 3 (right)."""
-    from chainslit.chain.sphere import mean_stresslet
+    from chainslit.chain.sphere_results import mean_stresslet
 
     if h_minus_1 is None:
         h_minus_1 = np.geomspace(0.01, 10.0, 13)
@@ -48,7 +48,7 @@ def mean_stress_curve(models=SPHERE_MODELS, h_minus_1=None):
 
 
 def _colours(heights):
-    return dict(zip(heights, st.CYCLE))
+    return dict(zip(heights, st.CYCLE, strict=False))  # the first len(heights) colours
 
 
 def _style_legend(ax, models):
@@ -99,7 +99,7 @@ def fig02(out, tiny=False):
 
 def fig03(out, tiny=False):
     """Fig. 3: sphere stresslet across the channel and its channel average against H."""
-    from chainslit.chain.sphere import TABLE1
+    from chainslit.chain.sphere_results import TABLE1
 
     models = ("free", "slit-fts") if tiny else SPHERE_MODELS
     heights = FIG_H[:2] if tiny else FIG_H

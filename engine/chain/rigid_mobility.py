@@ -150,12 +150,12 @@ def divergences(n, h, x, p, model="slit-fts", scale=1e-5, **options):
 
     :func:`divergence_from` with steps :func:`fd_step`.  Reliable where the engine's
     near-field functions are smooth on the step (gaps >~ 1e-2 d): the tables
-    differentiate their own splines instead (chainslit.tables.mobility).
+    differentiate their own splines instead (chainslit.tables.mobility_tables).
     """
     n, h, x, p = geometry.validate_chain(n, h, x, p)
 
     def evaluate(xs, ps):
-        pairs = [mobility(n, h, xi, pi, model, **options) for xi, pi in zip(xs, ps)]
+        pairs = [mobility(n, h, xi, pi, model, **options) for xi, pi in zip(xs, ps, strict=True)]
         return np.stack([q[0] for q in pairs]), np.stack([q[1] for q in pairs])
 
     dx, dr = fd_step(n, h, x, p, scale)
@@ -192,18 +192,9 @@ def body_fields(n, h, x, c, model="slit-fts", **options):
     return np.array(out)
 
 
-def body_residual(n, h, x, c, model="slit-fts", **options):
-    """Largest mirror-odd entry of M and S_F at p0 (zero by symmetry; for tests)."""
-    mob, sf = mobility(n, h, x, body_frame(c), model, **options)
-    cross = mob[np.ix_(EVEN, ODD)]
-    odd_s = [sf[i, k, g] for i, k in _SF_EVEN for g in ODD]
-    odd_s += [sf[i, k, g] for i, k in _SF_ODD for g in EVEN]
-    return float(max(np.abs(cross).max(), np.abs(odd_s).max()))
-
-
 def _sym3(shape, vals):
-    out = np.zeros(shape + (3, 3))
-    for (i, k), v in zip(((0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)), vals):
+    out = np.zeros((*shape, 3, 3))
+    for (i, k), v in zip(((0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)), vals, strict=True):
         out[..., i, k] = out[..., k, i] = v
     return out
 
@@ -212,7 +203,7 @@ def frame_rotation(p):
     """Q (..., 3, 3): rotation about e_x by psi = atan2(p_z, p_y), taking p0 to p (c >= 0)."""
     p = np.asarray(p, dtype=float)
     psi = np.arctan2(p[..., 2], p[..., 1])
-    q = np.zeros(p.shape[:-1] + (3, 3))
+    q = np.zeros((*p.shape[:-1], 3, 3))
     q[..., 0, 0] = 1.0
     q[..., 1, 1] = q[..., 2, 2] = np.cos(psi)
     q[..., 2, 1] = np.sin(psi)
@@ -229,14 +220,14 @@ def mobility_to_lab(n, f, p):
     s = np.sqrt(np.clip(1.0 - p[..., 0] ** 2, 0.0, None))
     ev = _sym3(shape, [f[..., m] for m in range(6)])
     od = _sym3(shape, [f[..., 6 + m] for m in range(6)])
-    tinv = np.zeros(shape + (3, 3))
+    tinv = np.zeros((*shape, 3, 3))
     tinv[..., 0, 0] = tinv[..., 1, 1] = tinv[..., 2, 2] = 1.0
     tinv[..., 0, 2] = -0.5 * (n - 1) * s
     ev = np.einsum("...ij,...jk,...lk->...il", tinv, ev, tinv)
-    body = np.zeros(shape + (6, 6))
+    body = np.zeros((*shape, 6, 6))
     body[..., np.array(EVEN)[:, None], np.array(EVEN)[None, :]] = ev
     body[..., np.array(ODD)[:, None], np.array(ODD)[None, :]] = od
-    q6 = np.zeros(shape + (6, 6))
+    q6 = np.zeros((*shape, 6, 6))
     q6[..., :3, :3] = q6[..., 3:, 3:] = frame_rotation(p)
     return np.einsum("...ij,...jk,...lk->...il", q6, body, q6)
 
@@ -245,7 +236,7 @@ def stresslet_force_to_lab(f, p):
     """Lab-frame S_F (..., 3, 3, 6) from the 15 functions ``f`` (..., 15) at p (p_x >= 0)."""
     f = np.asarray(f, dtype=float)
     shape = f.shape[:-1]
-    body = np.zeros(shape + (3, 3, 6))
+    body = np.zeros((*shape, 3, 3, 6))
     m = 0
     for i, k in _SF_EVEN:
         for g in EVEN:
@@ -258,6 +249,6 @@ def stresslet_force_to_lab(f, p):
             body[..., i, k, g] = body[..., k, i, g] = f[..., m]
             m += 1
     q = frame_rotation(p)
-    q6 = np.zeros(shape + (6, 6))
+    q6 = np.zeros((*shape, 6, 6))
     q6[..., :3, :3] = q6[..., 3:, 3:] = q
     return np.einsum("...ai,...ijk,...bj,...lk->...abl", q, body, q, q6)

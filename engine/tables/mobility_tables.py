@@ -4,14 +4,14 @@ One zarr store per (model, options, n, h), kind ``chainslit-mobility-table``, on
 grid (chainslit.tables.grid) and symmetry reduction as the coefficient tables (x <= h/2,
 c = p_x >= 0; the rest by S1 and S4), in a ``mobility`` sub-folder of a table directory.
 
-* ``values`` (n_gap, n_tilt, 27): the 27 functions of chainslit.chain.mobility.NODE_NAMES
+* ``values`` (n_gap, n_tilt, 27): the 27 functions of chainslit.chain.rigid_mobility.NODE_NAMES
   computed by the engine at the nodes (one rigid solve each); the contact-basis row
   m_aa, m_ay, m_az is stored divided by the gap, so that the normal mobility of the
   lowest sphere's contact point, which vanishes like the gap (squeeze), is the gap times a
   function that stays finite and smooth in ln(gap).
 * ``derived`` (n_gap, n_tilt, 6): d_x, d_y, d_rz (the divergence D.M) and b_xx, b_xy, b_yy
   (the Brownian stress field D.S_F), per unit kT, obtained by central differences of the
-  tensor cubic splines of ``values`` at the nodes (chainslit.chain.mobility.divergence_from),
+  tensor cubic splines of ``values`` at the nodes (chainslit.chain.rigid_mobility.divergence_from),
   with steps of 1e-4 of the gap (translations) and of the gap over the half length
   (rotations), at most 1e-4.  Differentiating the splines, not the engine, keeps the
   drift consistent with the interpolated mobility (the equilibrium distribution is then
@@ -30,11 +30,12 @@ from pathlib import Path
 import numpy as np
 
 from chainslit.chain import geometry
-from chainslit.chain.mobility import (
+from chainslit.chain.registry import get_model, resolve_options
+from chainslit.chain.rigid_mobility import (
+    BSTRESS_NAMES,
     DRIFT_NAMES,
     EVEN,
     NODE_NAMES,
-    BSTRESS_NAMES,
     body_fields,
     divergence_from,
     divergences,
@@ -42,12 +43,12 @@ from chainslit.chain.mobility import (
     mobility_to_lab,
     stresslet_force_to_lab,
 )
-from chainslit.chain.registry import _check_options, get_model
 from chainslit.tables import store as tablestore
-from chainslit.tables.build import fill_tile, is_lubricated, make_grid
+from chainslit.tables.build import is_lubricated, make_grid
 from chainslit.tables.executors import executor
-from chainslit.tables.kernel import MOB_OUT, mobility_batch, stored_batch
+from chainslit.tables.kernel import G_LUBRICATED, MOB_OUT, mobility_batch, stored_batch
 from chainslit.tables.table import spline_coefficients
+from chainslit.tables.tiles import fill_tile, run_missing_tiles
 
 SUBDIR = "mobility"
 """Sub-folder of a table directory holding the mobility stores."""
@@ -71,7 +72,7 @@ def mobility_dirs(path=None):
 def store_path(n, h, model, options, out):
     """Path of the mobility store of (model, options, n, h) in directory ``out``."""
     mdl = get_model(model)
-    tag = tablestore.option_tag(_check_options(mdl, options), _check_options(mdl, {}))
+    tag = tablestore.option_tag(resolve_options(mdl, options), resolve_options(mdl, {}))
     return Path(out) / tablestore.store_name(f"mobility-{model}", tag, n, h)
 
 
@@ -120,7 +121,7 @@ def spline_fields(n, h, coef, geom, x, p):
     flip, q = folded(h, x, p)
     eps = np.where(flip, h - x, x) - 0.5 - 0.5 * (n - 1) * q[:, 0]
     f = out.copy()
-    if geom[13] > 0:
+    if geom[G_LUBRICATED] > 0:
         f[:, :GAP_SCALED] *= eps[:, None]
     mob = mobility_to_lab(n, f[:, :12], q)
     sf = stresslet_force_to_lab(f[:, 12:], q)
@@ -148,7 +149,7 @@ def derived_values(grid, values, scaled):
                                dx, dr)
     out = np.stack([div[:, 0], div[:, 1], div[:, 5], bst[:, 0, 0], bst[:, 0, 1], bst[:, 1, 1]],
                    axis=1)
-    return out.reshape(x.shape + (6,))
+    return out.reshape((*x.shape, 6))
 
 
 # --------------------------------------------------------------------------
@@ -167,9 +168,13 @@ class MobilityTable:
         path = Path(path)
         if not (path / "zarr.json").is_file():
             raise FileNotFoundError(f"no mobility store at {path}")
-        root = zarr.open_group(str(path), mode="r")
-        attrs = dict(root.attrs)
+        try:
+            root = zarr.open_group(str(path), mode="r")
+            attrs = dict(root.attrs)
+        except (ValueError, KeyError, TypeError, OSError) as exc:
+            raise tablestore.corrupt_error(path, tablestore.describe_exception(exc)) from None
         tablestore.check_schema(attrs, path, tablestore.MOBILITY_KIND)
+        tablestore.verify_digest(path, attrs)
         if require_complete and attrs.get("status") != "complete":
             raise ValueError(f"mobility table {path} is incomplete; resume it with "
                              f"'chainslit tabulate --mobility' and the same arguments")
@@ -179,8 +184,12 @@ class MobilityTable:
         self.n, self.h = int(attrs["n"]), float(attrs["h"])
         self.model = attrs["model"]
         self.options = dict(attrs.get("options", {}))
-        self.values = np.asarray(root["values"][...])
-        self.derived = np.asarray(root["derived"][...]) if "derived" in root else None
+        try:
+            self.values = np.asarray(root["values"][...])
+            self.derived = np.asarray(root["derived"][...]) if "derived" in root else None
+        except (ValueError, KeyError, RuntimeError, OSError) as exc:
+            raise tablestore.corrupt_error(path, tablestore.describe_exception(exc),
+                                           attrs) from None
         if np.isnan(self.values).any():
             raise ValueError(f"mobility table {path} has missing tiles")
         self.scaled = bool(attrs["gap_scaled"])
@@ -197,7 +206,7 @@ class MobilityTable:
     def evaluate(self, x, p):
         """(M (m, 6, 6), d (m, 6), B (m, 3, 3), gap (m,), status (m,)) from the kernel.
 
-        M in the units of chainslit.chain.mobility; d and B per unit kT.
+        M in the units of chainslit.chain.rigid_mobility; d and B per unit kT.
         """
         xs = np.ascontiguousarray(np.atleast_1d(np.asarray(x, dtype=float)))
         ps = np.ascontiguousarray(np.asarray(p, dtype=float).reshape(-1, 3))
@@ -206,10 +215,6 @@ class MobilityTable:
         mobility_batch(xs, ps, self.coef, self.geom, out, status)
         return (out[:, :36].reshape(-1, 6, 6), out[:, 36:42], out[:, 42:51].reshape(-1, 3, 3),
                 out[:, 51], status)
-
-    def stresslet_force(self, x, p):
-        """S_F (m, 3, 3, 6): the stresslet per unit generalized force, from the splines."""
-        return spline_fields(self.n, self.h, self.full_coef, self.geom, np.atleast_1d(x), p)[1]
 
     def free_rotational_mobility(self):
         """The free-space mobility of the chain for rotation about an axis perpendicular to
@@ -230,7 +235,7 @@ def open_mobility(n, h, path=None, model=None, build=None, **options):
     under each table directory).  A missing table raises FileNotFoundError naming the ways
     out, or with ``build="coarse"|"default"`` is built (into ``path`` when given, else
     ``$CHAINSLIT_TABLES`` or the user table directory) and returned."""
-    n, h = geometry._check_n(n), geometry._check_h(h)
+    n, h = geometry.check_n(n), geometry.check_h(h)
     if build is not None and build not in ("coarse", "default"):
         raise ValueError(f"build must be None, 'coarse' or 'default', got {build!r}")
     found = []
@@ -288,7 +293,7 @@ def measure_errors(table, count=200, seed=0, fd_count=12, progress=False):
     Random configurations (chain gap log-uniform in [1e-3, midplane] and, a quarter as
     many, in [1e-6, 1e-3]).  M: max |table - direct| over entries, each in units of
     sqrt(M0_ii M0_jj) (M0 the free chain's mobility); the contact-normal mobility g.M.g
-    in relative terms.  d and B: against :func:`chainslit.chain.mobility.divergences` at
+    in relative terms.  d and B: against :func:`chainslit.chain.rigid_mobility.divergences` at
     ``fd_count`` of the configurations with gaps >= 1e-2, relative to the largest |d| of
     the translational and rotational parts and the largest |B| (floored at the free
     chain's mean translational and rotational mobility and its largest |S_F|).
@@ -320,12 +325,12 @@ def measure_errors(table, count=200, seed=0, fd_count=12, progress=False):
     dr = max(np.abs(d_ref[:, 3:]).max(), diag[3:].mean())
     db = max(np.abs(b_ref).max(), np.abs(sf_free).max(), 1e-300)
     out = {
-        "samples": int(len(x)), "near_contact": int(near.sum()), "seed": int(seed),
+        "samples": len(x), "near_contact": int(near.sum()), "seed": int(seed),
         "mobility_max": float(err_m.max()),
         "mobility_max_near_contact": float(err_m[near].max()) if near.any() else None,
         "normal_mobility_max_rel": float(rel_n.max()),
         "normal_mobility_max_rel_near_contact": float(rel_n[near].max()) if near.any() else None,
-        "divergence_samples": int(len(far)),
+        "divergence_samples": len(far),
         "drift_translation_max": float(np.abs(d_tab[far, :3] - d_ref[:, :3]).max() / dt),
         "drift_rotation_max": float(np.abs(d_tab[far, 3:] - d_ref[:, 3:]).max() / dr),
         "brownian_stress_max": float(np.abs(b_tab[far] - b_ref).max() / db),
@@ -349,29 +354,16 @@ def write_derived(path):
     derived = derived_values(tablestore.grid_of(attrs), values, bool(attrs["gap_scaled"]))
     if "derived" in root:
         del root["derived"]
-    arr = root.create_array("derived", shape=derived.shape, chunks=derived.shape,
-                            dtype="float64", fill_value=np.nan,
-                            dimension_names=("gap", "tilt", "derived_function"))
+    arr = tablestore.create_array(root, "derived", shape=derived.shape, chunks=derived.shape,
+                                  dtype="float64", fill_value=np.nan,
+                                  dimension_names=("gap", "tilt", "derived_function"))
     arr[...] = derived
     arr.attrs.update({"functions": list(DRIFT_NAMES + BSTRESS_NAMES),
                       "long_name": "divergence of M and Brownian stress field per unit kT"})
 
 
-def rederive(path, check_samples=200, seed=0, progress=False):
-    """Recompute a complete store's derived fields and its measured errors (after a change
-    of :func:`derived_values`); rewrites the directory's manifest."""
-    path = Path(path)
-    write_derived(path)
-    errors = measure_errors(MobilityTable(path, require_complete=False), check_samples, seed,
-                            progress=progress)
-    tablestore.update_attrs(path, {"interpolation_error": errors, "status": "complete"})
-    tablestore.consolidate(path)
-    tablestore.write_manifest(path.parent)
-    return errors
-
-
 def _mobility_chunk(n, h, model, options, x, p):
-    return np.stack([mobility(n, h, xi, pi, model, **options)[0] for xi, pi in zip(x, p)])
+    return np.stack([mobility(n, h, xi, pi, model, **options)[0] for xi, pi in zip(x, p, strict=True)])
 
 
 def certify(path, L_ref=None, count=200, near=50, seed=0, scheduler="serial", workers=None,
@@ -438,15 +430,13 @@ def build_mobility(n, h, model=None, options=None, resolution=DEFAULT_RESOLUTION
     coefficient tables, ``out`` the user table directory.  Returns a dict: path, tiles,
     computed, seconds, errors.
     """
-    from tqdm.auto import tqdm
-
-    n, h = geometry._check_n(n), geometry._check_h(h)
+    n, h = geometry.check_n(n), geometry.check_h(h)
     if not math.isfinite(h):
         raise ValueError("h must be finite for a mobility table (tabulate free space as a "
                          "wide slit with model='free')")
     model = model or DEFAULT_MODEL
     options = dict(options or ({"L": DEFAULT_ORDER.get(n, 4)} if model == DEFAULT_MODEL else {}))
-    resolved = _check_options(get_model(model), options)
+    resolved = resolve_options(get_model(model), options)
     grid_scaled = is_lubricated(model, h, resolved)
     grid = make_grid(n, h, resolution, grid_scaled)
     if grid.jammed:
@@ -455,12 +445,27 @@ def build_mobility(n, h, model=None, options=None, resolution=DEFAULT_RESOLUTION
     out = Path(out) if out is not None else tablestore.build_dir()
     folder = out / SUBDIR
     path = store_path(n, h, model, options, folder)
+    with tablestore.build_lock(path):
+        return _build_mobility_locked(n, h, model, options, resolution, resolved, grid_scaled,
+                                      grid, folder, path, scheduler, workers, progress,
+                                      check_samples, seed, command, manifest)
+
+
+def _build_mobility_locked(n, h, model, options, resolution, resolved, grid_scaled, grid,
+                           folder, path, scheduler, workers, progress, check_samples, seed,
+                           command, manifest):
+    """:func:`build_mobility` once it holds the store's build lock."""
+    from chainslit.tables.build import clear_interrupted
+
+    clear_interrupted(path)
     if path.exists():
         attrs = tablestore.read_attrs(path, kind=tablestore.MOBILITY_KIND)
         if attrs.get("grid") != tablestore.jsonable(grid.to_attrs()) or \
                 attrs.get("resolved_options") != tablestore.jsonable(resolved):
             raise ValueError(f"out: {path} exists with another grid or options; delete it")
-        if attrs.get("status") == "complete":
+        tablestore.repair_coordinates(path, grid)
+        if attrs.get("status") == "complete" and not tablestore.damaged_tiles(path, grid) \
+                and "derived" in _group_keys(path) and not _damaged_derived(path):
             return {"path": path, "tiles": len(grid.tiles), "computed": [], "seconds": 0.0,
                     "errors": attrs.get("interpolation_error")}
     else:
@@ -479,18 +484,9 @@ def build_mobility(n, h, model=None, options=None, resolution=DEFAULT_RESOLUTION
                                 kind=tablestore.MOBILITY_KIND)
     start = time.perf_counter()
     with executor(scheduler, workers) as ex:
-        missing = tablestore.missing_tiles(path, grid)
-        bar = tqdm(total=len(missing), desc=f"mobility n={n} h={h:g}", unit="tile",
-                   disable=not progress, leave=False)
-        computed = []
-        try:
-            for res in ex.run(compute_tile, [(str(path), t) for t in missing], bar):
-                if res["computed"]:
-                    computed.append(tuple(res["tile"]))
-        finally:
-            bar.close()
-    if tablestore.missing_tiles(path, grid):
-        raise RuntimeError(f"tiles still missing in {path} after the build")
+        _, computed = run_missing_tiles(
+            ex, path, grid, compute_tile, f"mobility n={n} h={h:g}", progress,
+            message="tiles still missing in {path} after the build")
     write_derived(path)
     seconds = time.perf_counter() - start
     table = MobilityTable(path, require_complete=False)
@@ -503,9 +499,31 @@ def build_mobility(n, h, model=None, options=None, resolution=DEFAULT_RESOLUTION
     tablestore.consolidate(path)
     if manifest:
         tablestore.write_manifest(folder)
+    else:
+        tablestore.refresh_manifest(path)
     return {"path": path, "tiles": len(grid.tiles), "computed": computed, "seconds": seconds,
             "errors": errors}
 
 
-__all__ = ["MobilityTable", "open_mobility", "build_mobility", "measure_errors",
-           "free_rotational_mobility", "EVEN"]
+def _group_keys(path):
+    return set(tablestore._zarr().open_group(str(path), mode="r",
+                                             use_consolidated=False).array_keys())
+
+
+def _damaged_derived(path):
+    """Whether the ``derived`` array fails its checksum or decoding (write_derived redoes it)."""
+    try:
+        tablestore._zarr().open_array(str(Path(path) / "derived"), mode="r")[...]
+    except Exception:  # any decode failure
+        return True
+    return False
+
+
+__all__ = [
+    "EVEN",
+    "MobilityTable",
+    "build_mobility",
+    "free_rotational_mobility",
+    "measure_errors",
+    "open_mobility",
+]

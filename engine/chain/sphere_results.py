@@ -8,6 +8,7 @@ import math
 
 import numpy as np
 
+from chainslit import flows
 from chainslit.chain.geometry import S_INF, orientation
 from chainslit.chain.registry import chain_response
 
@@ -30,7 +31,7 @@ _P_FLOW = orientation(math.pi / 2, math.pi / 2)  # any p: a sphere is isotropic
 def sphere_state(h, x, model="slit-fts", **options):
     """(U'_y, Omega_z, S_xy/S_INF) of a free sphere at height x in a slit of width h."""
     r = chain_response(1, h, x, _P_FLOW, model=model, **options)
-    return r.U[1] - x, r.Omega[2], r.S[0, 1] / S_INF
+    return r.U[1] - flows.DEFAULT.velocity(x, h)[1], r.Omega[2], r.S[0, 1] / S_INF
 
 
 def gap_quadrature(h, panels=6, order=8, gap_min=1e-10):

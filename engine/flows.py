@@ -1,0 +1,233 @@
+"""Ambient flows between the walls, as data (docs/flows.md).
+
+A flow between plane walls at x = 0 and x = H that the walls can drive is wall-parallel and
+depends on the wall-normal coordinate only: v(r) = (0, v_y(x), v_z(x)).  Every flow of
+this module (and every flow a user defines by subclassing :class:`PlaneFlow`) is given by
+the coefficients of its velocity profile as a polynomial of degree <= 2 in x,
+
+    v_i(x) = C[i, 0] + C[i, 1] x + C[i, 2] x^2,        C (3, 3), C[0] = 0,
+
+which covers simple shear with either wall moving, uniform translation of fluid and walls,
+plane Poiseuille flow and their sums.  From C follow the velocity, the velocity gradient
+G_ij = dv_i/dx_j (only the column j = x is non-zero), the rate of strain E = (G + G^T)/2,
+the ambient angular velocity Omega_inf = curl(v)/2 = (0, -v_z'/2, v_y'/2), the second
+derivatives, the wall velocities (the walls move with the fluid they touch) and the parity
+of the profile under the midplane reflection x -> H - x.
+
+Units: lengths in d; a flow's :meth:`PlaneFlow.scale` plays the role of gammadot, so its
+velocities are in scale * d and the stresslets it drives in eta * scale * d^3.  The paper's
+flow, the default everywhere, is ``SimpleShear()``: v = gammadot x e_y, lower wall at rest.
+
+Engines take a flow, never a literal: :meth:`PlaneFlow.strain` at the chain centre is the
+drive of the rigid solve, :meth:`PlaneFlow.velocity` and :meth:`PlaneFlow.vorticity` are
+added back in the lab frame, and :meth:`PlaneFlow.kernel_vector` carries the profile into
+the compiled table kernels (slots :data:`KERNEL_LAYOUT`).
+"""
+import math
+from abc import ABC, abstractmethod
+from dataclasses import dataclass
+
+import numpy as np
+
+KERNEL_LAYOUT = ("vy0", "vy1", "vy2", "vz0", "vz1", "vz2")
+"""The flow's slots in the compiled kernels: v_y = vy0 + vy1 x + vy2 x^2, v_z likewise."""
+
+
+def _height(x, name="x"):
+    x = np.asarray(x, dtype=float)
+    if not np.all(np.isfinite(x)):
+        raise ValueError(f"{name} must be finite heights (d), got {x!r}")
+    return x
+
+
+class PlaneFlow(ABC):
+    """An ambient flow v = (0, v_y(x), v_z(x)) between the walls, quadratic at most in x.
+
+    Subclasses define :meth:`coefficients`; everything else derives from it.  Flows add
+    (``a + b``) and scale (``2.0 * a``) linearly; the responses of a force- and torque-free
+    chain are linear in the flow, so the response to a sum is the sum of the responses.
+    """
+
+    @abstractmethod
+    def coefficients(self, h):
+        """(3, 3) profile coefficients C at wall separation h (d): v_i = sum_k C[i, k] x^k."""
+
+    def describe(self):
+        """JSON-able description (name and parameters), stored with tables and results."""
+        return {"flow": type(self).__name__}
+
+    # -- derived quantities -------------------------------------------------------------
+    def checked_coefficients(self, h):
+        """:meth:`coefficients` as a float (3, 3) array, checked: finite, no flow through the walls."""
+        c = np.asarray(self.coefficients(h), dtype=float)
+        if c.shape != (3, 3) or not np.all(np.isfinite(c)):
+            raise ValueError(f"flow: {self!r} must give finite (3, 3) profile coefficients at "
+                             f"h = {h!r}, got {c!r}")
+        if np.any(c[0] != 0.0):
+            raise ValueError(f"flow: {self!r} has a wall-normal velocity (C[0] != 0); a flow "
+                             "between the walls must be wall-parallel")
+        return c
+
+    def velocity(self, x, h):
+        """v at heights x (..., ) -> (..., 3), in scale * d."""
+        x = _height(x)
+        c = self.checked_coefficients(h)
+        return c[:, 0] + x[..., None] * c[:, 1] + (x * x)[..., None] * c[:, 2]
+
+    def gradient(self, x, h):
+        """G_ij = dv_i/dx_j (..., 3, 3), in scale."""
+        x = _height(x)
+        c = self.checked_coefficients(h)
+        g = np.zeros((*x.shape, 3, 3))
+        g[..., :, 0] = c[:, 1] + 2.0 * x[..., None] * c[:, 2]
+        return g
+
+    def strain(self, x, h):
+        """Rate of strain E = (G + G^T)/2 (..., 3, 3), in scale."""
+        g = self.gradient(x, h)
+        return 0.5 * (g + np.swapaxes(g, -1, -2))
+
+    def vorticity(self, x, h):
+        """Ambient angular velocity Omega_inf = curl(v)/2 = (0, -v_z'/2, v_y'/2) (..., 3), in scale."""
+        g = self.gradient(x, h)
+        out = np.zeros(g.shape[:-1])
+        out[..., 1] = -0.5 * g[..., 2, 0]
+        out[..., 2] = 0.5 * g[..., 1, 0]
+        return out
+
+    def hessian(self, x, h):
+        """d^2 v_i / dx_j dx_k (..., 3, 3, 3), in scale / d (only j = k = x is non-zero)."""
+        x = _height(x)
+        c = self.checked_coefficients(h)
+        out = np.zeros((*x.shape, 3, 3, 3))
+        out[..., :, 0, 0] = 2.0 * c[:, 2]
+        return out
+
+    def is_linear(self, h):
+        """True when the profile has no x^2 part (the rigid solve's uniform-strain drive is exact)."""
+        return not np.any(self.checked_coefficients(h)[:, 2] != 0.0)
+
+    def wall_velocities(self, h):
+        """(lower, upper) wall velocities (3,) each; upper is None without walls (h = inf)."""
+        lower = self.velocity(0.0, h)
+        return lower, (self.velocity(float(h), h) if math.isfinite(h) else None)
+
+    def scale(self, h):
+        """What gammadot means for this flow (1/time): the largest |dv/dx| at a wall (the wall
+        shear rate); subclasses with a natural rate (SimpleShear) return it."""
+        c = self.checked_coefficients(h)
+        lower = np.hypot(c[1, 1], c[2, 1])
+        if not math.isfinite(h):
+            return float(lower)
+        upper = np.hypot(c[1, 1] + 2 * h * c[1, 2], c[2, 1] + 2 * h * c[2, 2])
+        return float(max(lower, upper))
+
+    def parity(self, h):
+        """Parity of v(x) - v(H/2) under x -> H - x: -1 odd (shear), +1 even (Poiseuille,
+        uniform translation), 0 neither (a Couette-Poiseuille sum); None without walls."""
+        if not math.isfinite(h):
+            return None
+        c = self.checked_coefficients(h)
+        slope_mid = c[:, 1] + h * c[:, 2]
+        if not np.any(c[:, 2] != 0.0):
+            return -1 if np.any(slope_mid != 0.0) else 1
+        return 1 if not np.any(slope_mid != 0.0) else 0
+
+    def kernel_vector(self, h):
+        """The profile in the compiled kernels' slots :data:`KERNEL_LAYOUT` (6,)."""
+        c = self.checked_coefficients(h)
+        return np.array([c[1, 0], c[1, 1], c[1, 2], c[2, 0], c[2, 1], c[2, 2]])
+
+    def require_linear(self, h, what):
+        """Raise ValueError naming ``flow`` unless the flow is linear in x (``what`` needs it)."""
+        if not self.is_linear(h):
+            raise ValueError(f"flow: {what} handles flows linear in x (uniform strain over the "
+                             f"chain); {self!r} has a quadratic part")
+
+    def require_tabulated(self, h, what):
+        """Raise ValueError naming ``flow`` unless a table of the shear drive represents it:
+        linear in x, with its shear along the flow direction y (v_z uniform)."""
+        self.require_linear(h, what)
+        c = self.checked_coefficients(h)
+        if c[2, 1] != 0.0:
+            raise ValueError(f"flow: {what} holds the shear along y; {self!r} shears along z")
+
+    # -- algebra ------------------------------------------------------------------------
+    def __add__(self, other):
+        if not isinstance(other, PlaneFlow):
+            return NotImplemented
+        return FlowSum((self, other))
+
+    def __rmul__(self, factor):
+        if isinstance(factor, bool) or not isinstance(factor, (int, float)) \
+                or not math.isfinite(factor):
+            return NotImplemented
+        return ScaledFlow(float(factor), self)
+
+    __mul__ = __rmul__
+
+
+@dataclass(frozen=True)
+class SimpleShear(PlaneFlow):
+    """The paper's flow (Eq. 3): v = rate * x e_y, lower wall at rest, upper wall moving with
+    rate * H e_y.  ``rate`` is gammadot (its scale); the default 1 is the unit of time."""
+
+    rate: float = 1.0
+
+    def __post_init__(self):
+        r = self.rate
+        if isinstance(r, bool) or not isinstance(r, (int, float, np.floating)) or not math.isfinite(r):
+            raise ValueError(f"rate must be a finite number (gammadot), got {r!r}")
+
+    def coefficients(self, h):
+        return np.array([[0.0, 0.0, 0.0], [0.0, float(self.rate), 0.0], [0.0, 0.0, 0.0]])
+
+    def scale(self, h):
+        return abs(float(self.rate))
+
+    def describe(self):
+        return {"flow": "SimpleShear", "rate": float(self.rate)}
+
+
+@dataclass(frozen=True)
+class FlowSum(PlaneFlow):
+    """The sum of flows (their velocities add; so do the chain responses)."""
+
+    parts: tuple
+
+    def coefficients(self, h):
+        return sum(np.asarray(f.coefficients(h), dtype=float) for f in self.parts)
+
+    def describe(self):
+        return {"flow": "FlowSum", "parts": [f.describe() for f in self.parts]}
+
+
+@dataclass(frozen=True)
+class ScaledFlow(PlaneFlow):
+    """``factor`` times a flow."""
+
+    factor: float
+    flow: PlaneFlow
+
+    def coefficients(self, h):
+        return self.factor * np.asarray(self.flow.coefficients(h), dtype=float)
+
+    def describe(self):
+        return {"flow": "ScaledFlow", "factor": self.factor, "of": self.flow.describe()}
+
+
+DEFAULT = SimpleShear()
+"""The flow used when none is given: the paper's simple shear at unit rate."""
+
+UNIT_SHEAR = DEFAULT
+"""The unit shear drive a coefficient table holds (its strain is E_A = (e_x e_y + e_y e_x)/2)."""
+
+
+def check_flow(flow, name="flow"):
+    """``flow`` as a PlaneFlow (None -> DEFAULT), or ValueError naming the argument."""
+    if flow is None:
+        return DEFAULT
+    if not isinstance(flow, PlaneFlow):
+        raise ValueError(f"{name} must be a chainslit.flows flow (e.g. SimpleShear()), got "
+                         f"{type(flow).__name__}")
+    return flow
