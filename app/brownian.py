@@ -3,9 +3,10 @@
 For the (N, H) that have a mobility table (chainslit.tables.mobility_tables), one run of
 :func:`chainslit.brownian` from the equilibrium distribution: the transient ensemble means of
 S_xy, S1 and S2 (hydrodynamic, Brownian and total, over S_INF) with one standard error, the
-steady height and tilt distributions, and the steady values.  Runs go to a worker thread
-(the compiled kernel releases the GIL), report progress, can be cancelled, and are cached
-once per process by (N, H, Pe, size, seed).  Times in 1/gammadot (1/D_r0 at Pe = 0).
+steady height and tilt distributions, and the steady values.  Served, runs go to a niced
+worker process (chainslit.app.workers; called directly, to the calling process), report
+progress, can be cancelled, and are cached once per process by (N, H, Pe, size, seed).
+Times in 1/gammadot (1/D_r0 at Pe = 0).
 """
 import asyncio
 import functools
@@ -16,7 +17,7 @@ import pandas as pd
 import panel as pn
 import param
 
-from chainslit.app import data
+from chainslit.app import data, workers
 from chainslit.app.components import check_seed
 
 PE_CHOICES = (0.0, 0.3, 1.0, 3.0, 10.0, 30.0, 100.0)
@@ -61,8 +62,14 @@ def run(n, h, pe, size, seed, progress=None, cancel=None):
     with _LOCK:
         if key in _RUNS:
             return _RUNS[key]
-    res = chainslit.brownian(data.table(n, h), pe, size, default_t_max(n, h, pe, cap=T_CAP), seed=seed,
-                             progress=progress, cancel=cancel)
+    t_max = default_t_max(n, h, pe, cap=T_CAP)
+    if workers.active():     # the served app: a niced worker process
+        res = workers.call("chainslit.app.workers:brownian", str(data.table(n, h).path), pe,
+                           size, t_max, seed, progress=progress or (lambda d, t: None),
+                           cancel=cancel)
+    else:
+        res = chainslit.brownian(data.table(n, h), pe, size, t_max, seed=seed,
+                                 progress=progress, cancel=cancel)
     with _LOCK:
         _RUNS[key] = res
     return res
@@ -86,7 +93,7 @@ def distribution_frame(res):
 
 
 def transient_plot(frame, quantity, time_label):
-    label = {"Sxy": "⟨S_xy⟩/S_INF", "S1": "⟨S1⟩/S_INF", "S2": "⟨S2⟩/S_INF"}[quantity]
+    label = {"Sxy": "⟨S_xy⟩/S∞", "S1": "⟨S1⟩/S∞", "S2": "⟨S2⟩/S∞"}[quantity]
     layers = []
     for part, name, colour in PARTS:
         col = f"{part}_{quantity}"
@@ -96,8 +103,27 @@ def transient_plot(frame, quantity, time_label):
         layers.append(hv.Curve(frame, hv.Dimension("t", label=time_label),
                                hv.Dimension(col, label=label), label=name)
                       .opts(color=colour, line_width=1.2))
-    return hv.Overlay(layers).opts(width=420, height=260, show_grid=True,
-                                   legend_position="top_right", title=label)
+    return hv.Overlay(layers).opts(width=330, height=250, show_grid=True, show_legend=False,
+                                   title=label)
+
+
+def colour_key():
+    """The line colours of the transient plots, as HTML (a key above them, so that no
+    legend sits on the data)."""
+    return "  ".join(f'<span style="color:{colour}">━━</span> {name}'
+                     for _, name, colour in PARTS)
+
+
+def transient_layout(frame, time_label):
+    """⟨S_xy⟩, ⟨S1⟩, ⟨S2⟩ side by side, one toolbar."""
+    return hv.Layout([transient_plot(frame, q, time_label) for q in ("Sxy", "S1", "S2")]) \
+        .cols(3).opts(shared_axes=False)
+
+
+def distribution_layout(dist):
+    """The steady height and tilt distributions side by side, one toolbar."""
+    return hv.Layout([distribution_plot(dist, "height"), distribution_plot(dist, "tilt")]) \
+        .cols(2).opts(shared_axes=False)
 
 
 def distribution_plot(frame, which):
@@ -136,7 +162,8 @@ class BrownianView(param.Parameterized):
                                                disabled=True)
         self.run_button.on_click(lambda event: pn.state.execute(self._run))
         self.cancel_button.on_click(lambda event: self.cancel_event.set())
-        self.panes = [pn.pane.HoloViews(None, linked_axes=False) for _ in range(5)]
+        self.panes = [pn.pane.HoloViews(None, linked_axes=False) for _ in range(2)]
+        self.key = pn.pane.HTML("", margin=(0, 10))
         self.param.watch(self._stale, ["system", "pe", "chains", "seed"])
 
     def _seed_error(self):
@@ -183,12 +210,16 @@ class BrownianView(param.Parameterized):
         loop = asyncio.get_running_loop()
         fut = loop.run_in_executor(None, functools.partial(run, *key, progress=report,
                                                            cancel=self.cancel_event))
+        started = loop.time()
         try:
             while not fut.done():
                 frac = counter["done"] / counter["total"]
                 self.progress.value = int(1000 * frac)
+                # chains finish in batches of 64 per core: the share moves once a batch is
+                # done, the seconds always
                 self.status.object = (f"running N = {n}, H = {h:g}, Pe = {key[2]:g}: "
-                                      f"{100 * frac:.0f} %")
+                                      f"{100 * frac:.0f} % of the chains done, "
+                                      f"{loop.time() - started:.0f} s")
                 await asyncio.wait([fut], timeout=0.2)
             res = fut.result()
         except Cancelled:
@@ -205,10 +236,9 @@ class BrownianView(param.Parameterized):
         frame = transient_frame(res)
         dist = distribution_frame(res)
         with pn.io.hold():
-            for pane, q in zip(self.panes[:3], ("Sxy", "S1", "S2"), strict=False):
-                pane.object = transient_plot(frame, q, unit)
-            self.panes[3].object = distribution_plot(dist, "height")
-            self.panes[4].object = distribution_plot(dist, "tilt")
+            self.key.object = colour_key() + "  (bands: ± one standard error)"
+            self.panes[0].object = transient_layout(frame, unit)
+            self.panes[1].object = distribution_layout(dist)
             rows = "\n".join(f"| {q} | {res.steady[f'hydro.{q}'][0]:+.4f} | "
                              f"{res.steady[f'brownian.{q}'][0]:+.4f} | "
                              f"{res.steady[f'total.{q}'][0]:+.4f} ± "
@@ -223,7 +253,7 @@ class BrownianView(param.Parameterized):
                     if t_max < 5 * tau_t else "")
             self.summary.object = (
                 f"**N = {key[0]}, H = {key[1]:g}, Pe = {key[2]:g}**, {key[3]} chains, seed "
-                f"{key[4]}  \nsteady (t ≥ {info['t_steady']:.4g}), per chain over S_INF:\n\n"
+                f"{key[4]}  \nsteady (t ≥ {info['t_steady']:.4g}), per chain over S∞:\n\n"
                 f"| | hydro | Brownian | total |\n|---|---|---|---|\n{rows}\n\n"
                 f"dt = {info['dt']:.3g}, {info['steps']} steps, "
                 f"{info['steps_per_second'] / 1e6:.2f} M steps/s; rejected wall steps "
@@ -280,6 +310,5 @@ class BrownianView(param.Parameterized):
             "Hydrodynamic stress: the chains' stresslet in the flow; Brownian: the mean "
             "stresslet of the thermal forces. Pe = 0: no shear, time in 1/D_r⁰.",
             width=760)
-        return pn.Row(controls, pn.Column(guide, pn.Row(*self.panes[:2]),
-                                          pn.Row(self.panes[2]), pn.Row(*self.panes[3:])))
+        return pn.Row(controls, pn.Column(guide, self.key, *self.panes))
 

@@ -117,9 +117,9 @@ class Build:
     """One table build in a child process: ``state`` is ``running``, ``done``, ``failed``
     or ``cancelled``; :meth:`fraction` and :meth:`describe` report progress."""
 
-    def __init__(self, n, h, stage, estimate):
+    def __init__(self, n, h, stage):
         self.n, self.h, self.stage = int(n), float(h), stage
-        self.estimate = float(estimate)
+        self.estimate = None     # s; timed beside the build (:meth:`_estimate`)
         self.path = store_of(n, h, stage)
         self.started = time.perf_counter()
         self.finished = None
@@ -130,6 +130,22 @@ class Build:
                                                         str(stage_dir(stage))), daemon=True)
         self.process.start()
         threading.Thread(target=self._wait, daemon=True).start()
+        threading.Thread(target=self._estimate, daemon=True).start()
+
+    def _estimate(self):
+        """Time the build's calls (:func:`estimate_seconds`) off the event loop: served, on
+        the quick worker process, so that a first call's compile never stops the server."""
+        from chainslit.app import workers
+
+        try:
+            if workers.active():
+                est = workers.call("chainslit.app.builds:estimate_seconds", self.n, self.h,
+                                   self.stage, pool="quick")
+            else:
+                est = estimate_seconds(self.n, self.h, self.stage)
+        except Exception:    # an estimate is only for the progress line
+            return
+        self.estimate = float(est)
 
     def _wait(self):
         self.process.join()
@@ -170,11 +186,13 @@ class Build:
         return min(done, total), total
 
     def fraction(self):
-        """Share of the work done, 0..1 (the error measurement counts as the last 10 %)."""
+        """Share of the work done, 0..1 (the error measurement counts as the last 10 %): the
+        tiles written, or the time so far over the estimate where that is further on."""
         if self.state == "done":
             return 1.0
         done, total = self.tiles()
-        return 0.9 * done / total
+        timed = 0.0 if not self.estimate else min(0.95, self.seconds() / self.estimate)
+        return 0.9 * max(done / total, timed)   # a coarse build may be one tile: time it
 
     def describe(self):
         """One line: what is built, how far, how long."""
@@ -186,10 +204,12 @@ class Build:
         if self.state == "cancelled":
             return f"cancelled the build of the {what}"
         done, total = self.tiles()
-        phase = (f"{done} of {total} tiles" if done < total else
+        phase = ("computing its one tile" if total == 1 and done == 0 else
+                 f"{done} of {total} tiles" if done < total else
                  "measuring its interpolation error")
-        return (f"building the {what}: {phase}, {self.seconds():.0f} s of about "
-                f"{self.estimate:.0f} s")
+        about = ("timing the calls for an estimate" if self.estimate is None else
+                 f"about {self.estimate:.0f} s")
+        return f"building the {what}: {phase}, {self.seconds():.0f} s of {about}"
 
 
 def start(n, h, stage="coarse"):
@@ -204,13 +224,8 @@ def start(n, h, stage="coarse"):
         old = _BUILDS.get(key)
         if old is not None and old.state in ("running", "done"):
             return old
-    est = estimate_seconds(n, h, stage)
-    with _LOCK:
-        old = _BUILDS.get(key)
-        if old is not None and old.state in ("running", "done"):
-            return old
         Path(stage_dir(stage)).mkdir(parents=True, exist_ok=True)
-        _BUILDS[key] = build = Build(n, h, stage, est)
+        _BUILDS[key] = build = Build(n, h, stage)
     return build
 
 

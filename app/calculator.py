@@ -5,11 +5,11 @@ and S1 = S_yy − S_xx, S2 = S_xx − S_zz of a force- and torque-free chain at 
 orientation p (paper Eqs. 3–5), from the direct engine (``chainslit.chain_response``), with
 the call's cost timed here and the model's error measured by ``chainslit bench`` in the
 benchmark scene nearest to the configuration.  Velocities in gammadot d, Ω in gammadot,
-stresslets over S_INF.  The call runs in a worker thread.
+stresslets over S_INF.  Served, the call runs in the quick worker process
+(chainslit.app.workers), so a slow model never stops the server.
 """
 import asyncio
 import math
-import time
 
 import numpy as np
 import pandas as pd
@@ -17,7 +17,7 @@ import panel as pn
 import param
 
 from chainslit import flows
-from chainslit.app import data
+from chainslit.app import data, workers
 from chainslit.app.components import batched, download_button
 
 MODELS = ("free", "superposition", "slit-fts", "slit-multipole")
@@ -67,7 +67,6 @@ def response_frame(n, h, x, theta_deg, phi_deg, model, order=None):
     Raises ValueError naming the argument for a configuration that overlaps a wall or a
     bad model option.
     """
-    import chainslit
     from chainslit.chain.geometry import S_INF, orientation
 
     p = orientation(math.radians(theta_deg), math.radians(phi_deg))
@@ -76,19 +75,22 @@ def response_frame(n, h, x, theta_deg, phi_deg, model, order=None):
         raise ValueError(f"x: the chain's centre must lie in [{lo:.4g}, {hi:.4g}] d at this "
                          f"orientation (it would overlap a wall), got {x:g}")
     options = {"L": int(order)} if model == "slit-multipole" else {}
-    start = time.perf_counter()
     flow = flows.DEFAULT
-    res = chainslit.chain_response(int(n), float(h), float(x), p, model=model, flow=flow, **options)
-    seconds = time.perf_counter() - start
-    u, w, s = np.asarray(res.U), np.asarray(res.Omega), np.asarray(res.S) / S_INF
+    args = (int(n), float(h), float(x), tuple(float(c) for c in p), model, options)
+    if workers.active():     # the served app: the quick worker process
+        u, w, s, seconds = workers.call("chainslit.app.workers:chain_response", *args,
+                                        pool="quick")
+    else:
+        u, w, s, seconds = workers.chain_response(*args)
+    s = s / S_INF
     rows = [(f"U_{c}", u[i], "γ̇d") for i, c in enumerate("xyz")]
     u_rel = u - flow.velocity(float(x), float(h))
     rows += [(f"U'_{c}", u_rel[i], "γ̇d") for i, c in enumerate("xyz")]
     rows += [(f"Ω_{c}", w[i], "γ̇") for i, c in enumerate("xyz")]
-    rows += [(f"S_{a}{b}", s[i, j], "S_INF") for i, a in enumerate("xyz")
+    rows += [(f"S_{a}{b}", s[i, j], "S∞") for i, a in enumerate("xyz")
              for j, b in enumerate("xyz") if j >= i]
-    rows += [("S1 = S_yy − S_xx", s[1, 1] - s[0, 0], "S_INF"),
-             ("S2 = S_xx − S_zz", s[0, 0] - s[2, 2], "S_INF")]
+    rows += [("S1 = S_yy − S_xx", s[1, 1] - s[0, 0], "S∞"),
+             ("S2 = S_xx − S_zz", s[0, 0] - s[2, 2], "S∞")]
     frame = pd.DataFrame(rows, columns=["quantity", "value", "unit"])
     return frame, seconds
 

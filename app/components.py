@@ -2,7 +2,7 @@
 
 * :func:`batched` runs a view method as one document update;
 * :func:`download_button` offers a plotted frame as CSV;
-* :class:`LivePanes` updates HoloViews panes in place;
+* :class:`LivePanes` updates a grid of HoloViews figures in place (one toolbar);
 * :class:`EnsembleRunner` computes start-up ensembles in a worker thread with a progress
   bar and a Cancel button, and stops when its session closes;
 * :class:`AsyncRefresh` coalesces refresh requests;
@@ -87,27 +87,32 @@ def check_seed(value):
 
 
 class LivePanes:
-    """HoloViews panes showing DynamicMaps fed by one Pipe: new data updates them in place.
+    """A grid of HoloViews DynamicMaps fed by one Pipe, in one pane with one toolbar: new
+    data updates the figures in place.
 
     Rebuilding Bokeh figures costs about a second per view; sending data to existing ones
-    a tenth of that.  ``show(payload, makers, key)`` builds one DynamicMap per pane
-    (``maker(payload)`` draws it; ``overlay`` is laid over each) the first time and
-    whenever ``key`` changes, else sends ``payload``.
+    a tenth of that.  ``show(payload, makers, key)`` builds one DynamicMap per figure
+    (``maker(payload)`` draws it; ``overlay`` is laid over each), laid out ``cols`` to a row,
+    the first time and whenever ``key`` changes, else sends ``payload``.
     """
 
-    def __init__(self, count):
-        self.panes = [pn.pane.HoloViews(None, linked_axes=False) for _ in range(count)]
+    def __init__(self, count, cols=3):
+        self.count, self.cols = int(count), int(cols)
+        self.pane = pn.pane.HoloViews(None, linked_axes=False)
         self.pipe = self.key = None
 
     def show(self, payload, makers, key=None, overlay=None):
-        """Draw ``payload`` with one maker per pane (see the class docstring)."""
+        """Draw ``payload`` with one maker per figure (see the class docstring)."""
         if self.pipe is not None and key == self.key:
             self.pipe.send(payload)
             return
         self.key, self.pipe = key, hv.streams.Pipe(data=payload)
-        for pane, make in zip(self.panes, makers, strict=False):
+        maps = []
+        for make in list(makers)[:self.count]:
             dmap = hv.DynamicMap(lambda data, make=make: make(data), streams=[self.pipe])
-            pane.object = dmap if overlay is None else dmap * overlay
+            maps.append(dmap if overlay is None else dmap * overlay)
+        self.pane.object = hv.Layout(maps).cols(self.cols).opts(shared_axes=False,
+                                                                merge_tools=True)
 
 
 class EnsembleRunner:

@@ -196,7 +196,7 @@ def stored_functions(tab):
 def function_label(name):
     """Axis label of a stored function with its unit (stresslets over S_INF)."""
     if name.startswith("s"):
-        return f"{name} / S_INF"
+        return f"{name} / S∞"
     if name.startswith("u"):
         return f"{name}  [γ̇d]"
     if name.startswith("w"):
@@ -459,14 +459,14 @@ QUANTITIES = {
     "Ω_x": ("Ω_x  [γ̇]", lambda x, p, ev: ev.Omega[:, 0]),
     "Ω_y": ("Ω_y  [γ̇]", lambda x, p, ev: ev.Omega[:, 1]),
     "Ω_z": ("Ω_z  [γ̇]", lambda x, p, ev: ev.Omega[:, 2]),
-    "S_xx": ("S_xx / S_INF", lambda x, p, ev: ev.S[:, 0, 0] / S_INF),
-    "S_xy": ("S_xy / S_INF", lambda x, p, ev: ev.S[:, 0, 1] / S_INF),
-    "S_xz": ("S_xz / S_INF", lambda x, p, ev: ev.S[:, 0, 2] / S_INF),
-    "S_yy": ("S_yy / S_INF", lambda x, p, ev: ev.S[:, 1, 1] / S_INF),
-    "S_yz": ("S_yz / S_INF", lambda x, p, ev: ev.S[:, 1, 2] / S_INF),
-    "S1": ("S1 / S_INF = (S_yy − S_xx) / S_INF",
+    "S_xx": ("S_xx / S∞", lambda x, p, ev: ev.S[:, 0, 0] / S_INF),
+    "S_xy": ("S_xy / S∞", lambda x, p, ev: ev.S[:, 0, 1] / S_INF),
+    "S_xz": ("S_xz / S∞", lambda x, p, ev: ev.S[:, 0, 2] / S_INF),
+    "S_yy": ("S_yy / S∞", lambda x, p, ev: ev.S[:, 1, 1] / S_INF),
+    "S_yz": ("S_yz / S∞", lambda x, p, ev: ev.S[:, 1, 2] / S_INF),
+    "S1": ("S1 / S∞ = (S_yy − S_xx) / S∞",
            lambda x, p, ev: (ev.S[:, 1, 1] - ev.S[:, 0, 0]) / S_INF),
-    "S2": ("S2 / S_INF = (S_xx − S_zz) / S_INF",
+    "S2": ("S2 / S∞ = (S_xx − S_zz) / S∞",
            lambda x, p, ev: (ev.S[:, 0, 0] - ev.S[:, 2, 2]) / S_INF),
     "gap": ("chain gap ε  [d]", lambda x, p, ev: ev.gap),
 }

@@ -44,7 +44,7 @@ class PeriodDistribution(SeedMixin, AsyncRefresh):
     chosen = param.ListSelector(default=[], objects=[], label="systems (tables that exist)")
     size = param.Selector(objects=list(data.ENSEMBLE_SIZES), default=2000,
                           label="trajectories per system")
-    relative = param.Boolean(False, label="histogram log10 γ̇(T − T_∞)")
+    relative = param.Boolean(False, label="histogram log10 γ̇(T − T∞)")
 
     def __init__(self, systems, **params):
         super().__init__(**params)
@@ -78,8 +78,11 @@ class PeriodDistribution(SeedMixin, AsyncRefresh):
         self.frame = data.period_frame({k[:2]: r for k, r in results.items()},
                                        relative=self.relative)
         self.plot.object = plots.period_plot(self.frame, relative=self.relative)
-        counts = ", ".join(f"{data.system_label(*k[:2])}: {r.kept} closed orbits"
-                           for k, r in results.items())
+        counts = ", ".join(f"{data.system_label(*k[:2])}: {r.kept} closed orbits of "
+                           f"{k[2]} started" for k, r in results.items())
+        if counts:    # every count explained where it is shown
+            counts += (" (the histogram counts the orbits that close; the others run into a "
+                       "wall or do not close within the run and are left out)")
         if not self.runner.cancelled:
             self.runner.status.object = counts or "choose at least one system"
 
@@ -106,8 +109,8 @@ class StressDecay(SeedMixin, AsyncRefresh, SystemView):
         self.runner = EnsembleRunner()
         self.result = None
         self.summary = pn.pane.Markdown("", width=330)
-        self._live = LivePanes(9)
-        self.plot = pn.Column(*[pn.Row(*self._live.panes[i:i + 3]) for i in (0, 3, 6)])
+        self._live = LivePanes(9, cols=3)
+        self.plot = pn.Column(self._live.pane)
         self.param.watch(self.request, ["n", "h", "size", "seed_text"])
         self.request()
 
@@ -156,9 +159,10 @@ class StressDecay(SeedMixin, AsyncRefresh, SystemView):
         self.summary.object = (
             f"**{data.system_label(*key[:2])}**, seed {key[3]}  \n"
             f"**kept** {res.kept} of {key[2]} (excluded: {excl})  \n"
-            f"**⟨S_xy⟩/S_INF at t = 0**: {res.sxy_t0[0]:.4f} ± {res.sxy_t0[1]:.4f}  \n"
+            f"**⟨S_xy⟩/S∞ at t = 0**: {res.sxy_t0[0]:.4f} ± {res.sxy_t0[1]:.4f}  \n"
             f"**long time**: {res.sxy_long[0]:.4f} ± {res.sxy_long[1]:.4f}  \n"
-            f"**S1, S2 oscillation amplitudes /S_INF**: {res.s1_amplitude:.4f}, "
+            f"**⟨S1⟩, ⟨S2⟩ oscillation amplitudes / S∞** (max − min over the first two "
+            f"median periods, as the paper's Fig. 19): {res.s1_amplitude:.4f}, "
             f"{res.s2_amplitude:.4f}  \n**median period** γ̇T = {median:.4g}  \n"
             f"{data.table_label(data.table(*key[:2]))}")
 
@@ -317,7 +321,7 @@ class ConfinementSummary(SeedMixin, AsyncRefresh):
             pn.widgets.Button.from_param(self.param.run_sweep, width=150,
                                          color="primary"),
             self.count, *self.runner.widgets(),
-            pn.pane.Markdown("Normalised by N ⟨S_sphere^H⟩, the mean stresslet of N free "
+            pn.pane.Markdown("Normalised by N ⟨S_sphere⟩, the mean stresslet of N free "
                              "spheres in the same slit (paper Eqs. 20–22). A sweep builds "
                              "the coarse tables it lacks first, in parallel.", width=320),
             download_button(lambda: self.frame, "confinement.csv"), width=340)

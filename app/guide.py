@@ -24,9 +24,10 @@ GUIDE = """\
   S_xz and S_yz (paper Fig. 13) vanish in the mean by the reflection symmetry z → −z, so
   they are not plotted.
 - **Confinement summary** (Figs. 18–19): ⟨S_xy⟩ at t = 0 and at long times, and the first
-  N1/N2 oscillation amplitudes, over N ⟨S_sphere^H⟩ (N free spheres in the same slit),
-  against H/(N d). Either every table that exists, or a **sweep** of slits you choose; a
-  sweep builds the coarse tables it lacks first.
+  N1/N2 oscillation amplitudes (max − min, as the paper defines them), over N ⟨S_sphere⟩
+  (⟨S_sphere⟩: the mean stresslet of a free sphere in the same slit), against H/(N d).
+  Either every table that exists, or a **sweep** of slits you choose; a sweep builds the
+  coarse tables it lacks first.
 - **Table explorer**: the tabulated coefficients — any response over (θ, φ) at a height
   (grey: the chain would overlap a wall), and each stored body-frame function over the
   height (or log gap) and the tilt cosine c = p_x.
@@ -47,5 +48,5 @@ default-resolution table follows in the background and replaces it.
 
 ### Units
 Lengths in sphere diameters d, time as γ̇t, velocities in γ̇d, Ω in γ̇, stresslets over
-S_INF = 5π/12 ηγ̇d³ (the free sphere's).
+S∞ = 5π/12 ηγ̇d³ (the free sphere's).
 """

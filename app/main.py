@@ -24,7 +24,7 @@ INTRO = """\
 ## chainslit: rigid sphere chains in shear between two walls
 Chains of N touching spheres of diameter d between walls at x = 0 and x = H; the upper
 wall moves with γ̇H along the flow y, z is the vorticity axis. Units: lengths in d, time as
-γ̇t, velocities in γ̇d, stresslets over S_INF = 5π/12 ηγ̇d³ (the free sphere);
+γ̇t, velocities in γ̇d, stresslets over S∞ = 5π/12 ηγ̇d³ (the free sphere);
 S1 = S_yy − S_xx, S2 = S_xx − S_zz. Any N = 1–8 and H/d > 1: a missing table is built on
 request. Tables that exist ({count}): {systems}. The **Guide** tab explains every view."""
 
@@ -117,6 +117,24 @@ def quiet_closed_sockets():
     loop.set_exception_handler(handler)
 
 
+def say(text):
+    """One line of the server's start-up report (standard error, unbuffered)."""
+    import sys
+
+    print(text, file=sys.stderr, flush=True)
+
+
+def warm_first_view(tolerance=None):
+    """Build the first view of a session once, outside any session, so that the first
+    visitor does not wait for the orbit kernels to load and the first orbit to be drawn."""
+    from chainslit.app import data
+
+    systems = data.systems()
+    create_app(tolerance)
+    if systems:
+        view_makers(systems)[0]().panel()
+
+
 def serve(port=DEFAULT_PORT, address=DEFAULT_ADDRESS, origins=(), show=False, tolerance=None):
     """Serve :func:`create_app` until interrupted (``pn.serve``).
 
@@ -130,16 +148,26 @@ def serve(port=DEFAULT_PORT, address=DEFAULT_ADDRESS, origins=(), show=False, to
     """
     import signal
     import sys
+    import time
 
     import panel as pn
 
     from chainslit.app import builds, data, workers
 
     pn.config.nthreads = None  # callbacks stay on the event loop, in order (docs/dashboard.md)
-    create_app(tolerance)  # warm every cache the first view uses (tables, orbit stepper)
+    started = time.perf_counter()
+    say("chainslit serve: finding the tables ...")
     systems = data.systems()
-    if systems:              # ensembles go to niced worker processes, warmed in the background
+    say(f"  {len(systems)} tables ({time.perf_counter() - started:.1f} s); loading the orbit "
+        "kernels and drawing the first view once (the first start on a machine compiles "
+        "them, about a minute; later starts read them from the cache) ...")
+    warm_first_view(tolerance)
+    if systems:              # heavy work goes to niced worker processes, warmed meanwhile
+        say(f"  ready ({time.perf_counter() - started:.1f} s); starting "
+            f"{sum(workers.POOLS.values())} worker processes in the background (ensembles, "
+            "Brownian runs, calculator calls) ...")
         workers.warm(data.table(*systems[0]).path)
+    say(f"  serving on http://{address}:{port}/ (Ctrl-C stops it)")
     quiet_closed_sockets()
     signal.signal(signal.SIGTERM, lambda signum, frame: sys.exit(0))  # run the finally below
     hosts = {f"{address}:{port}", f"localhost:{port}", f"127.0.0.1:{port}", *origins}

@@ -27,9 +27,9 @@ _ORBIT_PANELS = (
     ("p", "p components", False),
     ("gap", "chain gap ε  [d]  (log scale)", True),
     ("x", "centre height x  [d]  (drift)", False),
-    ("Sxy", "S_xy / S_INF", False),
-    ("S1", "S1 / S_INF", False),
-    ("S2", "S2 / S_INF", False),
+    ("Sxy", "S_xy / S∞", False),
+    ("S1", "S1 / S∞", False),
+    ("S2", "S2 / S∞", False),
 )
 """Panels of the orbit explorer (:class:`chainslit.app.orbitplots.OrbitFigures`): frame column,
 axis label, log scale."""
@@ -62,7 +62,7 @@ def period_plot(frame, relative=False):
     hv.Overlay of one curve per system (and the free Jeffery periods T_inf as
     dashed lines when ``relative`` is False).
     """
-    xlabel = "log10(γ̇(T − T_∞))" if relative else "γ̇T  (p returns to itself)"
+    xlabel = "log10(γ̇(T − T∞))" if relative else "γ̇T  (p returns to itself)"
     xdim = hv.Dimension("T", label=xlabel)
     ydim = hv.Dimension("p", label="p(T) / p_max")
     items = []
@@ -82,13 +82,13 @@ def period_plot(frame, relative=False):
         opts["xlim"] = (lo - 0.05 * (hi - lo), hi + 0.05 * (hi - lo))
     return hv.Overlay(items).opts(width=2 * WIDTH, height=int(1.4 * HEIGHT), show_grid=True,
                                   legend_position="top_right",
-                                  title="period distribution (dashed: free-space T_∞)", **opts)
+                                  title="period distribution (dashed: free-space T∞)", **opts)
 
 
 STRESS_ROWS = (
-    ("Sxy", "⟨S_xy⟩ / S_INF"),
-    ("S1", "⟨S1⟩ / S_INF  (N1)"),
-    ("S2", "⟨S2⟩ / S_INF  (N2)"),
+    ("Sxy", "⟨S_xy⟩ / S∞"),
+    ("S1", "⟨S1⟩ / S∞  (N1)"),
+    ("S2", "⟨S2⟩ / S∞  (N2)"),
 )
 """Rows of the start-up stress grid (:func:`stress_panel`): frame column and axis label
 (S1 = S_yy - S_xx, S2 = S_xx - S_zz)."""
@@ -134,8 +134,22 @@ def stress_panel(frame, row, column, median_period, title=""):
                                                           framewise=True)
     curve = hv.Curve(sub, tdim, ydim).opts(color="black", line_width=1, framewise=True)
     head = (f"{title}: {wname}" if column == 0 and title else wname) if row == 0 else ""
+    # explicit limits from the band: in a grid of DynamicMaps (one pane, one toolbar) an
+    # overlay's framewise ranges do not follow new data (HoloViews 1.23.2, Panel 1.9.4)
     return (band * curve).opts(width=WIDTH, height=HEIGHT, show_grid=True, title=head,
-                               framewise=True)
+                               framewise=True, **_limits(sub, col))
+
+
+def _limits(sub, col, pad=0.05):
+    """xlim and ylim of the mean +- one standard error of ``sub`` (padded), or none."""
+    t = sub["t"].to_numpy(dtype=float)
+    y, e = sub[col].to_numpy(dtype=float), sub[f"{col}_se"].to_numpy(dtype=float)
+    lo, hi = np.nanmin(y - e, initial=np.inf), np.nanmax(y + e, initial=-np.inf)
+    if t.size < 2 or not (np.isfinite(lo) and np.isfinite(hi)):
+        return {}
+    span = max(hi - lo, 1e-12 * max(abs(hi), 1.0))
+    return {"xlim": (float(t.min()), float(t.max())),
+            "ylim": (float(lo - pad * span), float(hi + pad * span))}
 
 
 def confinement_plot(frame):
@@ -158,15 +172,15 @@ def confinement_plot(frame):
     for i, (n, grp) in enumerate(frame.sort_values("H_over_N").groupby("N")):
         color = COLORS[i % len(COLORS)]
         for key, col, dash in (("short", "eq20_short", "solid"), ("short", "eq20_long", "dashed")):
-            ydim = hv.Dimension(col, label="⟨S_xy⟩ / (N ⟨S_sphere^H⟩)")
+            ydim = hv.Dimension(col, label="⟨S_xy⟩ / (N ⟨S_sphere⟩)")
             lab = f"N={n} {'t=0' if col == 'eq20_short' else 'long time'}"
             panels[key].append(hv.Curve(grp, xdim, ydim, label=lab).opts(
                 color=color, line_dash=dash))
             panels[key].append(hv.Scatter(grp, xdim, ydim, label=lab).opts(
                 color=color, size=6, fill_alpha=1.0 if dash == "solid" else 0.0))
             panels[key].append(hv.ErrorBars(grp, xdim, [ydim, f"{col}_se"]).opts(color=color))
-        for key, col, label in (("N1", "N1_amplitude", "N1 amplitude / (N ⟨S_sphere^H⟩)"),
-                                ("N2", "N2_amplitude", "N2 amplitude / (N ⟨S_sphere^H⟩)")):
+        for key, col, label in (("N1", "N1_amplitude", "N1 amplitude / (N ⟨S_sphere⟩)"),
+                                ("N2", "N2_amplitude", "N2 amplitude / (N ⟨S_sphere⟩)")):
             ydim = hv.Dimension(col, label=label)
             panels[key].append(hv.Curve(grp, xdim, ydim, label=f"N={n}").opts(color=color))
             panels[key].append(hv.Scatter(grp, xdim, ydim, label=f"N={n}").opts(color=color,

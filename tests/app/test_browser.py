@@ -12,11 +12,7 @@ import os
 import pathlib
 import re
 import shutil
-import socket
-import subprocess
-import sys
 import time
-import urllib.request
 
 import numpy as np
 import pandas as pd
@@ -25,8 +21,8 @@ import pytest
 pytest.importorskip("panel")
 pytest.importorskip("playwright.sync_api", reason="playwright is not installed")
 
-CHROMIUM_ARGS = ["--no-sandbox", "--disable-gpu", "--disable-background-networking",
-                 "--disable-component-update", "--disable-sync", "--no-first-run"]
+from chainslit.app import probe
+from chainslit.app.probe import CHROMIUM_ARGS, FIGURES_JS, drawn
 
 
 def _without_bokeh_close_race(text):
@@ -37,12 +33,6 @@ def _without_bokeh_close_race(text):
     return "".join(b for b in blocks if not ("notify_connection_lost" in b
                                              and "assert self._session is not None" in b
                                              and "chainslit" not in b))
-
-
-def _free_port():
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
 
 
 @pytest.fixture(scope="module")
@@ -56,35 +46,12 @@ def served(tmp_path_factory):
     bench.write_text("scene,model,ms_per_call,max_error_vs_reference\n"
                      "N=2 H=4 centre,free,0.1,0.5\nN=2 H=4 centre,superposition,0.4,0.05\n"
                      "N=2 H=4 centre,slit-fts,5.0,1e-9\n")
-    port = _free_port()
-    env = dict(os.environ, CHAINSLIT_BENCH_CSV=str(bench), OPENBLAS_NUM_THREADS="1",
-               OMP_NUM_THREADS="1", CHAINSLIT_TABLES=str(tmp / "tables"))
-    log = open(tmp / "server.log", "w")  # noqa: SIM115 (open across the yield; closed in finally)
-    start = time.perf_counter()
-    proc = subprocess.Popen([sys.executable, "-m", "chainslit", "serve", "--port", str(port),
-                             "--tolerance", "1e-4"],
-                            cwd=tmp, env=env, stdout=log, stderr=subprocess.STDOUT)
-    url = f"http://127.0.0.1:{port}/"
+    env = dict(os.environ, CHAINSLIT_BENCH_CSV=str(bench))
     try:
-        while True:
-            try:
-                with urllib.request.urlopen(url, timeout=5) as resp:
-                    if resp.status == 200:
-                        break
-            except OSError:
-                pass
-            if proc.poll() is not None or time.perf_counter() - start > 30:
-                pytest.fail(f"the server did not start: {(tmp / 'server.log').read_text()}")
-            time.sleep(0.2)
-        yield url, time.perf_counter() - start, proc, tmp / "server.log"
-    finally:
-        proc.terminate()
-        try:
-            proc.wait(timeout=10)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            proc.wait()
-        log.close()
+        with probe.served(tmp, ("--tolerance", "1e-4"), env=env, timeout=30.0) as out:
+            yield out
+    except probe.ServerFailed as exc:
+        pytest.fail(str(exc))
 
 
 def _set_h(page, value):
@@ -123,62 +90,21 @@ def _show_tab(page, title, ready_text, timeout=60000):
     page.locator("canvas:visible").first.wait_for(timeout=timeout)
 
 
-FIGURES_JS = r"""() => {
-  // Every Bokeh plot shown on the page (on the active tab): its plot area (the frame, from
-  // Bokeh's own layout) and what is drawn inside it, read back from its canvases.
-  const ink = (r, g, b) => Math.max(r, g, b) - Math.min(r, g, b) > 40 || Math.max(r, g, b) < 170;
-  const kept = (r, g, b) => b - r > 60 && g - r > 30 && r < 200;    // blue: a kept orbit
-  const out = [];
-  for (const view of Bokeh.index.all_views()) {
-    if (view.frame == null || view.canvas_view == null || !view.el.isConnected ||
-        !view.el.checkVisibility({visibilityProperty: true}))
-      continue;              // not a plot, or not shown (hidden tabs have visibility: hidden)
-    const frame = view.frame.bbox;
-    const axis = (view.model.left || [])[0];
-    const fig = {title: view.model.title ? view.model.title.text : "",
-                 ylabel: axis ? String(axis.axis_label) : "",
-                 width: frame.width, height: frame.height, ink: 0, columns: 0, kept: 0};
-    out.push(fig);
-    if (!(frame.width > 0 && frame.height > 0))
-      continue;
-    const canvas = view.canvas_view.compose().canvas;           // all layers of the plot
-    const scale = canvas.width / view.canvas_view.bbox.width;   // device pixels per CSS px
-    // inside the frame, less 1 px at each edge (its outline)
-    const x0 = Math.ceil((frame.left + 1) * scale), y0 = Math.ceil((frame.top + 1) * scale);
-    const w = Math.floor((frame.width - 2) * scale), h = Math.floor((frame.height - 2) * scale);
-    if (w <= 0 || h <= 0)
-      continue;
-    const px = canvas.getContext("2d").getImageData(x0, y0, w, h).data;
-    const columns = new Set();
-    for (let i = 0; i < px.length; i += 4) {
-      if (px[i + 3] == 0 || !ink(px[i], px[i + 1], px[i + 2]))
-        continue;                            // background, grid lines, light fills
-      fig.ink += 1;
-      columns.add((i / 4) % w);
-      if (kept(px[i], px[i + 1], px[i + 2]))
-        fig.kept += 1;
-    }
-    fig.columns = columns.size / scale;
-  }
-  return out;
-}"""
 
 
-def _drawn(fig):
-    """A plot area with data in it: more than the dashed time marker of the orbit plots (a
-    vertical line, at most 3 px columns wide)."""
-    return fig["width"] > 0 and fig["height"] > 0 and fig["columns"] >= 5 and fig["ink"] >= 20
 
-
-def _check_figures(page, shots, name, count=1, kept_in=(), seconds=20.0):
+def _check_figures(page, shots, name, count=1, kept_in=(), seconds=20.0, filled=False):
     """Assert that every Bokeh figure on the shown tab (at least ``count`` of them) has a
     non-empty plot area (Bokeh's layout frame) and data drawn in it (non-background canvas
     pixels inside the frame), and that the figures whose y label starts with one of
-    ``kept_in`` draw a kept orbit (blue); waits up to ``seconds`` for the drawing.  Writes a
+    ``kept_in`` draw a kept orbit (blue), and with ``filled`` that each figure's drawing
+    spans its axes (probe.fills: axes that did not follow new data leave a sliver); waits
+    up to ``seconds`` for the drawing.  Writes a
     screenshot of the page as ``name``.png to every folder in ``shots``."""
     def ok(figs):
         blue = {f["ylabel"] for f in figs if f["kept"] > 20}
-        return (len(figs) >= count and all(_drawn(f) for f in figs) and
+        good = probe.fills if filled else drawn
+        return (len(figs) >= count and all(good(f) for f in figs) and
                 all(any(b.startswith(k) for b in blue) for k in kept_in))
 
     end = time.perf_counter() + seconds
@@ -191,9 +117,9 @@ def _check_figures(page, shots, name, count=1, kept_in=(), seconds=20.0):
     for folder in shots:
         (folder / f"{name}.png").write_bytes(png)
     table = [(f["ylabel"] or f["title"], round(f["width"]), round(f["height"]), f["ink"],
-              round(f["columns"]), f["kept"]) for f in figs]
+              round(f["columns"]), round(f["rows"]), f["kept"]) for f in figs]
     assert ok(figs), (f"{name}: {len(figs)} figures (at least {count} expected, kept orbit in "
-                      f"{kept_in}); (y label, plot area w, h, ink px, ink columns, blue px): "
+                      f"{kept_in}); (y label, plot area w, h, ink px, ink columns, ink rows, blue px): "
                       f"{table}")
 
 
@@ -298,13 +224,13 @@ def test_dashboard_in_browser(served, tmp_path, shots):
             _show_tab(page, "Period distribution", "closed orbits")
             _check_figures(page, shots, "2-period-distribution")
             _show_tab(page, "Stress decay", "kept")
-            _check_figures(page, shots, "3-stress-decay", count=9)
+            _check_figures(page, shots, "3-stress-decay", count=9, filled=True)
             stress = page.get_by_text(re.compile(r"kept \d+ of \d+")).filter(visible=True).first
             before = stress.inner_text()
             _set_h(page, "7")
             expect(stress).to_contain_text("H/d=7", timeout=30000)
             assert stress.inner_text() != before
-            _check_figures(page, shots, "3b-stress-decay-after-input", count=9)
+            _check_figures(page, shots, "3b-stress-decay-after-input", count=9, filled=True)
             _show_tab(page, "Confinement summary", re.compile(r"[1-9]\d* of \d+ systems computed"))
             # its figures are checked when it is shown again below: while its sweep runs, each
             # update keeps the browser busy for seconds (10-50 s for the check and screenshot)

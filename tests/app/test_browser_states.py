@@ -8,26 +8,17 @@ Bokeh's widgets send and what its figures show.  Loopback only; every wait is bo
 """
 import os
 import re
-import socket
-import subprocess
-import sys
 import time
-import urllib.request
 
 import pytest
 
 pytest.importorskip("panel")
 pytest.importorskip("playwright.sync_api", reason="playwright is not installed")
 
+from chainslit.app import probe
+from chainslit.app.probe import CHROMIUM_ARGS
+
 CHROMIUM = "/usr/bin/chromium"
-CHROMIUM_ARGS = ["--no-sandbox", "--disable-gpu", "--disable-background-networking",
-                 "--disable-component-update", "--disable-sync", "--no-first-run"]
-
-
-def _free_port():
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
 
 
 @pytest.fixture(scope="module")
@@ -36,36 +27,11 @@ def served(tmp_path_factory):
     to a temporary directory (none is built here)."""
     if not os.access(CHROMIUM, os.X_OK):
         pytest.skip(f"Debian's chromium is not at {CHROMIUM} (apt-get install -y chromium)")
-    tmp = tmp_path_factory.mktemp("serve")
-    port = _free_port()
-    env = dict(os.environ, OPENBLAS_NUM_THREADS="1", OMP_NUM_THREADS="1",
-               CHAINSLIT_TABLES=str(tmp / "tables"))
-    log = open(tmp / "server.log", "w")  # noqa: SIM115 (open across the yield; closed in finally)
-    start = time.perf_counter()
-    proc = subprocess.Popen([sys.executable, "-m", "chainslit", "serve", "--port", str(port),
-                             "--address", "127.0.0.1"],
-                            cwd=tmp, env=env, stdout=log, stderr=subprocess.STDOUT)
-    url = f"http://127.0.0.1:{port}/"
     try:
-        while True:
-            try:
-                with urllib.request.urlopen(url, timeout=5) as resp:
-                    if resp.status == 200:
-                        break
-            except OSError:
-                pass
-            if proc.poll() is not None or time.perf_counter() - start > 60:
-                pytest.fail(f"the server did not start: {(tmp / 'server.log').read_text()}")
-            time.sleep(0.2)
-        yield url, tmp / "server.log"
-    finally:
-        proc.terminate()
-        try:
-            proc.wait(timeout=10)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            proc.wait()
-        log.close()
+        with probe.served(tmp_path_factory.mktemp("serve")) as (url, _, _, log):
+            yield url, log
+    except probe.ServerFailed as exc:
+        pytest.fail(str(exc))
 
 
 def _page(p, url):

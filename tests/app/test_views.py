@@ -200,6 +200,45 @@ def test_worker_ensembles_match_and_cancel(shipped):
     assert not workers.active()
 
 
+def test_worker_jobs_match_the_calling_process(shipped):
+    """Served, Brownian runs, calculator calls and build timings go to the worker pools: the
+    same numbers as in the calling process, and a cancelled Brownian run raises there."""
+    import threading
+
+    from chainslit.app import brownian as bview
+    from chainslit.app import workers
+    from chainslit.dynamics.ensembles import Cancelled
+
+    local = calculator.response_frame(2, 4.0, 2.0, 50.0, 30.0, "slit-fts")[0]
+    found = bview.brownian_systems()
+    try:
+        workers.start()
+        served = calculator.response_frame(2, 4.0, 2.0, 50.0, 30.0, "slit-fts")[0]
+        np.testing.assert_array_equal(served["value"], local["value"])
+        assert workers.call("chainslit.app.builds:estimate_seconds", 2, 4.37, "coarse",
+                            pool="quick") > 0
+        with pytest.raises(ValueError, match="pool"):
+            workers.call("chainslit.app.builds:estimate_seconds", 2, 4.0, "coarse",
+                         pool="fast")
+        if found:
+            n, h = found[0]
+            path = str(data.table(n, h).path)
+            ticks = []
+            got = workers.call("chainslit.app.workers:brownian", path, 10.0, 64, 20.0, 3,
+                               progress=lambda d, t: ticks.append((d, t)))
+            ref = chainslit.brownian(data.table(n, h), 10.0, 64, 20.0, seed=3)
+            np.testing.assert_array_equal(got.mean["total"]["Sxy"], ref.mean["total"]["Sxy"])
+            assert ticks
+            stop = threading.Event()
+            stop.set()
+            with pytest.raises(Cancelled):
+                workers.call("chainslit.app.workers:brownian", path, 10.0, 2000, 500.0, 3,
+                             cancel=stop)
+    finally:
+        workers.stop()
+    assert not workers.active()
+
+
 def test_sweep_builds_missing_tables_in_parallel(shipped, tmp_path, monkeypatch):
     import asyncio
 
@@ -210,4 +249,7 @@ def test_sweep_builds_missing_tables_in_parallel(shipped, tmp_path, monkeypatch)
     assert asyncio.run(view._tables())
     assert all(data.find_table(*s) is not None for s in view.chains)
     first, second = sorted(view.builds, key=lambda b: b.started)
+    deadline = time.perf_counter() + 30.0         # the processes exit just after the stores
+    while None in (first.finished, second.finished) and time.perf_counter() < deadline:
+        time.sleep(0.05)
     assert second.started < first.finished        # they ran at the same time
