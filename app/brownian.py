@@ -213,7 +213,7 @@ class BrownianView(param.Parameterized):
         started = loop.time()
         try:
             while not fut.done():
-                frac = counter["done"] / counter["total"]
+                frac = min(1.0, counter["done"] / max(counter["total"], 1))
                 self.progress.value = int(1000 * frac)
                 # chains finish in batches of 64 per core: the share moves once a batch is
                 # done, the seconds always

@@ -176,7 +176,8 @@ class EnsembleRunner:
                 label = (f"{data.system_label(key[0], key[1])}, {key[2]} trajectories, "
                          f"seed {key[3]}")
                 while not fut.done():
-                    frac = (i + counter["done"] / counter["total"]) / len(missing)
+                    share = min(1.0, counter["done"] / max(counter["total"], 1))
+                    frac = (i + share) / len(missing)
                     if not self.closed:
                         self.progress.value = int(1000 * frac)
                         self.status.object = (f"computing {label} ({i + 1} of {len(missing)}):"

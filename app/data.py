@@ -155,6 +155,19 @@ def find_table(n, h):
     return tab
 
 
+def preload_tables():
+    """Open the table of every system that has one (:func:`find_table`), so that a view over
+    many systems (the confinement summary: 32) never opens them on the event loop.  The
+    served app runs this in a background thread at start; returns the count opened."""
+    count = 0
+    for n, h in systems():
+        try:
+            count += find_table(n, h) is not None
+        except (ValueError, OSError):    # a damaged store: the view that needs it says so
+            continue
+    return count
+
+
 def table(n, h):
     """The table of (n, h) the views use (:func:`find_table`); TableNotFoundError if none."""
     from chainslit.tables.table import TableNotFoundError
@@ -418,7 +431,7 @@ def summary_row(n, h, res):
     with _LOCK:
         if key in _SUMMARIES:
             return _SUMMARIES[key]
-    c = confinement_summary(res)
+    c = confinement_summary(res, sphere_mean=res.info.get("sphere_mean"))
     row = {"N": int(n), "H": float(h), "H_over_N": float(h) / int(n), "kept": res.kept,
            "sphere_mean": c["sphere_mean"], "Sxy_t0": res.sxy_t0[0],
            "Sxy_long": res.sxy_long[0], "eq20_short": c["short"][0],

@@ -22,6 +22,7 @@ from chainslit.app.components import (
     check_seed,
     download_button,
 )
+from chainslit.app.confinementplots import ConfinementFigures
 
 
 class SeedMixin(param.Parameterized):
@@ -224,7 +225,8 @@ class ConfinementSummary(SeedMixin, AsyncRefresh):
         self.runner = EnsembleRunner()
         self.builds = []
         self.frame = None
-        self.plot = pn.pane.HoloViews(None, linked_axes=False)
+        self.figures = ConfinementFigures()
+        self.plot = pn.Column(pn.pane.Bokeh(self.figures.root))
         self.count = pn.pane.Markdown("", width=320)
         self._shown = False
         self.param.watch(self._changed, ["size", "seed_text", "mode"])
@@ -268,7 +270,7 @@ class ConfinementSummary(SeedMixin, AsyncRefresh):
             return
         self.plot.visible = True
         self.frame = data.confinement_frame(self.size, seed, chains=self.chains)
-        self.plot.object = plots.confinement_plot(self.frame)
+        self.figures.update(self.frame, list(self.chains))    # sends data only
         self.count.object = (f"{len(self.frame)} of {len(self.chains)} systems computed "
                              f"({self.size} trajectories, seed {seed})")
 

@@ -97,6 +97,28 @@ def create_app(tolerance=None):
     return pn.Column(header, control.panel(), tabs, sizing_mode="stretch_width")
 
 
+LAG_REPORT_S = 0.25
+"""With CHAINSLIT_LOOP_LAG set, the server logs every stall of its event loop longer than
+this (s): the time nobody's request could be answered (scripts/dashboard_load.py)."""
+
+
+def watch_loop_lag(period=0.05):
+    """Log (standard error) each time the event loop runs a timer more than
+    :data:`LAG_REPORT_S` late: ``loop lag <s> s at <monotonic s>``."""
+    import asyncio
+    import time
+
+    loop = asyncio.get_event_loop()
+
+    def tick(expected):
+        now = time.monotonic()
+        if now - expected > LAG_REPORT_S:
+            say(f"loop lag {now - expected:.2f} s at {now:.2f}")
+        loop.call_later(period, tick, time.monotonic() + period)
+
+    loop.call_later(period, tick, time.monotonic() + period)
+
+
 def quiet_closed_sockets():
     """Drop the "Task exception was never retrieved" tracebacks of updates queued for a
     browser that has gone (WebSocketClosedError): its session is discarded a few seconds
@@ -146,8 +168,10 @@ def serve(port=DEFAULT_PORT, address=DEFAULT_ADDRESS, origins=(), show=False, to
     show : bool, open a browser tab.
     tolerance : float, optional, initial value of the tolerance control (None: off).
     """
+    import os
     import signal
     import sys
+    import threading
     import time
 
     import panel as pn
@@ -162,13 +186,17 @@ def serve(port=DEFAULT_PORT, address=DEFAULT_ADDRESS, origins=(), show=False, to
         "kernels and drawing the first view once (the first start on a machine compiles "
         "them, about a minute; later starts read them from the cache) ...")
     warm_first_view(tolerance)
+    threading.Thread(target=data.preload_tables, daemon=True).start()
     if systems:              # heavy work goes to niced worker processes, warmed meanwhile
         say(f"  ready ({time.perf_counter() - started:.1f} s); starting "
             f"{sum(workers.POOLS.values())} worker processes in the background (ensembles, "
             "Brownian runs, calculator calls) ...")
         workers.warm(data.table(*systems[0]).path)
+    say("  opening every table in the background (the views over many systems use them)")
     say(f"  serving on http://{address}:{port}/ (Ctrl-C stops it)")
     quiet_closed_sockets()
+    if os.environ.get("CHAINSLIT_LOOP_LAG"):
+        watch_loop_lag()
     signal.signal(signal.SIGTERM, lambda signum, frame: sys.exit(0))  # run the finally below
     hosts = {f"{address}:{port}", f"localhost:{port}", f"127.0.0.1:{port}", *origins}
 

@@ -3,8 +3,8 @@
 No function here reads files, keeps state or touches widgets, so each can be
 tested alone.  Axis labels carry units and the paper's normalisations: time
 as gammadot t, lengths in sphere diameters d, stresslets over S_INF = 5 pi/12
-eta gammadot d^3 (paper Eqs. 18–19) and, in the confinement summary, over
-N <S_sphere^H> (Eqs. 20–22).
+eta gammadot d^3 (paper Eqs. 18–19).  The confinement summary's figures are plain Bokeh
+(chainslit.app.confinementplots).
 """
 import math
 
@@ -150,56 +150,6 @@ def _limits(sub, col, pad=0.05):
     span = max(hi - lo, 1e-12 * max(abs(hi), 1.0))
     return {"xlim": (float(t.min()), float(t.max())),
             "ylim": (float(lo - pad * span), float(hi + pad * span))}
-
-
-def confinement_plot(frame):
-    """Confinement summary against H/(N d) (paper Figs. 18–19).
-
-    Left: <S_xy>/(N <S_sphere^H>) at t = 0 (filled) and at long times
-    (open, dashed), with standard errors; middle and right: amplitudes of the
-    initial <S1> and <S2> oscillations over N <S_sphere^H>.
-
-    Parameters
-    ----------
-    frame : DataFrame of :func:`chainslit.app.data.confinement_frame`.
-
-    Returns
-    -------
-    hv.Layout of three overlays, one colour per N.
-    """
-    xdim = hv.Dimension("H_over_N", label="H / (N d)  (log scale)")
-    panels = {"short": [], "N1": [], "N2": []}
-    for i, (n, grp) in enumerate(frame.sort_values("H_over_N").groupby("N")):
-        color = COLORS[i % len(COLORS)]
-        for key, col, dash in (("short", "eq20_short", "solid"), ("short", "eq20_long", "dashed")):
-            ydim = hv.Dimension(col, label="⟨S_xy⟩ / (N ⟨S_sphere⟩)")
-            lab = f"N={n} {'t=0' if col == 'eq20_short' else 'long time'}"
-            panels[key].append(hv.Curve(grp, xdim, ydim, label=lab).opts(
-                color=color, line_dash=dash))
-            panels[key].append(hv.Scatter(grp, xdim, ydim, label=lab).opts(
-                color=color, size=6, fill_alpha=1.0 if dash == "solid" else 0.0))
-            panels[key].append(hv.ErrorBars(grp, xdim, [ydim, f"{col}_se"]).opts(color=color))
-        for key, col, label in (("N1", "N1_amplitude", "N1 amplitude / (N ⟨S_sphere⟩)"),
-                                ("N2", "N2_amplitude", "N2 amplitude / (N ⟨S_sphere⟩)")):
-            ydim = hv.Dimension(col, label=label)
-            panels[key].append(hv.Curve(grp, xdim, ydim, label=f"N={n}").opts(color=color))
-            panels[key].append(hv.Scatter(grp, xdim, ydim, label=f"N={n}").opts(color=color,
-                                                                                size=6))
-    titles = {"short": "Fig. 18: stress, t = 0 and long time", "N1": "Fig. 19: N1 oscillation",
-              "N2": "Fig. 19: N2 oscillation"}
-    out = []
-    for key, items in panels.items():
-        empty = not items
-        if empty:
-            items = [hv.Curve([(1.0, 0.0), (10.0, 0.0)], xdim, "value").opts(alpha=0.0)]
-        wide = key == "short"
-        ticks = (log_ticks(float(frame["H_over_N"].min()), float(frame["H_over_N"].max()))
-                 if len(frame) else list(LOG_TICKS))
-        out.append(hv.Overlay(items).opts(
-            width=int((2.0 if wide else 1.3) * WIDTH), height=int(1.3 * HEIGHT), logx=True,
-            padding=0.08, show_grid=True, title=titles[key], xticks=_with_ends(ticks, frame),
-            legend_position="right" if wide else "top_right", show_legend=wide))
-    return hv.Layout(out).cols(1 if len(out) == 1 else 2).opts(shared_axes=False)
 
 
 def _with_ends(ticks, frame):

@@ -63,7 +63,7 @@ def _job(target, args, kwargs, shared, cancel):
     fn = getattr(importlib.import_module(module), name)
     if shared is not None:
         def report(done, total):
-            shared["done"], shared["total"] = done, total
+            shared["progress"] = (done, total)    # one item: read whole, never half-updated
 
         kwargs = {**kwargs, "progress": report, "cancel": cancel}
     return fn(*args, **kwargs)
@@ -105,7 +105,7 @@ def call(target, *args, pool="long", progress=None, cancel=None, **kwargs):
     shared = stop = None
     if watched:
         manager = _STATE["manager"]
-        shared, stop = manager.dict(done=0, total=1), manager.Event()
+        shared, stop = manager.dict(progress=(0, 1)), manager.Event()
     fut = pools[pool].submit(_job, target, args, kwargs, shared, stop)
     while True:
         try:
@@ -114,12 +114,12 @@ def call(target, *args, pool="long", progress=None, cancel=None, **kwargs):
             pass
         else:
             if progress is not None:      # the worker's last report
-                progress(shared["done"], shared["total"])
+                progress(*shared["progress"])
             return result
         if cancel is not None and cancel.is_set() and not stop.is_set():
             stop.set()
         if progress is not None:
-            progress(shared["done"], shared["total"])
+            progress(*shared["progress"])
 
 
 def run(path, size, t_max, seed, n_times, progress=None, cancel=None):
@@ -134,8 +134,20 @@ def ensemble(path, size, t_max, seed, n_times, progress=None, cancel=None):
     from chainslit.dynamics.ensembles import startup
     from chainslit.tables.table import Table
 
-    return startup(Table(path), size, t_max, seed, n_times=n_times, progress=progress,
-                   cancel=cancel)
+    res = startup(Table(path), size, t_max, seed, n_times=n_times, progress=progress,
+                  cancel=cancel)
+    res.info["sphere_mean"] = sphere_mean(res.info["h"])    # for the confinement summary
+    return res
+
+
+def sphere_mean(h):
+    """<S_sphere^H>/S_INF of slit-fts at H (the confinement summary's normalisation, paper
+    Eqs. 20–22), computed beside each ensemble so that the server never does."""
+    import math
+
+    from chainslit.chain.sphere_results import mean_stresslet
+
+    return 1.0 if math.isinf(h) else mean_stresslet(h, "slit-fts")
 
 
 def brownian(path, pe, size, t_max, seed, progress=None, cancel=None):

@@ -15,7 +15,9 @@ Measured, in seconds, against the dashboard's targets:
   and under load;
 * ``tab first open``: a tab's first click to its content shown (its figures drawn, or its
   text for the tabs without one) on an idle server;
-* ``static file``: the longest wait for the static file, idle and under load.
+* ``static file``: the longest wait for the static file, idle and under load;
+
+and, from the server's own log (``CHAINSLIT_LOOP_LAG``), every stall of its event loop.
 
 Usage::
 
@@ -218,6 +220,12 @@ def measure(url, steps):
     return results, notes
 
 
+def chainslit_lag():
+    from chainslit.app.main import LAG_REPORT_S
+
+    return LAG_REPORT_S
+
+
 def report(results, notes, meta):
     rows, missed = [], []
     for name, target in TARGETS.items():
@@ -254,8 +262,14 @@ def main(argv=None):
         return 2
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    with tempfile.TemporaryDirectory() as tmp, probe.served(tmp) as (url, started, _, _):
+    env = dict(os.environ, CHAINSLIT_LOOP_LAG="1")    # the server logs its loop's stalls
+    with tempfile.TemporaryDirectory() as tmp, \
+            probe.served(tmp, env=env) as (url, started, _, log):
         results, notes = measure(url, args.steps)
+        lags = [float(m.group(1)) for m in re.finditer(r"loop lag ([\d.]+) s", log.read_text())]
+    notes.append(f"server event-loop stalls over {chainslit_lag()} s during the whole run: "
+                 f"{len(lags)}, longest {max(lags, default=0.0):.2f} s, over 0.5 s: "
+                 f"{sum(lag > 0.5 for lag in lags)}")
     meta = {"date": time.strftime("%Y-%m-%d"), "server_start_s": started,
             "machine": f"{platform.machine()}, {os.cpu_count()} cores, "
                        f"{platform.python_implementation()} {platform.python_version()}",

@@ -454,12 +454,19 @@ def startup(source, trajectories: int, t_max: float, seed: int = 0, *, n_times: 
         period_hist=(PERIOD_BINS, totals.period_counts), eps_hist=(EPS_BINS, totals.eps_counts))
 
 
-def confinement_summary(result, model="slit-fts"):
-    """Eqs. 20–22: short- and long-time <S_xy>/(N <S_sphere^H>) with <S_sphere^H> of ``model``."""
+def confinement_summary(result, model="slit-fts", sphere_mean=None):
+    """Eqs. 20–22: short- and long-time <S_xy>/(N <S_sphere^H>) with <S_sphere^H> of ``model``.
+
+    ``sphere_mean``: <S_sphere^H>/S_INF of ``model`` at the result's H when already known
+    (chainslit.chain.sphere_results.mean_stresslet; computed here otherwise).
+    """
     from chainslit.chain.sphere_results import mean_stresslet
 
     n, h = result.info["n"], result.info["h"]
-    sphere = 1.0 if math.isinf(h) else mean_stresslet(h, model)
+    if sphere_mean is not None:
+        sphere = float(sphere_mean)
+    else:
+        sphere = 1.0 if math.isinf(h) else mean_stresslet(h, model)
     scale = n * sphere
     return {"sphere_mean": sphere,
             "short": (result.sxy_t0[0] / scale, result.sxy_t0[1] / scale),

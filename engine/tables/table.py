@@ -405,6 +405,30 @@ def damaged_stores(path=None):
     return _scan(path)[1]
 
 
+_SCANNED = {}
+"""Store path -> (identity of its zarr.json, attrs): :func:`_scan` reads a store's metadata
+again only when that file changed (every write of the attributes replaces it)."""
+
+
+def _store_attrs(p):
+    """:func:`chainslit.tables.store.read_attrs` of ``p``, remembered while its zarr.json
+    keeps its inode, size and modification time (a table lookup scans every store, and a
+    view may look up dozens of systems at once)."""
+    try:
+        st = (p / "zarr.json").stat()
+    except OSError:
+        return tablestore.read_attrs(p)      # raises FileNotFoundError naming the store
+    ident = (st.st_ino, st.st_size, st.st_mtime_ns)
+    hit = _SCANNED.get(p)
+    if hit is not None and hit[0] == ident:
+        return dict(hit[1])
+    attrs = tablestore.read_attrs(p)
+    if len(_SCANNED) > 4096:
+        _SCANNED.clear()
+    _SCANNED[p] = (ident, dict(attrs))
+    return attrs
+
+
 def _scan(path=None):
     """(tables as :func:`available_tables`, damaged stores as :func:`damaged_stores`)."""
     out, seen, damaged = [], set(), []
@@ -415,7 +439,7 @@ def _scan(path=None):
             if p.name in seen:
                 continue
             try:
-                attrs = tablestore.read_attrs(p)
+                attrs = _store_attrs(p)
             except tablestore.CorruptTableError as exc:
                 damaged.append((p, exc))
                 seen.add(p.name)

@@ -3,12 +3,14 @@ shipped tables (the browser runs are in test_browser.py)."""
 import math
 
 import numpy as np
+import pandas as pd
 import pytest
 
 pytest.importorskip("panel")
 hv = pytest.importorskip("holoviews")
 
 from chainslit.app import data, ensembles, orbit, plots, tolerance  # noqa: E402
+from chainslit.app.confinementplots import ConfinementFigures  # noqa: E402
 from chainslit.cli.main import main as cli_main  # noqa: E402
 from chainslit.measure import lookup  # noqa: E402
 
@@ -109,10 +111,10 @@ def test_ensemble_plots_and_progress(system):
     summary = data.confinement_frame(24, seed=3)
     if n >= 2:
         assert (summary["N"] == n).any()
-    conf = plots.confinement_plot(summary)
-    assert isinstance(conf, hv.Layout)
+    figs = ConfinementFigures()
+    figs.update(summary, data.confinement_systems())
+    assert len(figs.sources[0]["marks"].data["x"]) == 2 * len(summary)   # t = 0 and long
     _rendered(layout)
-    _rendered(conf)
 
 
 def test_ensemble_progress_and_cancel(system):
@@ -261,3 +263,32 @@ def test_brownian_view_frames_and_plots():
     assert view.system in found
     view._show((n, h, 10.0, 64, 0), res)
     assert "total" in view.summary.object and "rejected wall steps" in view.summary.object
+
+
+def test_confinement_figures_follow_the_data_one_colour_per_n():
+    """The confinement view sends each finished group of systems to the figures it already
+    has (chainslit.app.confinementplots): markers, lines and error bars per N, one colour
+    per N, the x axis over every system of the summary and the y range over the data."""
+    cols = ["N", "H", "H_over_N", "kept", "sphere_mean", "Sxy_t0", "Sxy_long", "eq20_short",
+            "eq20_short_se", "eq20_long", "eq20_long_se", "N1_amplitude", "N2_amplitude"]
+    chains = [(2, 4.0), (2, 8.0), (3, 6.0)]
+
+    def frame(rows):
+        return pd.DataFrame([dict.fromkeys(cols, 0.0) | {
+            "N": n, "H": h, "H_over_N": h / n, "eq20_short": v, "eq20_long": v / 2,
+            "eq20_short_se": 0.1, "N1_amplitude": v, "N2_amplitude": v} for n, h, v in rows],
+            columns=cols)
+
+    figs = ConfinementFigures()
+    figs.update(frame([(2, 4.0, 1.0)]), chains)
+    short, n1, _ = figs.figures
+    assert (short.x_range.start, short.x_range.end) == pytest.approx((2.0 / 1.15, 4.0 * 1.15))
+    assert short.y_range.start < 0.5 and short.y_range.end > 1.0 + 0.1   # t = 0 bar shown
+    figs.update(frame([(2, 4.0, 1.0), (2, 8.0, 100.0), (3, 6.0, 50.0)]), chains)
+    assert n1.y_range.end > 100.0 > 1.0 < short.y_range.end     # followed the new rows
+    src = figs.sources[0]
+    assert len(src["solid"].data["xs"]) == 2 and len(src["dashed"].data["xs"]) == 2  # per N
+    colours = dict(zip(src["marks"].data["label"], src["marks"].data["color"], strict=True))
+    assert colours["N=2 t = 0"] == colours["N=2 long time"] != colours["N=3 t = 0"]
+    assert sorted(set(src["marks"].data["fill"])) == [0.0, 1.0]  # long time: open markers
+    assert len(src["bars"].data["x0"]) == 6              # one error bar per point of Fig. 18
