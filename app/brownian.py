@@ -18,7 +18,7 @@ import panel as pn
 import param
 
 from chainslit.app import data, workers
-from chainslit.app.components import check_seed
+from chainslit.app.components import PROGRESS_POLL_S, check_seed, show_progress
 
 PE_CHOICES = (0.0, 0.3, 1.0, 3.0, 10.0, 30.0, 100.0)
 SIZES = (250, 1000, 2000)
@@ -214,13 +214,13 @@ class BrownianView(param.Parameterized):
         try:
             while not fut.done():
                 frac = min(1.0, counter["done"] / max(counter["total"], 1))
-                self.progress.value = int(1000 * frac)
                 # chains finish in batches of 64 per core: the share moves once a batch is
                 # done, the seconds always
-                self.status.object = (f"running N = {n}, H = {h:g}, Pe = {key[2]:g}: "
-                                      f"{100 * frac:.0f} % of the chains done, "
-                                      f"{loop.time() - started:.0f} s")
-                await asyncio.wait([fut], timeout=0.2)
+                show_progress(self.progress, self.status, int(1000 * frac),
+                              f"running N = {n}, H = {h:g}, Pe = {key[2]:g}: "
+                              f"{100 * frac:.0f} % of the chains done, "
+                              f"{loop.time() - started:.0f} s")
+                await asyncio.wait([fut], timeout=PROGRESS_POLL_S)
             res = fut.result()
         except Cancelled:
             self.status.object = "cancelled (the plots show the previous run, if any)"

@@ -113,6 +113,55 @@ def _child(n, h, stage, out):
                 command=f"chainslit dashboard: build_table({n}, {h}, resolution={stage!r})")
 
 
+_ESTIMATES = {}
+"""(n, h, stage) -> seconds, or a list of callbacks while it is being measured."""
+
+
+def measured_estimate(n, h, stage):
+    """:func:`estimate_seconds`, measured off the event loop: served, on the quick worker
+    process (chainslit.app.workers), so that a first call's compile never stops the server.
+    Blocks the calling thread; None when the measurement failed."""
+    from chainslit.app import workers
+
+    try:
+        if workers.active():
+            return float(workers.call("chainslit.app.builds:estimate_seconds", int(n),
+                                      float(h), stage, pool="quick"))
+        return float(estimate_seconds(n, h, stage))
+    except Exception:        # an estimate is only for a message
+        return None
+
+
+def known_estimate(n, h, stage, then=None):
+    """The estimate of a build if it is known, else None, and it is measured in a background
+    thread (:func:`measured_estimate`); ``then()`` is called from that thread once it is
+    known (a view passes a function that shows it)."""
+    key = (int(n), float(h), stage)
+    with _LOCK:
+        got = _ESTIMATES.get(key)
+        if isinstance(got, float):
+            return got
+        first = got is None
+        if first:
+            _ESTIMATES[key] = got = []
+        if then is not None:
+            got.append(then)
+    if first:
+        def measure():
+            est = measured_estimate(*key)
+            with _LOCK:
+                waiting = _ESTIMATES.get(key, [])
+                if est is None:
+                    _ESTIMATES.pop(key, None)
+                else:
+                    _ESTIMATES[key] = est
+            for fn in waiting if isinstance(waiting, list) else ():
+                fn()
+
+        threading.Thread(target=measure, daemon=True).start()
+    return None
+
+
 class Build:
     """One table build in a child process: ``state`` is ``running``, ``done``, ``failed``
     or ``cancelled``; :meth:`fraction` and :meth:`describe` report progress."""
@@ -133,19 +182,10 @@ class Build:
         threading.Thread(target=self._estimate, daemon=True).start()
 
     def _estimate(self):
-        """Time the build's calls (:func:`estimate_seconds`) off the event loop: served, on
-        the quick worker process, so that a first call's compile never stops the server."""
-        from chainslit.app import workers
-
-        try:
-            if workers.active():
-                est = workers.call("chainslit.app.builds:estimate_seconds", self.n, self.h,
-                                   self.stage, pool="quick")
-            else:
-                est = estimate_seconds(self.n, self.h, self.stage)
-        except Exception:    # an estimate is only for the progress line
-            return
-        self.estimate = float(est)
+        """Time the build's calls off the event loop (:func:`measured_estimate`)."""
+        est = measured_estimate(self.n, self.h, self.stage)
+        if est is not None:
+            self.estimate = est
 
     def _wait(self):
         self.process.join()

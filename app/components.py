@@ -115,6 +115,20 @@ class LivePanes:
                                                                 merge_tools=True)
 
 
+PROGRESS_POLL_S = 0.25
+"""Seconds between looks at a running job's progress."""
+
+
+def show_progress(bar, line, value, text):
+    """Set a progress bar's value and its status line, each only when it changed: every
+    change is a document patch sent to the browser (a Markdown pane re-renders), and a
+    status rewritten every poll cost the server about 10 % of a core per run."""
+    if bar.value != value:
+        bar.value = value
+    if line.object != text:
+        line.object = text
+
+
 class EnsembleRunner:
     """Computes start-up ensembles in a worker thread, one after another, with progress.
 
@@ -179,10 +193,10 @@ class EnsembleRunner:
                     share = min(1.0, counter["done"] / max(counter["total"], 1))
                     frac = (i + share) / len(missing)
                     if not self.closed:
-                        self.progress.value = int(1000 * frac)
-                        self.status.object = (f"computing {label} ({i + 1} of {len(missing)}):"
-                                              f" {100 * frac:.0f} %")
-                    await asyncio.wait([fut], timeout=0.15)
+                        show_progress(self.progress, self.status, int(1000 * frac),
+                                      f"computing {label} ({i + 1} of {len(missing)}): "
+                                      f"{100 * frac:.0f} %")
+                    await asyncio.wait([fut], timeout=PROGRESS_POLL_S)
                 try:
                     self.seconds[key] = fut.result()[1]
                 except Cancelled:
@@ -353,11 +367,14 @@ class SystemView(param.Parameterized):
                 self.table_note.object = f"No table yet: {build.describe()}."
                 self.build_button.visible = False
             else:
-                seconds = builds.estimate_seconds(self.n, self.h, "coarse")
+                seconds = builds.known_estimate(self.n, self.h, "coarse",
+                                                then=self._later(self.show_table_state))
+                took = ("timing its calls for an estimate" if seconds is None else
+                        f"about {seconds:.0f} s on this server")
                 last = f" ({build.describe()})" if build is not None else ""
                 self.table_note.object = (
                     f"**No table for {data.system_label(self.n, self.h)}**{last}. Build a "
-                    f"coarse slit-fts table (about {seconds:.0f} s on this server), used as "
+                    f"coarse slit-fts table ({took}), used as "
                     "soon as it is complete; the default-resolution table then follows in "
                     "the background.")
                 self.build_button.visible = True
@@ -373,6 +390,20 @@ class SystemView(param.Parameterized):
             note += f"  \n*{build.describe()}; the views switch to it when it is done.*"
         self.table_note.object = note
         return True
+
+    @staticmethod
+    def _later(fn):
+        """``fn`` to be run on this session's event loop when called from another thread
+        (its document's next tick), or at once outside a server."""
+        doc = pn.state.curdoc
+
+        def call():
+            if doc is not None and doc.session_context is not None:
+                doc.add_next_tick_callback(fn)
+            else:
+                fn()
+
+        return call
 
     def _build(self, *events):
         if self.system_error:

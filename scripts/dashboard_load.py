@@ -57,10 +57,13 @@ TARGETS = {
 ORBIT_FIGURES = 10
 """Bokeh figures of the orbit explorer: the chain's two views and eight time series."""
 TABS = {"Period distribution": (1, "closed orbits"), "Stress decay": (9, "kept"),
-        "Confinement summary": (3, "systems computed"), "Table explorer": (2, "Download (x, c) CSV"),
-        "Speed–accuracy": (1, "rows"), "Calculator": (0, "Choose a configuration"),
-        "Brownian chains": (0, "Choose a system and Pe"), "Guide": (0, "What each tab shows")}
-"""Tab -> (figures it draws when shown, a text it shows when ready)."""
+        "Table explorer": (2, "Download (x, c) CSV"), "Speed–accuracy": (1, "rows"),
+        "Calculator": (0, "Choose a configuration"),
+        "Brownian chains": (0, "Choose a system and Pe"), "Guide": (0, "What each tab shows"),
+        "Confinement summary": (3, "systems computed")}
+"""Tab -> (figures it draws when shown, a text it shows when ready), in the order opened:
+the confinement summary last, since showing it starts 32 ensembles (the machine is not idle
+after it)."""
 POLL = 0.05
 
 

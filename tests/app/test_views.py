@@ -65,8 +65,17 @@ def test_missing_table_offers_a_build_with_its_cost(shipped):
     view.h_text = "4.37"                    # no table: nothing shown, a build offered
     assert view.orbit is None and view.build_button.visible
     assert "No table for N=2, H/d=4.37" in view.table_note.object
-    seconds = builds.estimate_seconds(2, 4.37, "coarse")
-    assert f"about {seconds:.0f} s" in view.table_note.object and 1.0 < seconds < 120.0
+    # the estimate is timed in a background thread (served: the quick worker), then shown
+    deadline = time.perf_counter() + 60.0
+    while (seconds := builds.known_estimate(2, 4.37, "coarse")) is None and \
+            time.perf_counter() < deadline:
+        time.sleep(0.05)
+    assert seconds == builds.estimate_seconds(2, 4.37, "coarse") and 1.0 < seconds < 120.0
+    deadline = time.perf_counter() + 10.0
+    while f"about {seconds:.0f} s" not in view.table_note.object and \
+            time.perf_counter() < deadline:
+        time.sleep(0.05)
+    assert f"about {seconds:.0f} s" in view.table_note.object
 
 
 def test_coarse_build_is_found_and_cancel_leaves_no_table(tmp_path, monkeypatch):
