@@ -11,9 +11,11 @@ STAMP  := $(VENV)/.stamp
 setup: $(STAMP)
 
 $(STAMP): pyproject.toml constraints.txt
+	@echo "make: setting up $(VENV) (first time on a machine: installs chainslit and its dependencies, 1-3 minutes)"
 	@test -x $(PYTHON) || python3 -m venv $(VENV)
 	$(PIP) install --disable-pip-version-check -q -c constraints.txt -e '.[dashboard,test,lint]'
 	@touch $(STAMP)
+	@echo "make: $(VENV) is ready"
 
 test: setup
 	$(PYTHON) -m pytest -q
