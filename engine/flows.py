@@ -95,6 +95,26 @@ class PlaneFlow(ABC):
         out[..., 2] = 0.5 * g[..., 1, 0]
         return out
 
+    def local(self, x, h, linear_for=None):
+        """(velocity (3,), rate of strain (3, 3), vorticity (3,)) at one height ``x``, from
+        one evaluation of the coefficients: the per-call path of the engines, the same
+        numbers as :meth:`velocity`, :meth:`strain` and :meth:`vorticity`.  With
+        ``linear_for`` (what needs it) a flow with a quadratic part is refused as by
+        :meth:`require_linear`."""
+        x = float(x)
+        if not math.isfinite(x):
+            raise ValueError(f"x must be finite heights (d), got {x!r}")
+        c = self.checked_coefficients(h)
+        if linear_for is not None and np.any(c[:, 2] != 0.0):
+            self.require_linear(h, linear_for)
+        v = c[:, 0] + x * c[:, 1] + x * x * c[:, 2]
+        slope = c[:, 1] + 2.0 * x * c[:, 2]          # dv_i/dx, the only non-zero column of G
+        e = np.zeros((3, 3))
+        e[:, 0] = 0.5 * slope
+        e[0, :] += 0.5 * slope                     # slope[0] = 0: E_xx stays 0
+        om = np.array([0.0, -0.5 * slope[2], 0.5 * slope[1]])
+        return v, e, om
+
     def hessian(self, x, h):
         """d^2 v_i / dx_j dx_k (..., 3, 3, 3), in scale / d (only j = k = x is non-zero)."""
         x = _height(x)

@@ -135,6 +135,24 @@ def test_shear_along_z_is_the_rotated_shear():
     assert np.allclose(s1, rot @ s0 @ rot.T, atol=1e-12 * scale)
 
 
+@pytest.mark.parametrize("flow", [flows.SimpleShear(), flows.SimpleShear(2.5),
+                                  UpperWallShear(), ShearAlongZ(), Translation(),
+                                  Quadratic(), flows.SimpleShear() + 0.5 * ShearAlongZ()])
+def test_local_is_velocity_strain_and_vorticity(flow):
+    """The engines' one-evaluation path gives exactly the separate derived quantities."""
+    h = 4.0
+    for x in (0.5, 1.7, 3.5):
+        v, e, om = flow.local(x, h)
+        assert np.array_equal(v, flow.velocity(x, h))
+        assert np.array_equal(e, flow.strain(x, h))
+        assert np.array_equal(om, flow.vorticity(x, h))
+    if not flow.is_linear(h):
+        with pytest.raises(ValueError, match="flow: chain_response handles flows linear"):
+            flow.local(1.0, h, linear_for="chain_response")
+    with pytest.raises(ValueError, match="x must be finite"):
+        flow.local(math.nan, h)
+
+
 def test_quadratic_flows_are_refused_by_the_linear_drive():
     with pytest.raises(ValueError, match="flow"):
         chainslit.chain_response(2, H, 1.5, P, flow=Quadratic())

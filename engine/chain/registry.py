@@ -243,11 +243,11 @@ def chain_response(n: int, h: float, x: float, p: ArrayLike, model: str = "slit-
     flow = flows.check_flow(flow)
     res, squeeze, offs, p, opts = chain_system(n, h, x, p, model, **options)
     x, h = float(x), float(h)
-    flow.require_linear(h, "chain_response")
+    v_inf, e_inf, om_inf = flow.local(x, h, linear_for="chain_response")
     contact = {}
-    y, s = solve_rigid(res, offs, flow.strain(x, h)[None], squeeze, contact)
-    u = y[:3, 0] + flow.velocity(x, h)
-    om = y[3:, 0] + flow.vorticity(x, h)
+    y, s = solve_rigid(res, offs, e_inf[None], squeeze, contact)
+    u = y[:3, 0] + v_inf
+    om = y[3:, 0] + om_inf
     rates = {f"sphere {k + 1} {wall}": float(z[0]) for (k, wall), z in contact.items()}
     return Response(U=u, Omega=om, S=s[0],
                     info={"model": model, "options": opts, "gap_rates": rates,
