@@ -33,6 +33,10 @@ KERNEL_LAYOUT = ("vy0", "vy1", "vy2", "vz0", "vz1", "vz2")
 """The flow's slots in the compiled kernels: v_y = vy0 + vy1 x + vy2 x^2, v_z likewise."""
 
 
+_CHECKED = {}
+"""(immutable flow, h) -> its checked, read-only coefficients."""
+
+
 def _height(x, name="x"):
     x = np.asarray(x, dtype=float)
     if not np.all(np.isfinite(x)):
@@ -58,8 +62,30 @@ class PlaneFlow(ABC):
 
     # -- derived quantities -------------------------------------------------------------
     def checked_coefficients(self, h):
-        """:meth:`coefficients` as a float (3, 3) array, checked: finite, no flow through the walls."""
-        c = np.asarray(self.coefficients(h), dtype=float)
+        """:meth:`coefficients` as a float (3, 3) array, checked: finite, no flow through the walls.
+
+        Read-only; remembered per (flow, h) for the flows that are immutable values (frozen
+        dataclasses such as :class:`SimpleShear`), since the engines ask for it on every call.
+        """
+        frozen = getattr(getattr(self, "__dataclass_params__", None), "frozen", False)
+        if frozen:
+            try:
+                key = (self, float(h))
+                hit = _CHECKED.get(key)
+            except TypeError:            # a field that cannot be hashed: not remembered
+                frozen, hit = False, None
+            if hit is not None:
+                return hit
+        c = self._check(h)
+        c.flags.writeable = False
+        if frozen:
+            if len(_CHECKED) > 1024:
+                _CHECKED.clear()
+            _CHECKED[key] = c
+        return c
+
+    def _check(self, h):
+        c = np.array(self.coefficients(h), dtype=float)
         if c.shape != (3, 3) or not np.all(np.isfinite(c)):
             raise ValueError(f"flow: {self!r} must give finite (3, 3) profile coefficients at "
                              f"h = {h!r}, got {c!r}")
@@ -104,16 +130,16 @@ class PlaneFlow(ABC):
         x = float(x)
         if not math.isfinite(x):
             raise ValueError(f"x must be finite heights (d), got {x!r}")
-        c = self.checked_coefficients(h)
-        if linear_for is not None and np.any(c[:, 2] != 0.0):
+        c = self.checked_coefficients(h).tolist()    # plain floats: a few microseconds
+        if linear_for is not None and (c[1][2] != 0.0 or c[2][2] != 0.0):
             self.require_linear(h, linear_for)
-        v = c[:, 0] + x * c[:, 1] + x * x * c[:, 2]
-        slope = c[:, 1] + 2.0 * x * c[:, 2]          # dv_i/dx, the only non-zero column of G
-        e = np.zeros((3, 3))
-        e[:, 0] = 0.5 * slope
-        e[0, :] += 0.5 * slope                     # slope[0] = 0: E_xx stays 0
-        om = np.array([0.0, -0.5 * slope[2], 0.5 * slope[1]])
-        return v, e, om
+        # the same operations, in the same order, as velocity(), gradient() and strain()
+        vy = c[1][0] + x * c[1][1] + x * x * c[1][2]
+        vz = c[2][0] + x * c[2][1] + x * x * c[2][2]
+        gy = c[1][1] + 2.0 * x * c[1][2]             # dv_y/dx, dv_z/dx: the only non-zero
+        gz = c[2][1] + 2.0 * x * c[2][2]             # column of the gradient (C[0] = 0)
+        e = np.array([[0.0, 0.5 * gy, 0.5 * gz], [0.5 * gy, 0.0, 0.0], [0.5 * gz, 0.0, 0.0]])
+        return (np.array([0.0, vy, vz]), e, np.array([0.0, -0.5 * gz, 0.5 * gy]))
 
     def hessian(self, x, h):
         """d^2 v_i / dx_j dx_k (..., 3, 3, 3), in scale / d (only j = k = x is non-zero)."""
