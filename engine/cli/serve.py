@@ -39,8 +39,26 @@ def run_serve(args):
     except ImportError as exc:
         raise ValueError(f"the dashboard needs the 'dashboard' extra ({exc}); install it with "
                          "pip install -e '.[dashboard]'") from None
+    check_port_free(args.address, args.port)
     from chainslit.app.main import serve
 
     serve(args.port, args.address, args.allow_websocket_origin, args.show, tolerance)
     return 0
+
+
+def check_port_free(address, port):
+    """ValueError naming --port when ``address:port`` cannot be listened on (another server
+    holds it), before the dashboard starts its worker processes."""
+    import socket
+
+    if port == 0:
+        return
+    with socket.socket(socket.AF_INET6 if ":" in address else socket.AF_INET) as s:
+        s.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+        try:
+            s.bind((address, port))
+        except OSError as exc:
+            raise ValueError(f"--port {port}: cannot listen on {address}:{port} ({exc.strerror}; "
+                             "another server may hold it: choose another port, e.g. "
+                             "make serve PORT=5007)") from None
 

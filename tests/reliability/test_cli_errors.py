@@ -81,6 +81,20 @@ def test_usage_errors_are_one_line(capsys):
     assert "see 'chainslit response --help'" in one_line(capsys.readouterr().err)
 
 
+def test_serve_on_a_port_in_use_is_one_line(capsys):
+    """A port another server holds is refused by name before any worker process starts."""
+    import socket
+
+    pytest.importorskip("panel")
+    with socket.socket() as held:
+        held.bind(("127.0.0.1", 0))
+        held.listen()
+        port = held.getsockname()[1]
+        assert cli.main(["serve", "--port", str(port), "--address", "127.0.0.1"]) == 2
+    err = one_line(capsys.readouterr().err)
+    assert f"--port {port}: cannot listen on 127.0.0.1:{port}" in err
+
+
 # real file-system faults -------------------------------------------------------------------
 def test_out_under_a_file(env, capsys):
     afile = env / "afile"
