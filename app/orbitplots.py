@@ -12,7 +12,7 @@ import threading
 import numpy as np
 import panel as pn
 from bokeh.layouts import gridplot
-from bokeh.models import Column, ColumnDataSource, Pane, Range1d, Span
+from bokeh.models import Column, ColumnDataSource, DataRange1d, Pane, Range1d, Span
 from bokeh.plotting import figure
 
 from chainslit.app.plots import _ORBIT_PANELS, COLORS, HEIGHT, P_COLORS, T_LABEL, WIDTH
@@ -64,6 +64,10 @@ class OrbitFigures:
                 self.kept.append(kept)
                 src = ColumnDataSource({"t": [], "y": []})
                 fig.line("t", "y", source=src, color="black", line_width=1.2)
+                if col == "x":
+                    # a chain that does not drift moves by round-off (1e-10 d): show at
+                    # least 0.01 d of height, not ticks of 2.00000000015
+                    fig.y_range = DataRange1d(min_interval=0.01)
             span = Span(location=0.0, dimension="height", line_color="red", line_dash="dashed",
                         line_width=1)
             fig.add_layout(span)
