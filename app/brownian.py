@@ -5,7 +5,11 @@ For the (N, H) that have a mobility table (chainslit.tables.mobility_tables), on
 S_xy, S1 and S2 (hydrodynamic, Brownian and total, over S_INF) with one standard error, the
 steady height and tilt distributions, and the steady values.  Served, runs go to a niced
 worker process (chainslit.app.workers; called directly, to the calling process), report
-progress, can be cancelled, and are cached once per process by (N, H, Pe, size, seed).
+progress, can be cancelled, and are cached once per process by (N, H, Pe, size, seed, flow).
+The flow is the paper's shear or plane Poiseuille flow (Pe and time on its wall shear rate);
+a Poiseuille run needs a table holding that drive, built (coarse, slit-fts, both drives, by
+chainslit.app.builds) when the run starts and none exists.  In Poiseuille flow the summary adds
+the channel's flow-rate change and the chains' mean axial velocity and dispersion.
 Times in 1/gammadot (1/D_r0 at Pe = 0).
 """
 import asyncio
@@ -53,23 +57,25 @@ def brownian_systems(path=None):
     return tuple(sorted(out))
 
 
-def run(n, h, pe, size, seed, progress=None, cancel=None):
-    """The Brownian run of (n, h, pe, size, seed), computed once per process."""
+def run(n, h, pe, size, seed, flow=data.FLOWS[0], progress=None, cancel=None):
+    """The Brownian run of (n, h, pe, size, seed) in ``flow`` (a name of
+    chainslit.app.data.FLOWS), computed once per process."""
     import chainslit
     from chainslit.dynamics.brownian_runs import default_t_max
 
-    key = (n, h, pe, size, seed)
+    key = (n, h, pe, size, seed, flow)
     with _LOCK:
         if key in _RUNS:
             return _RUNS[key]
     t_max = default_t_max(n, h, pe, cap=T_CAP)
+    tab = data.table(n, h, data.drives_of(flow))
     if workers.active():     # the served app: a niced worker process
-        res = workers.call("chainslit.app.workers:brownian", str(data.table(n, h).path), pe,
-                           size, t_max, seed, progress=progress or (lambda d, t: None),
+        res = workers.call("chainslit.app.workers:brownian", str(tab.path), pe, size, t_max,
+                           seed, data.flow_of(flow), progress=progress or (lambda d, t: None),
                            cancel=cancel)
     else:
-        res = chainslit.brownian(data.table(n, h), pe, size, t_max, seed=seed,
-                                 progress=progress, cancel=cancel)
+        res = chainslit.brownian(tab, pe, size, t_max, seed=seed, progress=progress,
+                                 cancel=cancel, flow=data.flow_of(flow))
     with _LOCK:
         _RUNS[key] = res
     return res
@@ -86,10 +92,12 @@ def transient_frame(res):
 
 
 def distribution_frame(res):
-    """Bin centres and densities of the steady height (x/H) and tilt (p_x) histograms."""
+    """Bin centres and densities of the steady height (x/H) and tilt (p_x) histograms, and
+    the mean p_x p_y in each height bin (NaN where no chain went)."""
     (he, hd), (ce, cd) = res.height, res.tilt
     return pd.DataFrame({"x_over_H": 0.5 * (he[1:] + he[:-1]), "height_density": hd,
-                         "p_x": 0.5 * (ce[1:] + ce[:-1]), "tilt_density": cd})
+                         "p_x": 0.5 * (ce[1:] + ce[:-1]), "tilt_density": cd,
+                         "pxpy": res.orientation_profile[1]["pxpy"]})
 
 
 def transient_plot(frame, quantity, time_label):
@@ -121,21 +129,29 @@ def transient_layout(frame, time_label):
 
 
 def distribution_layout(dist):
-    """The steady height and tilt distributions side by side, one toolbar."""
-    return hv.Layout([distribution_plot(dist, "height"), distribution_plot(dist, "tilt")]) \
-        .cols(2).opts(shared_axes=False)
+    """The steady height and tilt distributions and the orientation against height side by
+    side, one toolbar."""
+    return hv.Layout([distribution_plot(dist, w) for w in ("height", "tilt", "orientation")]) \
+        .cols(3).opts(shared_axes=False)
 
 
 def distribution_plot(frame, which):
+    size = {"width": 250, "height": 250}
     if which == "height":
         return hv.Histogram((frame["x_over_H"], frame["height_density"]),
                             kdims=[hv.Dimension("x/H", label="x/H")],
                             vdims=[hv.Dimension("density", label="probability density")]) \
-            .opts(width=320, height=260, title="steady height distribution", alpha=0.6)
+            .opts(**size, title="steady height distribution", alpha=0.6)
+    if which == "orientation":
+        return hv.Curve((frame["x_over_H"], frame["pxpy"]),
+                        kdims=[hv.Dimension("x/H", label="x/H")],
+                        vdims=[hv.Dimension("pxpy", label="⟨p_x p_y⟩ at that height")]) \
+            .opts(**size, title="steady orientation against height", show_grid=True,
+                  color="black", line_width=1.2)
     return hv.Histogram((frame["p_x"], frame["tilt_density"]),
                         kdims=[hv.Dimension("p_x", label="p_x (tilt cosine)")],
                         vdims=[hv.Dimension("density", label="probability density")]) \
-        .opts(width=320, height=260, title="steady tilt distribution", alpha=0.6)
+        .opts(**size, title="steady tilt distribution", alpha=0.6)
 
 
 class BrownianView(param.Parameterized):
@@ -147,6 +163,8 @@ class BrownianView(param.Parameterized):
     # no bounds: a bounded Bokeh spinner turns a negative entry into the old seed unseen;
     # check_seed refuses it with a message instead
     seed = param.Integer(0, allow_None=True, label="seed (integer ≥ 0)")
+    flow = param.Selector(objects=list(data.FLOWS), default=data.FLOWS[0],
+                          label="ambient flow (Poiseuille: Pe and time on the wall rate)")
 
     def __init__(self, **params):
         super().__init__(**params)
@@ -164,7 +182,7 @@ class BrownianView(param.Parameterized):
         self.cancel_button.on_click(lambda event: self.cancel_event.set())
         self.panes = [pn.pane.HoloViews(None, linked_axes=False) for _ in range(2)]
         self.key = pn.pane.HTML("", margin=(0, 10))
-        self.param.watch(self._stale, ["system", "pe", "chains", "seed"])
+        self.param.watch(self._stale, ["system", "pe", "chains", "seed", "flow"])
 
     def _seed_error(self):
         """The message refusing the seed, or "" when it is valid."""
@@ -198,7 +216,7 @@ class BrownianView(param.Parameterized):
             self._stale()
             return
         n, h = self.system
-        key = (n, h, float(self.pe), int(self.chains), check_seed(self.seed))
+        key = (n, h, float(self.pe), int(self.chains), check_seed(self.seed), self.flow)
         self.cancel_event.clear()
         counter = {"done": 0, "total": 1}
 
@@ -208,10 +226,12 @@ class BrownianView(param.Parameterized):
         self.run_button.disabled, self.cancel_button.disabled = True, False
         self.progress.value, self.progress.visible = 0, True
         loop = asyncio.get_running_loop()
-        fut = loop.run_in_executor(None, functools.partial(run, *key, progress=report,
-                                                           cancel=self.cancel_event))
-        started = loop.time()
         try:
+            if not await self._table_ready(n, h, self.flow):
+                return
+            fut = loop.run_in_executor(None, functools.partial(run, *key, progress=report,
+                                                               cancel=self.cancel_event))
+            started = loop.time()
             while not fut.done():
                 frac = min(1.0, counter["done"] / max(counter["total"], 1))
                 # chains finish in batches of 64 per core: the share moves once a batch is
@@ -229,6 +249,49 @@ class BrownianView(param.Parameterized):
             self.progress.visible = False
             self.run_button.disabled, self.cancel_button.disabled = False, True
         self._show(key, res)
+
+    async def _table_ready(self, n, h, flow):
+        """Whether a table of (n, h) holding ``flow``'s drives exists; if none does, build
+        the app's coarse two-drive table first (progress here; Cancel stops it)."""
+        from chainslit.app import builds
+
+        if data.find_table(n, h, data.drives_of(flow)) is not None:
+            return True
+        build = builds.start(n, h, "coarse")
+        while build.state == "running":
+            if self.cancel_event.is_set():
+                build.cancel()
+                break
+            show_progress(self.progress, self.status, int(1000 * build.fraction()),
+                          f"{build.describe()} (the Poiseuille drive; then the run starts)")
+            await asyncio.sleep(PROGRESS_POLL_S)
+        if data.find_table(n, h, data.drives_of(flow)) is not None:
+            return True
+        self.status.object = (f"**Not run**: {build.describe()}" if build.state != "done" else
+                              f"**Not run**: no table holding the Poiseuille drive for "
+                              f"{data.system_label(n, h)} after its build")
+        return False
+
+    @staticmethod
+    def _channel_lines(res, flow):
+        """In plane Poiseuille flow: flow-rate change, mean axial velocity and dispersion."""
+        if flow == data.FLOWS[0]:
+            return ""
+        import math
+
+        from chainslit.dynamics.channel import flow_rate_change
+
+        ch = flow_rate_change(res)
+        phi = res.info["n"] * math.pi / 6
+        k = len(res.t) // 2
+        span = float(res.t[-1] - res.t[k])
+        speed = (res.mean_y[-1] - res.mean_y[k]) / span
+        disp = (res.var_y[-1] - res.var_y[k]) / (2 * span)
+        return (f"  \n**plane Poiseuille** (wall shear rate 1): **flow-rate change** (ΔQ/Q₀)/φ "
+                f"= {ch['per_density_long'][0] / phi:.4f} ± {ch['per_density_long'][1] / phi:.4f}"
+                f" (total stress; first moment of the traction only)  \n**mean axial "
+                f"velocity** {speed:.4f} γ̇_w d, **axial dispersion** {disp:.4g} γ̇_w d² (slopes "
+                f"over the second half of the run)")
 
     def _show(self, key, res):
         self.result = res
@@ -258,8 +321,9 @@ class BrownianView(param.Parameterized):
                 f"dt = {info['dt']:.3g}, {info['steps']} steps, "
                 f"{info['steps_per_second'] / 1e6:.2f} M steps/s; rejected wall steps "
                 f"{res.rejected}  \nmobility: {info['mobility']['model']} "
-                f"{info['mobility']['options']}; {data.table_label(data.table(*key[:2]))}"
-                + note)
+                f"{info['mobility']['options']}; "
+                f"{data.table_label(data.table(*key[:2], data.drives_of(key[5])))}"
+                + self._channel_lines(res, key[5]) + note)
             self.status.object = f"done in {info['seconds']:.1f} s"
 
     def load(self):
@@ -302,13 +366,17 @@ class BrownianView(param.Parameterized):
             pn.widgets.Select.from_param(self.param.pe, width=220),
             pn.widgets.Select.from_param(self.param.chains, width=220),
             pn.widgets.IntInput.from_param(self.param.seed, width=220),
+            pn.widgets.Select.from_param(self.param.flow, width=300),
             pn.Row(self.run_button, self.cancel_button), self.progress, self.status,
             self.summary, self._download(), width=350)
         guide = pn.pane.Markdown(
             "Brownian chains (beyond the paper): Pe = γ̇/D_r⁰ with D_r⁰ the free chain's "
             "rotational diffusivity; the chains start from equilibrium when the shear starts. "
             "Hydrodynamic stress: the chains' stresslet in the flow; Brownian: the mean "
-            "stresslet of the thermal forces. Pe = 0: no shear, time in 1/D_r⁰.",
+            "stresslet of the thermal forces. Pe = 0: no shear, time in 1/D_r⁰. In plane "
+            "Poiseuille flow Pe is γ̇_w/D_r⁰ on the wall shear rate γ̇_w (the chains near the "
+            "centre barely feel the shear); a run there first builds a coarse table holding "
+            "that drive when none exists.",
             width=760)
         return pn.Row(controls, pn.Column(guide, self.key, *self.panes))
 

@@ -37,7 +37,18 @@ GUIDE = """\
   (free, superposition, slit-fts, slit-multipole with its order L), the call's cost, and
   the model's measured error in the benchmark scene of the same N nearest in H/d (none is
   quoted for an N the model was not measured on).
-- **Brownian chains**: Brownian dynamics at Péclet number Pe = γ̇/D_r⁰ (beyond the paper).
+- **Brownian chains**: Brownian dynamics at Péclet number Pe = γ̇/D_r⁰ (beyond the paper):
+  the transient stresses, the steady height and tilt distributions and ⟨p_x p_y⟩ against
+  height.
+
+### Ambient flow
+The Orbit explorer, Stress decay and Brownian chains offer simple shear (the paper's) or
+plane Poiseuille flow between walls at rest (beyond the paper). In Poiseuille flow the unit
+of time, and of Pe, is the wall shear rate γ̇_w; chains near the centre barely rotate. It
+needs a table holding the Poiseuille drive (the app's builds hold both drives). The Orbit
+explorer adds the chain's mean axial velocity; Stress decay shows the channel's flow-rate
+change per unit volume fraction, (ΔQ/Q₀)/φ, in its top row; Brownian chains adds the
+flow-rate change, the mean axial velocity and the axial dispersion.
 
 ### Systems and tables
 Any N = 1–8 and any H/d > 1 (type it; the list offers the tables that exist), or no walls

@@ -151,14 +151,15 @@ def sphere_mean(h):
     return 1.0 if math.isinf(h) else mean_stresslet(h, "slit-fts")
 
 
-def brownian(path, pe, size, t_max, seed, progress=None, cancel=None):
+def brownian(path, pe, size, t_max, seed, flow=None, progress=None, cancel=None):
     """A Brownian run (``chainslit.brownian``) of the chain whose coefficient table is at
-    ``path`` (its mobility table looked up for the same (N, H)); a long job."""
+    ``path`` (its mobility table looked up for the same (N, H)) in ``flow`` (a
+    chainslit.flows flow, default the paper's shear); a long job."""
     import chainslit
     from chainslit.tables.table import Table
 
     return chainslit.brownian(Table(path), pe, size, t_max, seed=seed, progress=progress,
-                              cancel=cancel)
+                              cancel=cancel, flow=flow)
 
 
 def chain_response(n, h, x, p, model, options, flow=None):

@@ -60,6 +60,11 @@ NSTEADY = NQ + 5
 <p_y^2>, <p_z^2> and the moment <(x - h/2) S_xy> of the total stress (S_INF d)."""
 NHIST = 40
 NTH, NPH = 20, 36
+NPROF = 3
+"""Orientation moments summed per height bin (rows 2 + NTH ..): p_x^2, p_x p_y, p_y^2."""
+HIST_ROWS = 2 + NTH + NPROF
+"""Histogram rows: height, p_x, NTH rows of the orientation over (cos theta, phi), then the
+NPROF orientation-moment rows over the height bins."""
 
 
 # --------------------------------------------------------------------------
@@ -219,6 +224,9 @@ def _trajectory(i, x0, p0, seed, scoef, vcoef, nv, sgeom, mcoef, mgeom, par, n_s
                 hist[0, ih] += 1.0
                 hist[1, ic] += 1.0
                 hist[2 + it, ip] += 1.0
+                hist[2 + NTH, ih] += px * px
+                hist[3 + NTH, ih] += px * py
+                hist[4 + NTH, ih] += py * py
         if step == n_steps:
             break
         brownian_point(x, px, py, pz, vcoef, nv, scoef.shape[2], sgeom, mcoef, mgeom, same,
@@ -256,7 +264,7 @@ def brownian_batches(x0, p0, seeds, scoef, vcoef, nv, sgeom, mcoef, mgeom, par, 
     shear (1 or 0), dt, drift factor (1; 0 only to demonstrate what the drift does),
     1 when both tables share their grid coordinates (chainslit.tables.kernel.brownian_point)).
 
-    Returns per batch: acc (nb, n_rec, NT), steady (nb, NSTEADY, 2), hist (nb, 2 + NTH,
+    Returns per batch: acc (nb, n_rec, NT), steady (nb, NSTEADY, 2), hist (nb, HIST_ROWS,
     max(NHIST, NPH)), counts (nb, 3) = rejected steps, stuck steps, trajectories that left
     the tables.
     """
@@ -265,7 +273,7 @@ def brownian_batches(x0, p0, seeds, scoef, vcoef, nv, sgeom, mcoef, mgeom, par, 
     n_rec = n_steps // record + 1
     acc = np.zeros((nb, n_rec, NT))
     steady = np.zeros((nb, NSTEADY, 2))
-    hist = np.zeros((nb, 2 + NTH, max(NHIST, NPH)))
+    hist = np.zeros((nb, HIST_ROWS, max(NHIST, NPH)))
     counts = np.zeros((nb, 3), dtype=np.int64)
     for b in prange(nb):
         for i in range(b * BATCH, min((b + 1) * BATCH, m)):

@@ -36,6 +36,8 @@ from chainslit.tables.table import TableKernel
 
 QUANTITIES = ("Sxy", "S1", "S2")
 PARTS = ("hydro", "brownian", "total")
+PROFILE = ("pxpx", "pxpy", "pypy")
+"""The orientation moments of :attr:`Brownian.orientation_profile` (per height bin)."""
 
 SAMPLE_LIMIT = 200_000
 """Trajectories per block of start configurations and seeds (drawn one block at a time, so
@@ -82,6 +84,10 @@ class Brownian:
         of chainslit.dynamics.brownian_kernel.BATCH trajectories (independent: their
         scatter gives the histograms' statistical errors); the first SAMPLE_LIMIT / BATCH
         batches only (a bounded sample; height and tilt hold every trajectory).
+    orientation_profile : (edges (41,) of x/H, {"pxpx", "pxpy", "pypy": (40,)}): the mean
+        orientation moments in each height bin over t >= t_steady (NaN in an empty bin).
+    batch_orientation : (batches, 3, 40) the sums of those moments per batch, beside
+        batch_height (their counts): the profile's statistical errors.
     info : n, h, pe, kT, dt, steps, D_r0, sources, seed, threads, seconds, dt_limit,
         memory_estimate and max_memory (bytes), sample_limit, batch_rows.
     """
@@ -105,6 +111,8 @@ class Brownian:
     var_y: np.ndarray = field(default_factory=lambda: np.empty(0))
     batch_height: np.ndarray = None
     batch_tilt: np.ndarray = None
+    orientation_profile: tuple = None
+    batch_orientation: np.ndarray = None
 
     def steady_table(self):
         """Rows (part, quantity, mean, se) of the steady-state stresses."""
@@ -258,11 +266,11 @@ def memory_estimate(trajectories, n_rec, threads, initial=False):
     copies of every given configuration.  Flat in ``trajectories`` beyond SAMPLE_LIMIT
     (except for ``initial``, which the caller already holds)."""
     trajectories, n_rec = int(trajectories), int(n_rec)
-    batch = 8 * (n_rec * bk.NT + 2 * bk.NSTEADY + (2 + bk.NTH) * max(bk.NHIST, bk.NPH) + 3)
+    batch = 8 * (n_rec * bk.NT + 2 * bk.NSTEADY + bk.HIST_ROWS * max(bk.NHIST, bk.NPH) + 3)
     nb = -(-trajectories // bk.BATCH)
     wave = min(nb, WAVE_BATCHES * int(threads))
     block = min(trajectories, SAMPLE_LIMIT)
-    rows = min(nb, SAMPLE_LIMIT // bk.BATCH) * 2 * bk.NHIST * 8
+    rows = min(nb, SAMPLE_LIMIT // bk.BATCH) * (3 + bk.NPROF) * bk.NHIST * 8
     results = 8 * n_rec * (bk.NT + 6 * bk.NQ + 1)
     total = (_SAMPLE_BYTES * block + (2 * wave + 2) * batch + rows + results
              + 64 * wave * bk.BATCH)
@@ -492,10 +500,10 @@ def _run(plan):
     inputs = _Inputs(plan)
     tot = np.zeros((n_rec, bk.NT))
     st = np.zeros((bk.NSTEADY, 2))
-    hsum = np.zeros((2 + bk.NTH, max(bk.NHIST, bk.NPH)))
+    hsum = np.zeros((bk.HIST_ROWS, max(bk.NHIST, bk.NPH)))
     counts = np.zeros(3, dtype=np.int64)
     keep_rows = SAMPLE_LIMIT // bk.BATCH
-    rows_h, rows_c = [], []
+    rows_h, rows_c, rows_o = [], [], []
     kept_rows = 0
 
     def wave(lo, hi):
@@ -514,6 +522,7 @@ def _run(plan):
         if room > 0:
             rows_h.append(hist[:room, 0, :bk.NHIST].copy())
             rows_c.append(hist[:room, 1, :bk.NHIST].copy())
+            rows_o.append(hist[:room, 2 + bk.NTH:, :bk.NHIST].copy())
             kept_rows += min(room, len(hist))
 
     desc = f"brownian n={n} h={h:g} pe={pe:g}"
@@ -542,6 +551,8 @@ def _run(plan):
     h_counts = hsum[0, :bk.NHIST]
     c_counts = hsum[1, :bk.NHIST]
     o_counts = hsum[2:2 + bk.NTH, :bk.NPH]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        prof = hsum[2 + bk.NTH:, :bk.NHIST] / np.where(h_counts > 0, h_counts, np.nan)
     total = max(h_counts.sum(), 1.0)
     h_edges = np.linspace(0.0, 1.0, bk.NHIST + 1)
     c_edges = np.linspace(-1.0, 1.0, bk.NHIST + 1)
@@ -572,4 +583,6 @@ def _run(plan):
         tilt=(c_edges, c_counts / total / (2.0 / bk.NHIST)),
         orientation=(th_edges, ph_edges, o_counts / total / solid),
         rejected=int(counts[0]), stuck=int(counts[1]), left=left, info=info,
-        batch_height=np.concatenate(rows_h), batch_tilt=np.concatenate(rows_c))
+        batch_height=np.concatenate(rows_h), batch_tilt=np.concatenate(rows_c),
+        orientation_profile=(h_edges, dict(zip(PROFILE, prof, strict=True))),
+        batch_orientation=np.concatenate(rows_o))

@@ -119,3 +119,86 @@ def traction_moments(n, h, x, p, model="slit-fts", flow=None, **options):
         second += xi * xi * f[1] + 2.0 * xi * (sk[0, 1] + 0.5 * t[2]) + A_RADIUS ** 2 / 3 * f[1]
     # gen holds the forces on the fluid; the chain's traction on the fluid is the same
     return float((float(x) - 0.5 * float(h)) * s[0, 0, 1]), float(-0.5 * second)
+
+
+def orientation_profile(result, merge=1):
+    """The steady mean orientation moments of a Brownian run against height, with errors.
+
+    Parameters
+    ----------
+    result : chainslit.dynamics.brownian_runs.Brownian.
+    merge : adjacent height bins merged into one (a divisor of the 40 bins).
+
+    Returns
+    -------
+    dict: ``edges`` (k + 1,) and ``x`` (k,) bin edges and centres (d), ``count`` (k,)
+    samples per bin (k = 40 / merge), and for each of "pxpx", "pxpy", "pypy" a pair
+    (mean (k,), standard error (k,)): the ratio of the sums
+    over the kept batches (chainslit.dynamics.brownian_kernel.BATCH trajectories each,
+    independent), its error from their scatter (the delta method); NaN in empty bins.
+    """
+    import numpy as np
+
+    from chainslit.dynamics.brownian_runs import PROFILE
+
+    edges = result.orientation_profile[0] * float(result.info["h"])
+    bins = len(edges) - 1
+    if not isinstance(merge, int) or merge < 1 or bins % merge:
+        raise ValueError(f"merge must be a divisor of {bins}, got {merge!r}")
+    edges = edges[::merge]
+    counts = result.batch_height.reshape(len(result.batch_height), -1, merge).sum(axis=-1)
+    sums = result.batch_orientation.reshape(*result.batch_orientation.shape[:2], -1,
+                                            merge).sum(axis=-1)
+    nb = len(counts)
+    total = counts.sum(axis=0)
+    out = {"edges": edges, "x": 0.5 * (edges[1:] + edges[:-1]), "count": total}
+    with np.errstate(invalid="ignore", divide="ignore"):
+        for j, name in enumerate(PROFILE):
+            ratio = sums[:, j].sum(axis=0) / total
+            resid = sums[:, j] - ratio * counts
+            se = np.sqrt((resid ** 2).sum(axis=0) * nb / max(nb - 1, 1)) / total
+            out[name] = (np.where(total > 0, ratio, np.nan), np.where(total > 0, se, np.nan))
+    return out
+
+
+def local_orientation(n, h, pe, x, flow, L=24):
+    """The orientation moments of a free chain in local equilibrium with the local shear.
+
+    In a channel wide against the chain (h >> n d), away from the walls (more than the chain
+    length n d from either), the orientation of a free chain at height x relaxes, in a few
+    rotational times, to the steady Smoluchowski distribution of simple shear at the local
+    rate gamma(x) = dv_y/dx (chainslit.dynamics.smoluchowski), i.e. at the local Péclet number
+    pe |gamma(x)| / scale: a free, fore-aft symmetric chain is not turned by the curvature
+    of the profile (it is even about its centre), and its mobility does not depend on x.  A
+    negative local rate mirrors the distribution (y -> -y): p_x p_y changes sign.
+
+    Parameters
+    ----------
+    n, h : chain length and slit width (d); pe : Péclet number on the flow's scale
+        (chainslit.flows.PlaneFlow.scale, the wall shear rate of plane Poiseuille flow);
+    x : (m,) heights (d); flow : the flow (chainslit.flows); L : Galerkin degree.
+
+    Returns {"pxpx", "pxpy", "pypy": (m,)}; at zero local rate the isotropic values.
+    """
+    import numpy as np
+
+    from chainslit import flows as _flows
+    from chainslit.dynamics import smoluchowski as sm
+
+    flow = _flows.check_flow(flow)
+    particle = sm.free_particle(int(n))
+    x = np.atleast_1d(np.asarray(x, dtype=float))
+    grad = flow.gradient(x, h)
+    if np.any(grad[:, 2, 0] != 0.0):
+        raise ValueError(f"flow: {flow!r} must be along e_y (the shear plane of the "
+                         "Smoluchowski solution)")
+    rate = grad[:, 1, 0] / flow.scale(h)
+    out = {k: np.empty(len(x)) for k in ("pxpx", "pxpy", "pypy")}
+    for i, g in enumerate(rate):
+        if g == 0.0:
+            out["pxpx"][i], out["pxpy"][i], out["pypy"][i] = 1 / 3, 0.0, 1 / 3
+            continue
+        s = sm.solve(particle, pe * abs(g), L=L).stresses
+        out["pxpx"][i], out["pxpy"][i], out["pypy"][i] = (
+            s["pxpx"], math.copysign(s["pxpy"], g), s["pypy"])
+    return out

@@ -186,12 +186,15 @@ def run_figure(name, out_dir, trajectories=10000, threads=None, tiny=False, tabl
                                      tiny=tiny, table_dir=table_dir)
         return f"brownian: {', '.join(files)} ({time.perf_counter() - start:.0f} s)"
     if name == "poiseuille":
-        from chainslit.figures.poiseuille_figs import channel_figure
+        from chainslit.figures.poiseuille_figs import channel_figure, orientation_figure
 
         start = time.perf_counter()
         with style.style_context():
             files = channel_figure(out_dir or "figures-out", trajectories=min(trajectories, 4096),
                                    threads=threads, tiny=tiny, table_dir=table_dir)
+            files += orientation_figure(out_dir or "figures-out",
+                                        trajectories=min(trajectories, 4096), threads=threads,
+                                        tiny=tiny, table_dir=table_dir)
         return f"poiseuille: {', '.join(files)} ({time.perf_counter() - start:.0f} s)"
     names = GROUPS.get(name, (name,))
     unknown = [k for k in names if k not in PAPER_FIGURES and k != "table1"]

@@ -189,3 +189,78 @@ def channel_figure(out, trajectories=2000, threads=None, tiny=False, table_dir=N
             "docs/poiseuille.md states the checks used instead.\n\n**Runs**\n\n"
             + "\n".join(f"- {line}" for line in lines) + "\n")
     return st.save(fig, out, "poiseuille_channel", header, rows, text)
+
+
+ORIENT_SYSTEM = (3, 15.0)
+"""(N, H) of the orientation figure: a free trimer in a channel five chain lengths wide."""
+
+
+def orientation_figure(out, trajectories=2048, threads=None, tiny=False, table_dir=None,
+                       progress=True):
+    """Mean orientation against height of free Brownian trimers in a wide channel at three
+    Pe, beside the local-equilibrium Smoluchowski curves (docs/poiseuille.md); returns the
+    file names written (``poiseuille_orientation.*``)."""
+    import chainslit
+    from chainslit import flows
+    from chainslit.dynamics.channel import local_orientation, orientation_profile
+    from chainslit.tables.mobility_tables import open_mobility
+    from chainslit.tables.ondemand import open_table
+
+    n, h = ORIENT_SYSTEM
+    pois = flows.PlanePoiseuille(wall_rate=1.0)
+    tab = open_table(n, h, path=table_dir, flow=pois, build="coarse", model="free",
+                     progress=progress)
+    mob = open_mobility(n, h, path=table_dir, model="free", build="coarse")
+    p = st.plt()
+    fig, axes = p.subplots(1, 2, figsize=(7.0, 2.6))
+    xs = np.linspace(0.5 * n, h - 0.5 * n, 61)
+    rows, lines = [], []
+    for j, pe in enumerate(PES[:2] if tiny else PES):
+        t_max = max(8.0 * pe, 150.0) * (0.2 if tiny else 1.0)
+        r = chainslit.brownian(tab, pe, max(256, trajectories // (8 if tiny else 1)), t_max,
+                               seed=11, mobility=mob, flow=pois, threads=threads,
+                               progress=progress)
+        prof = orientation_profile(r, merge=2)
+        pred = local_orientation(n, h, pe, xs, pois)
+        for ax, name in zip(axes, ("pxpy", "pxpx"), strict=True):
+            mean, se = prof[name]
+            ax.errorbar(prof["x"], mean, se, fmt="o", ms=2.5, capsize=1.5, color=st.CYCLE[j],
+                        label=f"Pe = {pe:g}")
+            inside = (xs >= n) & (xs <= h - n)
+            ax.plot(np.where(inside, xs, np.nan), pred[name], color=st.CYCLE[j], lw=0.9)
+            for side in (xs <= n, xs >= h - n):
+                ax.plot(xs[side], pred[name][side], color=st.CYCLE[j], lw=0.6, ls="--")
+            rows += [("brownian", f"Pe={pe:g}", name, float(x), float(m_), float(s_))
+                     for x, m_, s_ in zip(prof["x"], mean, se, strict=True)]
+            rows += [("smoluchowski", f"Pe={pe:g}", name, float(x), float(v), "")
+                     for x, v in zip(xs, pred[name], strict=True)]
+        lines.append(f"Pe = {pe:g}: {r.info['trajectories']} chains, t_max {t_max:.0f} "
+                     f"(steady from {r.info['t_steady']:.0f}), dt {r.info['dt']:g}")
+    for ax, label in zip(axes, (r"$\langle p_x p_y\rangle$", r"$\langle p_x^2\rangle$"),
+                         strict=True):
+        for edge in (n, h - n):
+            ax.axvline(edge, color="0.6", lw=0.6, ls=":")
+        ax.set_xlabel(r"centre height $x/d$")
+        ax.set_ylabel(label)
+        ax.set_xlim(0.0, h)
+    axes[0].axhline(0.0, color="0.6", lw=0.6)
+    axes[1].axhline(1.0 / 3.0, color="0.6", lw=0.6, ls="--")
+    axes[0].legend(fontsize=6, loc="upper right")
+    for ax, tag in zip(axes, "ab", strict=True):
+        ax.set_title(f"({tag})", loc="left", fontsize=8)
+    header = ("source", "series", "quantity", "x", "value", "se")
+    text = ("# Orientation across the channel: Brownian chains against local equilibrium\n\n"
+            f"Free trimers (model \"free\": no wall hydrodynamics, steric walls; N = {n}, "
+            f"H = {h:g} d) in plane Poiseuille flow, Pe = gamma_w / D_r0 on the wall shear "
+            "rate. Dots: the steady mean (a) p_x p_y and (b) p_x^2 of the chains in 0.75 d "
+            "height bins, bars one standard error (scatter over independent batches of 64). "
+            "Lines: the free Smoluchowski solution (Galerkin) of simple shear at the local "
+            "Péclet number Pe |1 - 2x/H|, the local-equilibrium limit of a channel wide "
+            "against the chain. Dotted: one chain length from each wall, inside which the "
+            "walls restrict the orientations and the curves (dashed there) do not apply; the "
+            "test suite checks the agreement between them at Pe = 10 within four standard "
+            "errors. At Pe = 100 the bins next to the centre average the sharp peak of the "
+            "curve (a bin is 0.75 d wide).\n\n"
+            "**Command**: `chainslit figures poiseuille --out DIR`\n\n**Runs**\n\n"
+            + "\n".join(f"- {line}" for line in lines) + "\n")
+    return st.save(fig, out, "poiseuille_orientation", header, rows, text)

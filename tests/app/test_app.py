@@ -258,11 +258,14 @@ def test_brownian_view_frames_and_plots():
         == pytest.approx(1.0)
     _rendered(bview.transient_plot(frame, "Sxy", "γ̇t"))
     _rendered(bview.distribution_plot(dist, "height"))
+    _rendered(bview.distribution_plot(dist, "orientation"))
+    assert np.nanmax(dist["pxpy"]) > 0.0          # shear aligns the chains: p_x p_y > 0
     view = bview.BrownianView()
     view.on_show()
     assert view.system in found
-    view._show((n, h, 10.0, 64, 0), res)
+    view._show((n, h, 10.0, 64, 0, "simple shear"), res)
     assert "total" in view.summary.object and "rejected wall steps" in view.summary.object
+    assert "flow-rate change" not in view.summary.object
 
 
 def test_confinement_figures_follow_the_data_one_colour_per_n():

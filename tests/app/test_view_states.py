@@ -119,6 +119,34 @@ def test_brownian_refuses_a_negative_seed():
     assert "got -1" not in view.status.object
 
 
+def test_brownian_in_poiseuille_flow_builds_its_table_then_runs():
+    """The Brownian view in plane Poiseuille flow: with no table holding that drive, Run
+    builds the app's coarse two-drive table first, then runs in the flow; the summary gives
+    the flow-rate change, the mean axial velocity and the dispersion."""
+    from chainslit.app import builds
+
+    view = brownian.BrownianView()
+    view.load()
+    system = (1, 2.4)
+    if system not in view.systems:
+        pytest.skip("no mobility table for a sphere at H = 2.4 d")
+    view.system, view.chains, view.pe = system, 250, 10.0
+    view.flow = "plane Poiseuille"
+    before = data.find_table(*system, data.BOTH_DRIVES)
+    asyncio.run(view._run())
+    assert view.result is not None, view.status.object
+    assert view.result.info["flow"]["flow"] == "PlanePoiseuille"
+    assert "flow-rate change" in view.summary.object
+    speed = float(re.search(r"mean axial velocity\*\* (\S+) γ̇_w d", view.summary.object)
+                  .group(1))
+    assert 0.0 < speed < 2.4 / 4          # below the centreline velocity wall rate H / 4
+    assert data.find_table(*system, data.BOTH_DRIVES) is not None
+    if before is None:
+        assert builds.current(*system, "coarse").state == "done"
+    view.flow = "simple shear"
+    assert "press **Run** for the new settings" in view.status.object
+
+
 def test_error_clears_the_ensemble_status(shipped):
     view = ensembles.StressDecay(shipped, size=data.ENSEMBLE_SIZES[0])
     assert view.result is not None

@@ -99,3 +99,48 @@ def test_traction_moments():
     b = traction_moments(2, 3.0, 1.8, q * [-1, 1, 1], flow=p)
     assert np.allclose(a, b, rtol=1e-10)
     assert abs(a[1]) > 0.05 * abs(a[0])
+
+
+def test_brownian_orientation_against_height_is_the_local_smoluchowski_solution(tmp_path):
+    """A free trimer in a wide channel (H = 15 d, Pe = 10 on the wall shear rate): more than a
+    chain length from either wall, the steady orientation moments in each 1.5 d band equal the
+    free Smoluchowski solution (Galerkin, converged) at the band's local Péclet number
+    Pe |1 - 2x/H|, within 4 standard errors (from the scatter over 32 independent batches);
+    p_x p_y changes sign across the centreline.  The same data against the wall's Péclet
+    number everywhere (a wrong local rate) misses by many errors: the check can fail."""
+    from chainslit.dynamics.channel import local_orientation, orientation_profile
+    from chainslit.tables.mobility_tables import open_mobility
+
+    n, h, pe = 3, 15.0, 10.0
+    p = flows.PlanePoiseuille(wall_rate=1.0)
+    tab = chainslit.open_table(n, h, model="free", build="coarse", path=tmp_path,
+                               progress=False, flow=p)
+    mob = open_mobility(n, h, model="free", build="coarse", path=tmp_path)
+    r = chainslit.brownian(tab, pe, 2048, 150.0, seed=5, mobility=mob, flow=p, progress=False)
+    prof = orientation_profile(r, merge=4)
+    e = prof["edges"]
+    inner = [k for k in range(len(prof["x"])) if e[k] >= n and e[k + 1] <= h - n]
+    assert len(inner) == 6
+    wrong = 0.0
+    for k in inner:
+        sub = e[k] + (np.arange(8) + 0.5) * (e[k + 1] - e[k]) / 8
+        pred = local_orientation(n, h, pe, sub, p)
+        for name in ("pxpx", "pxpy", "pypy"):
+            mean, se = prof[name][0][k], prof[name][1][k]
+            assert abs(mean - pred[name].mean()) < 4 * se, (name, prof["x"][k])
+        flat = local_orientation(n, h, pe, [0.0], p)["pxpy"][0] * math.copysign(
+            1.0, h / 2 - prof["x"][k])
+        wrong = max(wrong, abs(prof["pxpy"][0][k] - flat) / prof["pxpy"][1][k])
+    pxpy = prof["pxpy"][0]
+    assert pxpy[inner[0]] > 0.05 and pxpy[inner[-1]] < -0.05
+    assert wrong > 10
+
+
+def test_orientation_profile_bad_merge(pois_table):
+    from chainslit.dynamics.channel import orientation_profile
+
+    r = chainslit.brownian(pois_table, 1.0, 64, 0.5, seed=1, progress=False)
+    with pytest.raises(ValueError, match="merge must be a divisor of 40"):
+        orientation_profile(r, merge=3)
+    prof = orientation_profile(r, merge=8)
+    assert len(prof["x"]) == 5 and prof["count"].sum() == r.batch_height.sum()

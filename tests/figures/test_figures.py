@@ -90,3 +90,8 @@ def test_poiseuille_figure_writes_its_file_set(tmp_path, monkeypatch):
     assert {"sphere", "orbit", "ensemble", "brownian profile", "brownian"} <= panels
     cap = (out / "poiseuille_channel.md").read_text()
     assert "**Not shown**" in cap and "chainslit figures poiseuille" in cap
+    assert "poiseuille_orientation.png" in text
+    with open(out / "poiseuille_orientation.csv") as fh:
+        rows = list(csv.reader(fh))
+    assert {r[0] for r in rows[1:]} == {"brownian", "smoluchowski"}
+    assert {r[2] for r in rows[1:]} == {"pxpy", "pxpx"}
