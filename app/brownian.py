@@ -145,8 +145,8 @@ def distribution_plot(frame, which):
     if which == "orientation":
         return hv.Curve((frame["x_over_H"], frame["pxpy"]),
                         kdims=[hv.Dimension("x/H", label="x/H")],
-                        vdims=[hv.Dimension("pxpy", label="⟨p_x p_y⟩ at that height")]) \
-            .opts(**size, title="steady orientation against height", show_grid=True,
+                        vdims=[hv.Dimension("pxpy", label="⟨p_x p_y⟩")]) \
+            .opts(**size, title="⟨p_x p_y⟩ against height", show_grid=True,
                   color="black", line_width=1.2)
     return hv.Histogram((frame["p_x"], frame["tilt_density"]),
                         kdims=[hv.Dimension("p_x", label="p_x (tilt cosine)")],
@@ -295,7 +295,8 @@ class BrownianView(param.Parameterized):
 
     def _show(self, key, res):
         self.result = res
-        unit = "γ̇t" if res.info["time_unit"] == "1/gammadot" else "D_r⁰t"
+        unit = "D_r⁰t" if res.info["time_unit"] != "1/gammadot" else \
+            "γ̇t" if key[5] == data.FLOWS[0] else "γ̇_w t"
         frame = transient_frame(res)
         dist = distribution_frame(res)
         with pn.io.hold():

@@ -181,6 +181,23 @@ def find_table(n, h, drives=SHEAR):
     return tab
 
 
+def table_path(n, h, drives=SHEAR):
+    """The path of the table :func:`find_table` gives for (n, h, drives), or None, without
+    opening it when it is not open yet (attributes only: milliseconds; a view over many
+    systems keys its cache by the path)."""
+    from chainslit.app import builds
+    from chainslit.tables.table import locate_table
+
+    drives = tuple(drives)
+    key = (int(n), float(h), drives)
+    with _LOCK:
+        hit = _TABLES.get(key)
+    if hit is not None and hit[0] == builds.generation():
+        return None if hit[1] is None else Path(hit[1].path)
+    path = locate_table(key[0], key[1], drives=drives)
+    return path if path is not None else builds.coarse_table_path(key[0], key[1], drives)
+
+
 def preload_tables():
     """Open the table of every system that has one (:func:`find_table`), so that a view over
     many systems (the confinement summary: 32) never opens them on the event loop.  The
@@ -357,8 +374,8 @@ def orbit_state(orb, t):
 # start-up ensembles
 # --------------------------------------------------------------------------
 def _key(n, h, size, seed, flow=FLOWS[0]):
-    tab = find_table(n, h, drives_of(flow))
-    return (int(n), float(h), int(size), int(seed), None if tab is None else str(tab.path),
+    path = table_path(n, h, drives_of(flow))
+    return (int(n), float(h), int(size), int(seed), None if path is None else str(path),
             str(flow))
 
 

@@ -481,6 +481,25 @@ def _best(found, n, h, drives=tablestore.DRIVES):
     return fts[0] if fts else None
 
 
+def locate_table(n: int, h: float, path: str | os.PathLike | None = None,
+                 drives=tablestore.DRIVES) -> Path | None:
+    """The store :func:`find_table` (``model=None``) opens for (n, h, drives), or None.
+
+    Reads store attributes only (cached by file identity), not the values: a caller that
+    needs the path, e.g. for a cache key or to hand to another process, pays milliseconds,
+    not the tens of milliseconds of opening and verifying a table.  A damaged store that
+    may be the one asked for raises as :func:`find_table` does.
+    """
+    n, h = geometry.check_n(n), geometry.check_h(h)
+    found, damaged = _scan(tablestore.check_path(path))
+    key = f"_N{n}_H{tablestore.format_h(h)}"
+    for p, exc in damaged:
+        if key + "_" in p.name or p.name.endswith(key + f"_s{tablestore.SCHEMA_VERSION}.zarr"):
+            raise exc
+    entry = _best(found, n, h, tuple(drives))
+    return None if entry is None else Path(entry["path"])
+
+
 def find_table(n: int, h: float, path: str | os.PathLike | None = None, model: str | None = None,
                order: int = 3, drives=tablestore.DRIVES, **options) -> "Table":
     """Find and open the table of a chain of n spheres in a slit h (lookup only: nothing is

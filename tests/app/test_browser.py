@@ -250,12 +250,21 @@ def test_dashboard_in_browser(served, tmp_path, shots):
             page.get_by_text(re.compile(r"steady \(t ≥")).filter(visible=True).first.wait_for(
                 timeout=120000)
             page.locator("canvas:visible").first.wait_for(timeout=30000)
-            _check_figures(page, shots, "8-brownian-chains", count=5)   # after its cheapest run
+            _check_figures(page, shots, "8-brownian-chains", count=6)   # after its cheapest run
             page.get_by_label("chains", exact=True).filter(visible=True).select_option(label="2000")
             expect(page.get_by_text(re.compile("show the previous run"))).to_be_visible(timeout=30000)
             page.get_by_role("button", name="Run").filter(visible=True).click()
             page.get_by_role("button", name="Cancel").filter(visible=True).click()
             expect(page.get_by_text(re.compile(r"^cancelled"))).to_be_visible(timeout=60000)
+            # in plane Poiseuille flow: the two-drive table is built first, then the run
+            page.get_by_label("chains", exact=True).filter(visible=True).select_option(label="250")
+            page.get_by_label(re.compile("^ambient flow")).filter(visible=True).select_option(
+                label="plane Poiseuille")
+            page.get_by_role("button", name="Run").filter(visible=True).click()
+            # (the guide tab names the same quantities: wait for the summary's numbers)
+            page.get_by_text(re.compile(r"axial dispersion [-+0-9.e]+ γ̇_w d²")).filter(
+                visible=True).first.wait_for(timeout=300000)
+            _check_figures(page, shots, "8b-brownian-poiseuille", count=6)
             # back to views updated while hidden: their resources must still be local
             _show_tab(page, "Stress decay", "kept")
             _check_figures(page, shots, "3c-stress-decay-shown-again", count=9)

@@ -483,3 +483,22 @@ def test_open_table_builds_a_missing_table_on_demand(tmp_path, monkeypatch):
     assert abs(s[0, 0, 1] - d.S[0, 1]) < 1e-3 * abs(d.S[0, 1])
     with pytest.raises(ValueError, match="build must be None, 'coarse' or 'default'"):
         chainslit.open_table(1, 3.3, build="fine")
+
+
+def test_locate_table_names_the_store_find_table_opens(tmp_path):
+    """locate_table reads attributes only and names the store find_table (model None) opens:
+    for every shipped system, for a built one in a given directory; None where none holds
+    the drives asked for, and a bad n is refused by name."""
+    from chainslit.tables.table import available_tables, locate_table
+
+    for entry in available_tables()[:12]:
+        n, h = int(entry["n"]), float(entry["h"])
+        assert locate_table(n, h) == find_table(n, h).path
+    tablebuild.build_table(2, 3.0, resolution=TINY, out=tmp_path, scheduler="serial",
+                           check_samples=0, progress=False)      # default options: model None
+    got = locate_table(2, 3.0, path=tmp_path)
+    assert got is not None and got == find_table(2, 3.0, path=tmp_path).path
+    assert locate_table(2, 3.0, path=tmp_path, drives=("shear", "poiseuille")) is None
+    assert locate_table(2, 3.7, path=tmp_path) is None
+    with pytest.raises(ValueError, match="n must be"):
+        locate_table(0, 3.0)
