@@ -298,7 +298,7 @@ class ConfinementSummary(SeedMixin, AsyncRefresh):
 
     async def _tables(self):
         """Build the sweep's missing tables, ``builds.MAX_PARALLEL`` at a time."""
-        need = [s for s in self.chains if data.find_table(*s) is None]
+        need = [s for s in self.chains if data.table_path(*s) is None]
         self.builds = []
         while need and not self.runner.closed and self.still_wanted():
             for s in need:
@@ -312,7 +312,7 @@ class ConfinementSummary(SeedMixin, AsyncRefresh):
             self.runner.status.object = "building tables: " + "; ".join(
                 b.describe() for b in self.builds if b.state == "running")
             await asyncio.sleep(0.5)
-            need = [s for s in self.chains if data.find_table(*s) is None]
+            need = [s for s in self.chains if data.table_path(*s) is None]
         return True
 
     async def _refresh(self):
@@ -324,7 +324,7 @@ class ConfinementSummary(SeedMixin, AsyncRefresh):
         if not await self._tables():
             self.runner.status.object = "cancelled while building tables"
             return
-        chains = [s for s in self.chains if data.find_table(*s) is not None]
+        chains = [s for s in self.chains if data.table_path(*s) is not None]
         keys = [(n, h, self.size, seed) for n, h in chains]
         for i in range(0, len(keys), 4):  # redraw as groups of systems finish
             await self.runner.run(keys[i:i + 4], wanted=self.still_wanted)
