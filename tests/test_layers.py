@@ -5,7 +5,8 @@ Layers, bottom to top (docs/architecture.md):
     flows -> hydro -> chain -> tables -> dynamics -> chainslit (the public facade) -> measure
     -> figures -> cli
 
-``chainslit.flows`` (ambient flows, numpy only) is the bottom layer. The dashboard,
+``chainslit.flows`` (ambient flows) and ``chainslit.contacts`` (contact models), numpy only,
+are the bottom layer. The dashboard,
 ``chainslit.app``, sits beside figures: it may use every layer below figures and nothing imports
 it but the CLI's ``serve``. Every ``import`` statement of every module counts, wherever it stands
 (module top, function body, ``if`` block), so a lazy import cannot hide an upward edge or a cycle.
@@ -23,8 +24,8 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-RANK = {"flows": -1, "hydro": 0, "chain": 1, "tables": 2, "dynamics": 3, "": 4, "measure": 5, "figures": 6,
-        "app": 6, "cli": 7, "__main__": 8}
+RANK = {"flows": -1, "contacts": -1, "hydro": 0, "chain": 1, "tables": 2, "dynamics": 3, "": 4,
+        "measure": 5, "figures": 6, "app": 6, "cli": 7, "__main__": 8}
 
 
 def module_files():

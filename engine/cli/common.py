@@ -108,6 +108,23 @@ def flow_from_args(args):
     return pois + args.shear_rate * flows.SimpleShear()
 
 
+def add_contact_argument(parser):
+    """``--contact``: a wall contact model (chainslit.contacts)."""
+    parser.add_argument("--contact", default="none",
+                        help="wall contact model: none (default, hydrodynamics only), "
+                             "hardcore:delta=D (no sphere-wall gap below D, in d) or "
+                             "repulsion:strength=A,debye_length=L (force A exp(-gap/L) per "
+                             "sphere, A in eta gammadot d^2, L in d); needs the chain's "
+                             "mobility table (chainslit tabulate --mobility)")
+
+
+def contact_from_args(args):
+    """The chainslit.contacts model of ``--contact``."""
+    from chainslit import contacts
+
+    return contacts.parse(getattr(args, "contact", "none"))
+
+
 def add_order_argument(parser):
     """``--L``: the multipole order of model slit-multipole (shorthand for --option L=...)."""
     parser.add_argument("--L", type=int, default=None, metavar="L",

@@ -7,8 +7,10 @@ import os
 import numpy as np
 
 from chainslit.cli.common import (
+    add_contact_argument,
     add_flow_arguments,
     add_order_argument,
+    contact_from_args,
     flow_from_args,
     model_options,
 )
@@ -47,6 +49,7 @@ def add_orbit_arguments(parser):
                         help="stop when the chain gap falls to this value, d (default 1e-10)")
     parser.add_argument("--out", default="orbit-out", help="output directory (default %(default)s)")
     add_flow_arguments(parser)
+    add_contact_argument(parser)
     parser.add_argument("--tolerance", type=float, default=None, metavar="TOL",
                         help="pick the cheapest measured source and rtol whose error on the "
                              "period (engine/measure/data/speed_accuracy.csv) is <= TOL; replaces "
@@ -79,6 +82,11 @@ def run_orbit(args):
     else:
         source = Direct(args.n, args.h, model=args.model or "slit-fts", flow=flow, **options)
     p0 = start_state(args.theta, args.phi)
+    contact = contact_from_args(args)
+    if contact.active:
+        from chainslit.dynamics.contact_dynamics import ContactSource
+
+        source = ContactSource(source, contact)
     orbit = replay(source, args.x, p0, args.t_end, periods=args.periods or None, rtol=args.rtol,
                    atol=args.atol, gap_floor=args.gap_floor)
     os.makedirs(args.out, exist_ok=True)
@@ -100,6 +108,14 @@ def run_orbit(args):
              f"drift           {_drift(orbit):.6g}   [gammadot d] mean axial velocity "
              f"(y(t_end) - y(0))/t_end; time with gap < 0.1 d: {_near_wall(orbit):.4f} of it",
              f"wrote           {csv_path}, {png_path}"]
+    if contact.active:
+        from chainslit.dynamics.contact_dynamics import contact_statistics
+
+        st = contact_statistics(orbit, source)
+        lines.insert(-1, f"contact         {contact.describe()}: in contact {st['time_in_contact']:.4g} "
+                         f"[1/gammadot] ({100 * st['fraction']:.2f} % of the time), largest force "
+                         f"{st['max_force']:.4g}, mean {st['mean_force']:.4g} [eta gammadot d^2], "
+                         f"smallest gap {st['min_gap']:.4g} [d]")
     print("\n".join(lines))
     return 0
 

@@ -7,7 +7,12 @@ import time
 
 import numpy as np
 
-from chainslit.cli.common import add_flow_arguments, flow_from_args
+from chainslit.cli.common import (
+    add_contact_argument,
+    add_flow_arguments,
+    contact_from_args,
+    flow_from_args,
+)
 
 
 def add_rheology_arguments(parser):
@@ -28,6 +33,7 @@ def add_rheology_arguments(parser):
                              "in-process, threaded)")
     parser.add_argument("--scheduler", default=None, help="address of a running Dask scheduler")
     add_flow_arguments(parser)
+    add_contact_argument(parser)
     parser.add_argument("--tolerance", type=float, default=None, metavar="TOL",
                         help="use the smallest measured ensemble whose standard error of "
                              "<S_xy>(0)/S_INF (engine/measure/data/speed_accuracy.csv) is <= TOL; "
@@ -51,7 +57,8 @@ def run_rheology(args):
     try:
         text = run_ensemble(args.n, args.h, args.trajectories, args.t_max, args.out, args.seed,
                             args.table_dir, workers=args.workers, scheduler=args.scheduler,
-                            threads=args.threads, flow=flow_from_args(args))
+                            threads=args.threads, flow=flow_from_args(args),
+                            contact=contact_from_args(args))
     except OSError as exc:  # distributed raises OSError / TimeoutError for a dead address
         if not args.scheduler or isinstance(exc, FileNotFoundError):
             raise
@@ -62,7 +69,7 @@ def run_rheology(args):
 
 
 def run_ensemble(n, h, trajectories, t_max, out_dir, seed=0, table_dir=None, progress=True,
-                 workers=1, scheduler=None, threads=None, flow=None):
+                 workers=1, scheduler=None, threads=None, flow=None, contact=None):
     """One ensemble: compute, then write CSV/JSON/PNG; return the summary text.
 
     Locally the compiled kernel runs on ``threads`` threads with a progress bar;
@@ -77,6 +84,10 @@ def run_ensemble(n, h, trajectories, t_max, out_dir, seed=0, table_dir=None, pro
 
     flow = flows.check_flow(flow)
     src = source_for(n, h, table_dir, flow.table_drives(h)).with_flow(flow)
+    if contact is not None and contact.active:
+        from chainslit.dynamics.contact_dynamics import ContactSource
+
+        src = ContactSource(src, contact)
     chunks = max(1, min(40, trajectories // 250))
     t0 = time.perf_counter()
     if workers > 1 or scheduler:

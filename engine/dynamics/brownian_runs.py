@@ -31,7 +31,7 @@ from chainslit.dynamics.ensembles import sample_equilibrium
 from chainslit.dynamics.runs import RunOptions, numba_threads, run_waves
 from chainslit.tables.grid import GEOM_LAYOUT
 from chainslit.tables.kernel import velocity_coefficients
-from chainslit.tables.mobility_tables import MobilityTable, free_rotational_mobility, open_mobility
+from chainslit.tables.mobility_tables import free_rotational_mobility, mobility_for
 from chainslit.tables.table import TableKernel
 
 QUANTITIES = ("Sxy", "S1", "S2")
@@ -133,28 +133,6 @@ def _check_int(value, name, low):
             or value < low:
         raise ValueError(f"{name} must be an integer >= {low}, got {value!r}")
     return int(value)
-
-
-def _mobility_for(source, mobility):
-    if mobility is not None:
-        if not isinstance(mobility, MobilityTable):
-            raise ValueError(f"mobility must be a MobilityTable, got {type(mobility).__name__}")
-        mob = mobility
-    else:
-        try:      # the source's own model first, then any
-            mob = open_mobility(int(source.n), float(source.h), model=getattr(source, "model", None))
-        except FileNotFoundError:
-            try:
-                mob = open_mobility(int(source.n), float(source.h))
-            except FileNotFoundError as exc:
-                raise ValueError(f"source: no mobility data for n = {source.n}, h = "
-                                 f"{float(source.h):g} ({exc})") from None
-    if mob.n != int(source.n) or not math.isclose(mob.h, float(source.h), rel_tol=1e-9):
-        raise ValueError(f"mobility: table is for n = {mob.n}, h = {mob.h:g}, the source for "
-                         f"n = {source.n}, h = {float(source.h):g}")
-    if mob.derived is None:
-        raise ValueError(f"mobility: {mob.path} has no derived fields (unfinished build)")
-    return mob
 
 
 def _check_initial(initial, n, h, trajectories):
@@ -399,7 +377,7 @@ def plan_brownian(source, pe, trajectories, t_max, seed=0, dt=None, threads=None
         max_memory = _check_real(max_memory, "max_memory", 0.0, strict=True)
     run = RunOptions.from_kwargs(threads=threads, progress=progress, cancel=cancel)
     source = _unit_flow(source, flow)
-    mob = _mobility_for(source, mobility)
+    mob = mobility_for(source, mobility)
     n, h = int(source.n), float(source.h)
     m_r0 = free_rotational_mobility(n)
     kt = 1.0 / (pe * m_r0) if pe > 0 else 1.0 / m_r0

@@ -347,7 +347,8 @@ class _Totals:
 def startup(source, trajectories: int, t_max: float, seed: int = 0, *, n_times: int = 2001,
             rtol: float = 1e-7, eps_cut: float = EPS_CUT, threads: int | None = None,
             chunks: int | None = None, client=None, progress=False, cancel=None,
-            n_samples: int = 3, t_limit: float | None = None, flow=None) -> "Startup":
+            n_samples: int = 3, t_limit: float | None = None, flow=None, contact=None,
+            mobility=None) -> "Startup":
     """The paper's start-up problem: ensemble stress after the onset of shear.
 
     Parameters
@@ -371,6 +372,10 @@ def startup(source, trajectories: int, t_max: float, seed: int = 0, *, n_times: 
     t_limit : time limit per orbit (default 40 x the free Jeffery period + 200).
     flow : the ambient flow (chainslit.flows; default: the source's own, the paper's shear);
         times are in 1/gammadot of the unit shear, stresses scale with the flow's rate.
+    contact : a contact model (chainslit.contacts; default none): the walls' contact forces
+        through the mobility table ``mobility`` (default looked up for (n, h)), in the
+        compiled kernel of chainslit.dynamics.contact_kernel.  ``eps_cut`` still drops the
+        trajectories whose gap falls below it (with a hard core of delta >= eps_cut, none).
 
     Returns
     -------
@@ -400,7 +405,9 @@ def startup(source, trajectories: int, t_max: float, seed: int = 0, *, n_times: 
         raise ValueError(f"rtol must be a float in (0, 1), got {rtol!r}")
     run = RunOptions.from_kwargs(threads=threads, progress=progress, cancel=cancel,
                                  client=client, chunks=chunks)
-    source = source_with_flow(source, flow)
+    from chainslit.dynamics.contact_dynamics import with_contact
+
+    source = with_contact(source_with_flow(source, flow), contact, mobility)
     parts = source_parts(source)
     if not parts.compiled:
         raise ValueError(f"source: startup needs a compiled kernel (a Table or FreeChain), got "
@@ -461,6 +468,8 @@ def startup(source, trajectories: int, t_max: float, seed: int = 0, *, n_times: 
               "trajectories": int(trajectories), "rtol": rtol, "eps_cut": eps_cut,
               "threads": run.threads if run.client is None else "dask", "seconds": seconds,
               "flow": _flow_of(source).describe(), "flow_scale": _flow_of(source).scale(h),
+              "contact": getattr(source, "contact", None).describe()
+              if hasattr(source, "contact") else {"contact": "NoContact"},
               "half_period_error": totals.half, "sample_limit": SAMPLE_LIMIT},
         Sxz=mean[:, 3], Syz=mean[:, 4], Sxz_se=se[:, 3], Syz_se=se[:, 4],
         Mxy=mean[:, ek.I_MOMENT], Mxy_se=se[:, ek.I_MOMENT], mxy_t0=totals.mean_se(2),

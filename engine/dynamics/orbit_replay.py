@@ -501,7 +501,8 @@ def replay(source, x0: float, p0: ArrayLike, t_end: float, *, rtol: float = 1e-8
            atol: float = 1e-10, gap_floor: float = 1e-10, log_gap: float = 1e-2,
            periods: float | None = None, max_steps: int = 1_000_000,
            first_step: float | None = None, max_step: float | None = None,
-           r0: tuple[float, float] = (0.0, 0.0), flow=None) -> "Orbit":
+           r0: tuple[float, float] = (0.0, 0.0), flow=None, contact=None,
+           mobility=None) -> "Orbit":
     """Integrate one chain orbit (paper Eqs. 8–9) with Dormand–Prince 5(4).
 
     Parameters
@@ -520,6 +521,10 @@ def replay(source, x0: float, p0: ArrayLike, t_end: float, *, rtol: float = 1e-8
     r0 : (y0, z0) start of the lateral position (d).
     flow : the ambient flow (chainslit.flows; default: the source's own, the paper's shear):
         see :func:`source_with_flow`.
+    contact : a contact model (chainslit.contacts; default none, the paper's problem): the
+        walls' contact forces act through the chain's mobility table (``mobility``, default
+        looked up for (n, h)); chainslit.dynamics.contact_dynamics.  Runs the interpreted
+        stepper.
 
     Returns
     -------
@@ -530,10 +535,16 @@ def replay(source, x0: float, p0: ArrayLike, t_end: float, *, rtol: float = 1e-8
     ValueError naming the bad argument (x0 overlapping a wall, |p0| != 1,
     non-positive t_end or tolerance, ...).
     """
-    source = source_with_flow(source, flow)
+    from chainslit.dynamics.contact_dynamics import with_contact
+
+    source = with_contact(source_with_flow(source, flow), contact, mobility)
     parts = source_parts(source)
     n, h = int(source.n), float(source.h)
     n, h, x0, p = geometry.validate_chain(n, h, x0, p0)
+    delta = getattr(getattr(source, "contact", None), "delta", None)
+    if delta is not None and min(min(g) for g in geometry.sphere_gaps(n, h, x0, p)) < delta:
+        raise ValueError(f"x0: the chain's gap at x0 = {x0:g} is below the hard core's "
+                         f"delta = {delta:g} d")
     t_end = _positive(t_end, "t_end")
     rtol = _positive(rtol, "rtol", upper=1.0)
     atol = _positive(atol, "atol")

@@ -266,6 +266,31 @@ def open_mobility(n, h, path=None, model=None, build=None, **options):
 # --------------------------------------------------------------------------
 # build and error measurement
 # --------------------------------------------------------------------------
+def mobility_for(source, mobility=None):
+    """The mobility table for a coefficient source: ``mobility`` itself (checked: a
+    MobilityTable of the source's (n, h) with derived fields), else the source's own model's
+    table of (n, h), else any; ValueError naming ``source`` or ``mobility`` otherwise."""
+    if mobility is not None:
+        if not isinstance(mobility, MobilityTable):
+            raise ValueError(f"mobility must be a MobilityTable, got {type(mobility).__name__}")
+        mob = mobility
+    else:
+        try:      # the source's own model first, then any
+            mob = open_mobility(int(source.n), float(source.h), model=getattr(source, "model", None))
+        except FileNotFoundError:
+            try:
+                mob = open_mobility(int(source.n), float(source.h))
+            except FileNotFoundError as exc:
+                raise ValueError(f"source: no mobility data for n = {source.n}, h = "
+                                 f"{float(source.h):g} ({exc})") from None
+    if mob.n != int(source.n) or not math.isclose(mob.h, float(source.h), rel_tol=1e-9):
+        raise ValueError(f"mobility: table is for n = {mob.n}, h = {mob.h:g}, the source for "
+                         f"n = {source.n}, h = {float(source.h):g}")
+    if mob.derived is None:
+        raise ValueError(f"mobility: {mob.path} has no derived fields (unfinished build)")
+    return mob
+
+
 def _samples(n, h, count, seed, c_end):
     from chainslit.tables.converged import sample_certificate
 

@@ -259,3 +259,25 @@ def test_poiseuille_from_the_command_line(tmp_path, capsys):
     err = capsys.readouterr().err
     assert err.startswith("chainslit: error: no table holding the Poiseuille drive")
     assert len(err.strip().splitlines()) == 1
+
+
+def test_contact_from_the_command_line(tmp_path, capsys):
+    """orbit and rheology --contact: the orbit reports its contact statistics (the gap held
+    at delta), the ensemble keeps every trajectory; a bad model is one line, exit 2."""
+    assert cli.main(["orbit", "--n", "3", "--h", "4.5", "--x", "0.8", "--theta", "85", "--phi",
+                     "80", "--periods", "1", "--t-end", "100", "--contact",
+                     "hardcore:delta=1e-3", "--out", str(tmp_path / "o")]) == 0
+    out = capsys.readouterr().out
+    line = re.search(r"contact\s+.*HardCore.*smallest gap (\S+) \[d\]", out)
+    assert line and abs(float(line.group(1)) - 1e-3) < 1e-8
+    assert cli.main(["rheology", "--n", "3", "--h", "4.5", "--trajectories", "256", "--t-max",
+                     "20", "--contact", "repulsion:strength=10,debye_length=0.01", "--out",
+                     str(tmp_path / "r")]) == 0
+    capsys.readouterr()
+    for spec, msg in (("sticky", "--contact must be none"),
+                      ("hardcore:delta=0.7", "delta must be < 0.5 d")):
+        assert cli.main(["orbit", "--n", "3", "--h", "4.5", "--x", "2", "--theta", "50",
+                         "--contact", spec, "--out", str(tmp_path / "o3")]) == 2
+        err = capsys.readouterr().err
+        assert err.startswith("chainslit: error: ") and msg in err
+        assert len(err.strip().splitlines()) == 1
