@@ -7,7 +7,12 @@ JSON summary and a figure (PNG + SVG).  Times in 1/gammadot (1/D_r0 at Pe = 0).
 import json
 import os
 
-from chainslit.cli.common import add_flow_arguments, flow_from_args
+from chainslit.cli.common import (
+    add_contact_argument,
+    add_flow_arguments,
+    contact_from_args,
+    flow_from_args,
+)
 
 
 def add_brownian_arguments(parser):
@@ -31,6 +36,7 @@ def add_brownian_arguments(parser):
     parser.add_argument("--table-dir", default=None, help="directory of the tables")
     parser.add_argument("--out", default="brownian-out", help="output directory")
     add_flow_arguments(parser)
+    add_contact_argument(parser)
 
 
 def run_brownian(args):
@@ -52,7 +58,7 @@ def run_brownian(args):
         t_max = args.t_max if args.t_max is not None else default_t_max(args.n, args.h, pe)
         kwargs = {"seed": args.seed, "dt": args.dt, "threads": args.threads,
                   "t_steady": args.t_steady, "max_memory": getattr(args, "max_memory", None),
-                  "flow": flow}
+                  "flow": flow, "contact": contact_from_args(args)}
         plan_brownian(source, pe, args.trajectories, t_max, **kwargs)
         runs[pe] = (t_max, kwargs)
     results = {}

@@ -14,6 +14,10 @@ rotation generators D_k of chainslit.chain.rigid_mobility, the generator of this
 divergence free on the rotation group) has the Boltzmann distribution as its steady
 state when d = D.M (docs/brownian.md).
 
+Contact (par[7..9], chainslit.contacts): a hard core of delta moves the rejection below
+(gaps must stay above delta: the excluded region grows); a repulsion adds its drift M F dt,
+M F from the same Cholesky factors (chainslit.tables.kernel.factor_apply).
+
 Walls: a step that would make any sphere touch or cross a wall is rejected and redrawn
 with fresh noise (at most MAX_TRIES times, then the chain stays where it is); every
 rejection is counted.  The exact process never reaches contact (the normal mobility
@@ -40,6 +44,7 @@ from chainslit.tables.kernel import (
     MOB_OUT,
     OUT_SIZE,
     brownian_point,
+    factor_apply,
     factor_noise,
     mobility_point,
     table_point,
@@ -58,6 +63,9 @@ flow direction)."""
 NSTEADY = NQ + 5
 """Steady-window means per trajectory: the NQ stress quantities, <p_x p_y>, <p_x^2>,
 <p_y^2>, <p_z^2> and the moment <(x - h/2) S_xy> of the total stress (S_INF d)."""
+CONTACT_NONE, CONTACT_HARDCORE, CONTACT_REPULSION = 0, 1, 2
+"""par[7]: the contact model (chainslit.contacts); par[8], par[9] its parameters (delta; or
+strength and debye_length)."""
 NHIST = 40
 NTH, NPH = 20, 36
 NPROF = 3
@@ -140,10 +148,25 @@ def _rotate(px, py, pz, wx, wy, wz):
 
 
 @njit(cache=True)
-def _clear(x, h, half, px):
-    """Whether every sphere of the chain at (x, p) is off both walls (gap > 0)."""
-    ext = 0.5 + half * abs(px)
+def _clear(x, h, half, px, gap):
+    """Whether every sphere of the chain at (x, p) is off both walls by more than ``gap``
+    (0, or a hard core's delta; d)."""
+    ext = 0.5 + half * abs(px) + gap
     return x - ext > 0.0 and h - x - ext > 0.0
+
+
+@njit(cache=True)
+def _repulsion(x, px, py, pz, n, h, strength, length, out):
+    """The generalized force (6,) of chainslit.contacts.Repulsion on the chain at (x, p)."""
+    half = 0.5 * (n - 1.0)
+    fs, ms = 0.0, 0.0
+    for k in range(int(n)):
+        xk = x + (k - half) * px
+        fk = strength * (math.exp(-(xk - 0.5) / length) - math.exp(-(h - xk - 0.5) / length))
+        fs += fk
+        ms += (k - half) * fk
+    out[0], out[1], out[2] = fs, 0.0, 0.0
+    out[3], out[4], out[5] = 0.0, ms * pz, -ms * py
 
 
 @njit(cache=True)
@@ -172,6 +195,10 @@ def _trajectory(i, x0, p0, seed, scoef, vcoef, nv, sgeom, mcoef, mgeom, par, n_s
     squares of the trajectory's window means), hist and counts (rejected, stuck, bad)."""
     n, h, kt, shear, dt, drift = par[0], par[1], par[2], par[3], par[4], par[5]
     same = par[6] > 0.0
+    kind = int(par[7])
+    core = par[8] if kind == CONTACT_HARDCORE else 0.0
+    frc = np.empty(6)
+    mf = np.empty(6)
     half = 0.5 * (n - 1.0)
     amp = math.sqrt(2.0 * kt * dt)
     rs = np.zeros(6, dtype=np.uint64)
@@ -233,6 +260,11 @@ def _trajectory(i, x0, p0, seed, scoef, vcoef, nv, sgeom, mcoef, mgeom, par, n_s
                        scratch, sbuf, fac)
         for r in range(6):
             base[r] = (shear * sbuf[r] + drift * kt * fac[16 + r]) * dt
+        if kind == CONTACT_REPULSION:          # the drift of the repulsion, M F
+            _repulsion(x, px, py, pz, n, h, par[8], par[9], frc)
+            factor_apply(fac, frc, mf)
+            for r in range(6):
+                base[r] += mf[r] * dt
         moved = False
         for _ in range(MAX_TRIES):
             normals(rs, xi, 6)
@@ -241,7 +273,7 @@ def _trajectory(i, x0, p0, seed, scoef, vcoef, nv, sgeom, mcoef, mgeom, par, n_s
                 dq[r] = base[r] + amp * noise[r]
             xn = x + dq[0]
             qx, qy, qz = _rotate(px, py, pz, dq[3], dq[4], dq[5])
-            if _clear(xn, h, half, qx):
+            if _clear(xn, h, half, qx, core):
                 x, px, py, pz = xn, qx, qy, qz
                 y += dq[1]
                 z += dq[2]
@@ -262,7 +294,8 @@ def brownian_batches(x0, p0, seeds, scoef, vcoef, nv, sgeom, mcoef, mgeom, par, 
                      k_steady):
     """All trajectories: x0 (m,), p0 (m, 3), seeds (m,) (uint32 as int64); par = (n, h, kT,
     shear (1 or 0), dt, drift factor (1; 0 only to demonstrate what the drift does),
-    1 when both tables share their grid coordinates (chainslit.tables.kernel.brownian_point)).
+    1 when both tables share their grid coordinates (chainslit.tables.kernel.brownian_point),
+    contact kind and its two parameters (:data:`CONTACT_NONE` ...)).
 
     Returns per batch: acc (nb, n_rec, NT), steady (nb, NSTEADY, 2), hist (nb, HIST_ROWS,
     max(NHIST, NPH)), counts (nb, 3) = rejected steps, stuck steps, trajectories that left

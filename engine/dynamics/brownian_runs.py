@@ -23,7 +23,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from chainslit import flows
+from chainslit import contacts, flows
 from chainslit.chain import geometry
 from chainslit.chain.rigid_mobility import mobility as chain_mobility
 from chainslit.dynamics import brownian_kernel as bk
@@ -135,7 +135,7 @@ def _check_int(value, name, low):
     return int(value)
 
 
-def _check_initial(initial, n, h, trajectories):
+def _check_initial(initial, n, h, trajectories, core=0.0):
     try:
         x0, p0 = initial
         x0 = np.asarray(x0, dtype=float).reshape(-1)
@@ -146,6 +146,9 @@ def _check_initial(initial, n, h, trajectories):
         raise ValueError(f"initial must hold {trajectories} configurations, got {len(x0)}")
     for x, p in zip(x0, p0, strict=True):
         geometry.validate_chain(n, h, x, p)
+        if core and min(g.min() for g in geometry.sphere_gaps(n, h, x, p)) <= core:
+            raise ValueError(f"initial: a configuration (x = {x:g}) has a sphere–wall gap "
+                             f"within the hard core's delta = {core:g} d")
     return x0, p0 / np.linalg.norm(p0, axis=1)[:, None]
 
 
@@ -161,6 +164,13 @@ def _unit_flow(source, flow):
         raise ValueError(f"flow: {flow!r} has no shear (scale 0); Brownian chains without a flow "
                          "are pe=0")
     return source_with_flow(source, flow if scale == 1.0 else (1.0 / scale) * flow)
+
+
+def thermal_energy(n, pe):
+    """kT of a run of chains of n spheres at Pe (the unit of Pe: D_r0 = kT M_r0): 1/(Pe M_r0)
+    in eta gammadot d^3 at Pe > 0, 1/M_r0 in eta D_r0 d^3 at Pe = 0."""
+    m_r0 = free_rotational_mobility(int(n))
+    return 1.0 / (pe * m_r0) if pe > 0 else 1.0 / m_r0
 
 
 def default_dt(n, h, pe, kt):
@@ -257,7 +267,7 @@ def memory_estimate(trajectories, n_rec, threads, initial=False):
     return int(total)
 
 
-def block_inputs(n, h, seed, block, count):
+def block_inputs(n, h, seed, block, count, gap=0.0):
     """Start configurations and kernel seeds of block ``block`` (``count`` trajectories) of a
     run: x (count,), p (count, 3), seeds (count,) int64.  Block 0 draws them from
     numpy.random.default_rng([seed, 7]) and default_rng([seed, 11]) (so a run of at most
@@ -273,7 +283,7 @@ def block_inputs(n, h, seed, block, count):
             k[1] = tag
         return np.random.default_rng(k)
 
-    x0, p0 = sample_equilibrium(n, h, count, rng(7))
+    x0, p0 = sample_equilibrium(n, h, count, rng(7), gap)
     seeds = rng(11).integers(0, 2**32 - 1, count).astype(np.int64)
     return x0, p0, seeds
 
@@ -282,7 +292,7 @@ def brownian(source, pe: float, trajectories: int, t_max: float, seed: int = 0,
              dt: float | None = None, threads: int | None = None, *, mobility=None,
              t_steady: float | None = None, records: int = 200, initial=None,
              drift: bool = True, progress=None, cancel=None, flow=None,
-             max_memory: float | None = None) -> Brownian:
+             max_memory: float | None = None, contact=None) -> Brownian:
     """Brownian chains in shear between the walls (Pe = gammadot / D_r0).
 
     Parameters
@@ -314,6 +324,12 @@ def brownian(source, pe: float, trajectories: int, t_max: float, seed: int = 0,
     flow : the ambient flow (chainslit.flows; default: the source's own, the paper's shear).
         Its scale (chainslit.flows.PlaneFlow.scale) is the gammadot of Pe and of the time
         unit: the flow is normalised by it before the run.
+    contact : a wall contact model (chainslit.contacts; default none): a HardCore keeps every
+        sphere–wall gap above delta (the rejection of wall-crossing steps moves to delta, and
+        the starts are drawn with gaps above it); a Repulsion adds its drift M F, its strength
+        in the run's force unit: eta d^2 per time unit (eta gammadot d^2 at Pe > 0, eta D_r0
+        d^2 at Pe = 0), in which the thermal energy is :func:`thermal_energy`.  The stress
+        outputs do not include the contact forces' stresslet S_F F (docs/contacts.md).
     max_memory : bytes the run may use beyond its tables (default: half the memory available
         now, :func:`available_memory`); a run whose :func:`memory_estimate` exceeds it is
         refused before it starts (ValueError naming ``trajectories``).  Memory is flat in
@@ -328,7 +344,8 @@ def brownian(source, pe: float, trajectories: int, t_max: float, seed: int = 0,
     """
     plan = plan_brownian(source, pe, trajectories, t_max, seed, dt, threads, mobility=mobility,
                          t_steady=t_steady, records=records, initial=initial, drift=drift,
-                         progress=progress, cancel=cancel, flow=flow, max_memory=max_memory)
+                         progress=progress, cancel=cancel, flow=flow, max_memory=max_memory,
+                         contact=contact)
     return _run(plan)
 
 
@@ -357,11 +374,13 @@ class BrownianPlan:
     memory: int
     max_memory: float | None
     dt_limit: float
+    contact: object = None
 
 
 def plan_brownian(source, pe, trajectories, t_max, seed=0, dt=None, threads=None, *,
                   mobility=None, t_steady=None, records=200, initial=None, drift=True,
-                  progress=None, cancel=None, flow=None, max_memory=None) -> BrownianPlan:
+                  progress=None, cancel=None, flow=None, max_memory=None,
+                  contact=None) -> BrownianPlan:
     """Check the arguments of :func:`brownian` (same signature) without running anything:
     a ValueError names the first bad one; returns the :class:`BrownianPlan`, whose ``memory``
     is the up-front :func:`memory_estimate` (bytes)."""
@@ -379,6 +398,7 @@ def plan_brownian(source, pe, trajectories, t_max, seed=0, dt=None, threads=None
     source = _unit_flow(source, flow)
     mob = mobility_for(source, mobility)
     n, h = int(source.n), float(source.h)
+    contact = contacts.check_contact(contact)
     m_r0 = free_rotational_mobility(n)
     kt = 1.0 / (pe * m_r0) if pe > 0 else 1.0 / m_r0
     shear = 1.0 if pe > 0 else 0.0
@@ -421,18 +441,24 @@ def plan_brownian(source, pe, trajectories, t_max, seed=0, dt=None, threads=None
             f"{', initial' if initial is not None else ''}): estimated {memory / 2**20:.1f} MiB, "
             f"more than max_memory = {budget / 2**20:.1f} MiB"
             f"{'' if max_memory is not None else ' (half the memory available now)'}")
+    core = contact.delta if isinstance(contact, contacts.HardCore) else 0.0
     if initial is not None:
-        initial = _check_initial(initial, n, h, trajectories)
+        initial = _check_initial(initial, n, h, trajectories, core)
     sg, mg = np.asarray(source.kernel.geom), np.asarray(mob.geom)
     coords = [i for i, key in enumerate(GEOM_LAYOUT)
               if key not in ("n_gap", "n_tilt", "lubricated", "order")]
     same = bool(np.array_equal(sg[coords], mg[coords]))
-    par = np.array([n, h, kt, shear, dt, 1.0 if drift else 0.0, 1.0 if same else 0.0])
+    kind, a, b = ((bk.CONTACT_HARDCORE, contact.delta, 0.0)
+                  if isinstance(contact, contacts.HardCore) else
+                  (bk.CONTACT_REPULSION, contact.strength, contact.debye_length)
+                  if isinstance(contact, contacts.Repulsion) else (bk.CONTACT_NONE, 0.0, 0.0))
+    par = np.array([n, h, kt, shear, dt, 1.0 if drift else 0.0, 1.0 if same else 0.0,
+                    kind, a, b])
     return BrownianPlan(source=source, mob=mob, run=run, n=n, h=h, pe=pe, kt=kt, m_r0=m_r0,
                         trajectories=trajectories, seed=seed, dt=dt, n_steps=n_steps,
                         record=record, n_rec=n_rec, t_steady=t_steady, k_steady=k_steady,
                         initial=initial, par=par, memory=memory, max_memory=budget,
-                        dt_limit=limit)
+                        dt_limit=limit, contact=contact)
 
 
 class _Inputs:
@@ -452,7 +478,9 @@ class _Inputs:
                 del self.blocks[k]
             lo = j * SAMPLE_LIMIT
             count = min(SAMPLE_LIMIT, self.plan.trajectories - lo)
-            self.blocks[j] = block_inputs(self.plan.n, self.plan.h, self.plan.seed, j, count)
+            self.blocks[j] = block_inputs(self.plan.n, self.plan.h, self.plan.seed, j, count,
+                                          gap=self.plan.par[8] if int(self.plan.par[7]) ==
+                                          bk.CONTACT_HARDCORE else 0.0)
         return self.blocks[j]
 
     def __call__(self, lo, hi):
@@ -550,7 +578,8 @@ def _run(plan):
             "source": {"path": str(getattr(source, "path", "")),
                        "model": getattr(source, "model", None)},
             "mobility": {"path": str(mob.path), "model": mob.model, "options": mob.options},
-            "flow": getattr(getattr(source, "flow", None), "describe", dict)()}
+            "flow": getattr(getattr(source, "flow", None), "describe", dict)(),
+            "contact": (plan.contact or contacts.NONE).describe()}
     return Brownian(
         t=times, mean=mean, se=se, steady=steady_out,
         p_corr=tot[:, 2 * bk.NQ] / kept, msd_x=tot[:, 2 * bk.NQ + 1] / kept,

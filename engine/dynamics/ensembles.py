@@ -151,11 +151,12 @@ class Startup:
         return float(np.mean(self.eps_min < threshold)) if self.eps_min.size else math.nan
 
 
-def sample_equilibrium(n, h, count, rng):
+def sample_equilibrium(n, h, count, rng, gap=0.0):
     """Initial configurations from rho_eq (paper Sec. II C): (x (count,), p (count, 3)).
 
     Centres uniform between the walls, orientations uniform on the sphere,
-    configurations overlapping a wall rejected; in free space x = 0.
+    configurations overlapping a wall (or with a sphere–wall gap below ``gap``, d: a hard
+    core) rejected; in free space x = 0.
     """
     xs, ps, got = [], [], 0
     while got < count:
@@ -167,7 +168,7 @@ def sample_equilibrium(n, h, count, rng):
             ok = np.ones(m, bool)
         else:
             x = rng.uniform(0.0, h, size=m)
-            reach = 0.5 * (n - 1) * np.abs(p[:, 0]) + 0.5
+            reach = 0.5 * (n - 1) * np.abs(p[:, 0]) + 0.5 + gap
             ok = (x - reach > 0) & (h - x - reach > 0)
         take = min(int(ok.sum()), count - got)
         xs.append(x[ok][:take])

@@ -547,6 +547,30 @@ def brownian_point(x, px, py, pz, vcoef, nv, nf, sgeom, mcoef, mgeom, same, f, s
 
 
 @njit(cache=True)
+def factor_apply(fac, force, out):
+    """out (6,) = M F in the lab frame for a generalized force F (6,): L (L^T F) with the
+    factors of :func:`_factors` (L^T is the transpose of :func:`factor_noise`'s map)."""
+    cp, sp, sg = fac[13], fac[14], fac[15]
+    # back to the body frame: the transpose of the lab map of factor_noise
+    bx = sg * force[0]
+    by = cp * sg * force[1] + sp * force[2]
+    bz = -sp * sg * force[1] + cp * force[2]
+    rx = sg * force[3]
+    ry = cp * sg * force[4] + sp * force[5]
+    rz = -sp * sg * force[4] + cp * force[5]
+    # even block (u_x, u_y, w_z): T^-T, then L_e^T; odd block (u_z, w_x, w_y): L_o^T
+    a0, a1, a2 = bx, by, rz - fac[12] * bx
+    xi = np.empty(6)
+    xi[0] = fac[0] * a0 + fac[1] * a1 + fac[3] * a2
+    xi[1] = fac[2] * a1 + fac[4] * a2
+    xi[2] = fac[5] * a2
+    xi[3] = fac[6] * bz + fac[7] * rx + fac[9] * ry
+    xi[4] = fac[8] * rx + fac[10] * ry
+    xi[5] = fac[11] * ry
+    factor_noise(fac, xi, out)
+
+
+@njit(cache=True)
 def factor_noise(fac, xi, out):
     """out (6,) = L xi in the lab frame, L L^T = M, from :func:`_factors`."""
     a = fac[0] * xi[0]

@@ -167,3 +167,85 @@ def test_startup_with_contact(trimer):
     assert c.kept == 512 and not c.excluded.get("eps_min <= 1e-05")
     assert c.info["contact"] == {"contact": "HardCore", "delta": 0.01, "units": "d"}
     assert np.all(np.isfinite(c.Sxy))
+
+
+def test_factor_apply_is_the_mobility_times_a_force():
+    """chainslit.tables.kernel.factor_apply (M F from the Brownian step's Cholesky factors)
+    against the lab-frame M of mobility_point, on both halves of the slit."""
+    from chainslit.tables.kernel import FACTOR_SIZE, MOB_OUT, _factors, _fold, _interpolate, \
+        factor_apply, mobility_point
+
+    mob_t = chainslit.open_mobility(3, 4.5)
+    rng = np.random.default_rng(5)
+    for _ in range(10):
+        p = rng.normal(size=3)
+        p /= np.linalg.norm(p)
+        x = rng.uniform(0.5 + abs(p[0]) + 1e-2, 4.0 - abs(p[0]) - 1e-2)
+        out = np.empty(MOB_OUT)
+        mobility_point(x, *p, mob_t.coef, mob_t.geom, out)
+        _, flip, c, eps, qy, qz = _fold(x, *p, mob_t.geom)
+        f = np.empty(mob_t.coef.shape[2])
+        _interpolate(eps, c, mob_t.coef, mob_t.geom, f)
+        fac = np.empty(FACTOR_SIZE)
+        _factors(f, eps, c, flip, qy, qz, mob_t.geom, fac)
+        force = rng.normal(size=6)
+        got = np.empty(6)
+        factor_apply(fac, force, got)
+        want = out[:36].reshape(6, 6) @ force
+        assert np.allclose(got, want, rtol=1e-10, atol=1e-13 * np.abs(want).max())
+
+
+def _height_errors(r):
+    """Standard errors of the height density from the scatter over the batches."""
+    cnt = r.batch_height
+    frac = cnt / cnt.sum(axis=1, keepdims=True)
+    return frac.std(axis=0, ddof=1) / math.sqrt(len(cnt)) * cnt.shape[1]
+
+
+def test_brownian_equilibrium_holds_the_boltzmann_factor_of_the_repulsion(sphere):
+    """Pe = 0, a sphere (H = 2.4 d) with Repulsion(3 kT / lambda, lambda = 0.1 d): the
+    steady height density is exp(-U / kT) normalised, U = strength lambda (exp(-g / lambda)
+    + exp(-g' / lambda)) the repulsion's potential, bin by bin within 4 standard errors; a
+    uniform density (no repulsion) misses the near-wall bins by far more."""
+    from chainslit.dynamics.brownian_runs import thermal_energy
+
+    kt, lam, h = thermal_energy(1, 0.0), 0.1, 2.4
+    rep = ct.Repulsion(3.0 * kt / lam, lam)
+    r = chainslit.brownian(sphere, 0.0, 1024, 8.0, seed=4, contact=rep, progress=False)
+    assert r.info["contact"]["contact"] == "Repulsion"
+    edges, dens = r.height
+    xe = edges * h
+    xs = np.linspace(0.5, h - 0.5, 100001)
+    w = np.exp(-rep.strength * lam * (np.exp(-(xs - 0.5) / lam) + np.exp(-(h - xs - 0.5) / lam))
+               / kt)
+    z_norm = np.trapezoid(w, xs)
+    se = _height_errors(r)
+    far = 0.0
+    for k in range(len(dens)):
+        m = (xs >= xe[k]) & (xs <= xe[k + 1])
+        if m.sum() < 2:
+            continue
+        pred = np.trapezoid(w[m], xs[m]) / z_norm * h / (xe[k + 1] - xe[k])
+        assert abs(dens[k] - pred) < 4 * se[k] + 1e-9, (xe[k], dens[k], pred)
+        uniform = h / (h - 1.0) * (min(xe[k + 1], h - 0.5) - max(xe[k], 0.5)) / (xe[k + 1] -
+                                                                                 xe[k])
+        far = max(far, abs(dens[k] - uniform) / max(se[k], 1e-12))
+    assert far > 20
+
+
+def test_brownian_hard_core_excludes_gaps_below_delta(sphere):
+    """Pe = 0 with HardCore(0.12): the starts and the steady heights keep the sphere 0.12 d
+    off both walls, and inside that the density is uniform (the hard core only excludes)."""
+    r = chainslit.brownian(sphere, 0.0, 512, 4.0, seed=6, contact=ct.HardCore(0.12),
+                           progress=False)
+    edges, dens = r.height
+    x = 0.5 * (edges[1:] + edges[:-1]) * 2.4
+    dx = (edges[1] - edges[0]) * 2.4
+    assert np.all(dens[(x + 0.5 * dx) < 0.62] == 0) and np.all(dens[(x - 0.5 * dx) > 1.78] == 0)
+    inner = (x - 0.5 * dx > 0.62) & (x + 0.5 * dx < 1.78)
+    se = _height_errors(r)
+    uniform = 2.4 / (2.4 - 1.24)
+    assert np.all(np.abs(dens[inner] - uniform) < 4 * se[inner] + 1e-9)
+    with pytest.raises(ValueError, match="initial: a configuration"):
+        chainslit.brownian(sphere, 0.0, 2, 1.0, contact=ct.HardCore(0.12),
+                           initial=(np.array([0.55, 1.2]), np.tile([1.0, 0.0, 0.0], (2, 1))))
