@@ -281,7 +281,26 @@ def height_range(n, h, p):
     return lo, hi
 
 
-def orbit(n, h, x0, theta_deg, phi_deg, periods=1.0, rtol=1e-8, flow="simple shear"):
+CONTACTS = ("none", "hard core, δ = 1e-3 d", "hard core, δ = 1e-2 d",
+            "repulsion, 10 exp(−gap / 0.01 d)")
+"""The wall contact models the Orbit explorer offers (chainslit.contacts; docs/contacts.md)."""
+
+
+def contact_of(name):
+    """The chainslit.contacts model of a view's contact choice (:data:`CONTACTS`)."""
+    from chainslit import contacts
+
+    models = {CONTACTS[0]: contacts.NONE, CONTACTS[1]: contacts.HardCore(1e-3),
+              CONTACTS[2]: contacts.HardCore(1e-2), CONTACTS[3]: contacts.Repulsion(10.0, 0.01)}
+    if name is None:
+        return contacts.NONE
+    if name not in models:
+        raise ValueError(f"contact must be one of {', '.join(CONTACTS)}, got {name!r}")
+    return models[name]
+
+
+def orbit(n, h, x0, theta_deg, phi_deg, periods=1.0, rtol=1e-8, flow="simple shear",
+          contact="none"):
     """Replay one orbit from the table of (n, h) (``chainslit.replay``), cached.
 
     Parameters
@@ -292,6 +311,8 @@ def orbit(n, h, x0, theta_deg, phi_deg, periods=1.0, rtol=1e-8, flow="simple she
     rtol : relative tolerance of the integrator; atol is min(1e-10, rtol/100), as
         ``chainslit orbit --tolerance``.
     flow : a name of :data:`FLOWS` (plane Poiseuille: a table holding its drive).
+    contact : a name of :data:`CONTACTS` (a model other than none needs the system's
+        mobility table); the orbit's ``contact_force`` then holds the force at each sample.
 
     Returns
     -------
@@ -300,18 +321,35 @@ def orbit(n, h, x0, theta_deg, phi_deg, periods=1.0, rtol=1e-8, flow="simple she
     """
     tab = table(n, h, drives_of(flow))
     return _orbit(str(tab.path), int(n), float(h), float(x0), float(theta_deg), float(phi_deg),
-                  float(periods), float(rtol), str(flow))
+                  float(periods), float(rtol), str(flow), str(contact))
 
 
 @pn.cache(max_items=128)
-def _orbit(path, n, h, x0, theta_deg, phi_deg, periods, rtol, flow="simple shear"):
+def _orbit(path, n, h, x0, theta_deg, phi_deg, periods, rtol, flow="simple shear",
+           contact="none"):
     """:func:`orbit` of the table at ``path`` (the cache key names the table and the flow)."""
     p0 = orientation(math.radians(theta_deg), math.radians(phi_deg))
     lo, hi = height_range(n, h, p0)
+    model = contact_of(contact)
+    core = getattr(model, "delta", 0.0)
+    lo, hi = lo + core, hi - core
+    if lo >= hi:
+        raise ValueError(f"contact: the chain does not fit with a hard core of {core:g} d at "
+                         "this orientation; choose a flatter one")
     x_used = min(max(float(x0), lo), hi)
     src = table(n, h, drives_of(flow)).with_flow(flow_of(flow))
+    if model.active:
+        from chainslit.dynamics.contact_dynamics import ContactSource, contact_forces
+
+        try:
+            src = ContactSource(src, model)
+        except ValueError as exc:
+            raise ValueError(f"contact: {exc}; the contact models need the chain's mobility "
+                             "table (`chainslit tabulate --mobility`)") from None
     orb = chainslit.replay(src, x_used, p0, 5000.0, periods=periods, rtol=rtol,
                            atol=min(1e-10, 1e-2 * float(rtol)))
+    if model.active:
+        orb.contact_force = contact_forces(orb, src)[0]
     return orb, x_used
 
 
@@ -339,7 +377,9 @@ def orbit_frame(orb):
     frame = pd.DataFrame({
         "t": orb.t, "x": orb.r[:, 0], "px": orb.p[:, 0], "py": orb.p[:, 1], "pz": orb.p[:, 2],
         "theta_deg": np.degrees(orb.theta), "phi_deg": np.degrees(orb.phi), "gap": orb.gap,
-        "Sxy": s[:, 0, 1], "S1": s[:, 1, 1] - s[:, 0, 0], "S2": s[:, 0, 0] - s[:, 2, 2]})
+        "Sxy": s[:, 0, 1], "S1": s[:, 1, 1] - s[:, 0, 0], "S2": s[:, 0, 0] - s[:, 2, 2],
+        "contact_force": np.zeros(len(orb.t)) if orb.contact_force is None else
+        orb.contact_force})
     rolling = is_log_rolling(orb)
     if rolling:
         frame[["px", "py"]] = 0.0

@@ -7,6 +7,7 @@ d, time in 1/gammadot, stresslets over S_INF.
 """
 import math
 
+import numpy as np
 import panel as pn
 import param
 
@@ -27,6 +28,8 @@ class OrbitExplorer(SystemView):
     rtol = param.Number(1e-8, bounds=(1e-14, 1e-2), precedence=-1, doc="set by chainslit.app.tolerance")
     flow = param.Selector(objects=list(data.FLOWS), default=data.FLOWS[0],
                           label="ambient flow (Poiseuille: time in 1/γ̇ of the wall rate)")
+    contact = param.Selector(objects=list(data.CONTACTS), default=data.CONTACTS[0],
+                             label="wall contact model (needs a mobility table)")
 
     def __init__(self, systems, **params):
         super().__init__(systems, **params)
@@ -45,7 +48,8 @@ class OrbitExplorer(SystemView):
                           download_button(self.chain_frame, "chain.csv", "Download chain CSV")]
         self.scrub = pn.widgets.FloatSlider.from_param(self.param.t_now, width=600, step=0.05)
         self.param.watch(self._h_changed, "h")
-        self.param.watch(self.update, ["n", "h", "x0", "theta0", "phi0", "periods", "rtol"])
+        self.param.watch(self.update, ["n", "h", "x0", "theta0", "phi0", "periods", "rtol",
+                                       "contact"])
         self.param.watch(self._flow_changed, "flow")
         self.param.watch(self._draw_chain, "t_now")
         self.update()
@@ -117,11 +121,11 @@ class OrbitExplorer(SystemView):
             return
         tab = self.current_table()
         key = (self.n, self.h, self.x0, self.theta0, self.phi0, self.periods, self.rtol,
-               self.flow, str(tab.path))
+               self.flow, self.contact, str(tab.path))
         if key == self._shown:
             return
         try:
-            orb, x_used = data.orbit(*key[:8])
+            orb, x_used = data.orbit(*key[:9])
         except ValueError as exc:
             self.alert.object = str(exc)
             self.alert.visible = True
@@ -163,7 +167,18 @@ class OrbitExplorer(SystemView):
                 f"[{orb.r[:, 0].min():.4g}, {orb.r[:, 0].max():.4g}] d  \n"
                 f"**status**: {orb.message}  \n"
                 f"{len(orb.t)} steps in {1e3 * orb.seconds:.1f} ms, rtol {fmt(self.rtol)}  \n"
-                f"{self._flow_line(orb)}{data.table_label(tab)}{kept}")
+                f"{self._flow_line(orb)}{self._contact_line(orb)}{data.table_label(tab)}{kept}")
+
+    def _contact_line(self, orb):
+        """With a contact model: where and how hard it acts (red dots on the gap panel)."""
+        if self.contact == data.CONTACTS[0] or orb.contact_force is None:
+            return ""
+        from chainslit.dynamics.contact_dynamics import summarise
+
+        st = summarise(orb.t, orb.contact_force, np.asarray(orb.gap))
+        return (f"**contact** {self.contact}: acts {100 * st['fraction']:.2f} % of the time "
+                f"(red dots on the gap panel), largest force {st['max_force']:.3g} ηγ̇d²; the "
+                f"orbit no longer closes exactly (closure error {orb.closure_error:.1e})  \n")
 
     def _flow_line(self, orb):
         """The flow, and in Poiseuille flow the chain's mean axial velocity."""
@@ -192,6 +207,7 @@ class OrbitExplorer(SystemView):
             pn.widgets.FloatSlider.from_param(self.param.phi0, width=300),
             pn.widgets.Select.from_param(self.param.periods, width=200),
             pn.widgets.Select.from_param(self.param.flow, width=300),
+            pn.widgets.Select.from_param(self.param.contact, width=300),
             self.alert, self.summary, pn.Row(self.keep_button, self.clear_button),
             *self.downloads, width=340)
         c = self._curves.panes

@@ -46,6 +46,8 @@ class OrbitFigures:
     def __init__(self):
         self.figures, self.current, self.kept = [], [], []
         self.marker = []
+        # the samples where a contact force acts, on the gap panel (red dots)
+        self.contact = ColumnDataSource({"t": [], "y": []})
         for col, label, log in _ORBIT_PANELS:
             fig = _figure(label, log)
             if col == "p":
@@ -64,6 +66,11 @@ class OrbitFigures:
                 self.kept.append(kept)
                 src = ColumnDataSource({"t": [], "y": []})
                 fig.line("t", "y", source=src, color="black", line_width=1.2)
+                if col == "gap":
+                    fig.scatter("t", "y", source=self.contact, color="#d62728", size=4,
+                                legend_label="contact force acts")
+                    fig.legend.location = "bottom_right"
+                    fig.legend.label_text_font_size = "8pt"
                 if col == "x":
                     # a chain that does not drift moves by round-off (1e-10 d): show at
                     # least 0.01 d of height, not ticks of 2.00000000015
@@ -98,6 +105,9 @@ class OrbitFigures:
                 lines = [_series(old, col, log) for _, old in kept]
                 self.kept[i].data = {"xs": [d["t"] for d in lines], "ys": [d["y"] for d in lines],
                                      "color": [COLORS[j % len(COLORS)] for j in range(len(kept))]}
+        force = frame["contact_force"].to_numpy() if "contact_force" in frame else None
+        on = force > 0 if force is not None else np.zeros(len(frame), bool)
+        self.contact.data = {"t": frame["t"].to_numpy()[on], "y": frame["gap"].to_numpy()[on]}
         self.figures[0].title.text = title + (
             "  (kept: " + "; ".join(f"{COLORS[j % len(COLORS)]} {k[0]}" for j, k in
                                     enumerate(kept)) + ")" if kept else "")

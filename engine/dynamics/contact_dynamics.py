@@ -142,6 +142,22 @@ def with_contact(source, contact, mobility=None):
     return ContactSource(source, contact, mobility)
 
 
+def contact_forces(orbit, source):
+    """(magnitudes (m,), smallest gaps (m,)) at the orbit's samples: the sum over spheres of
+    the contact force magnitudes (eta gammadot d^2) and the smallest sphere–wall gap (d) of
+    an orbit replayed with ``source`` (a :class:`ContactSource`)."""
+    mags = np.empty(len(orbit.t))
+    gaps = np.empty(len(orbit.t))
+    for i, (x, p) in enumerate(zip(orbit.r[:, 0], orbit.p, strict=True)):
+        u, om, _ = source.source.response(float(x), p)
+        mob, _ = source.fields(x, p)
+        v_free = np.concatenate([u, om]) + mob @ source.external
+        mags[i] = source.contact_force(x, p, v_free, mob, magnitude=True)[1]
+        lo, up = ct.wall_gaps(source.n, source.h, float(x), p)
+        gaps[i] = min(lo.min(), up.min())
+    return mags, gaps
+
+
 def contact_statistics(orbit, source):
     """Contact data of an orbit replayed with ``source`` (a :class:`ContactSource`).
 
@@ -151,15 +167,13 @@ def contact_statistics(orbit, source):
     sphere–wall gap along the samples (d)}; samples are the orbit's accepted steps.
     """
     t = np.asarray(orbit.t)
-    mags = np.empty(len(t))
-    gaps = np.empty(len(t))
-    for i, (x, p) in enumerate(zip(orbit.r[:, 0], orbit.p, strict=True)):
-        u, om, _ = source.source.response(float(x), p)
-        mob, _ = source.fields(x, p)
-        v_free = np.concatenate([u, om]) + mob @ source.external
-        mags[i] = source.contact_force(x, p, v_free, mob, magnitude=True)[1]
-        lo, up = ct.wall_gaps(source.n, source.h, float(x), p)
-        gaps[i] = min(lo.min(), up.min())
+    mags, gaps = contact_forces(orbit, source)
+    return summarise(t, mags, gaps)
+
+
+def summarise(t, mags, gaps):
+    """:func:`contact_statistics` from the samples' times, force magnitudes and gaps."""
+    t = np.asarray(t)
     on = (mags > 1e-12 * max(mags.max(), 1.0)).astype(float)
     dt = np.diff(t)
     span = float(t[-1] - t[0]) if len(t) > 1 else 0.0

@@ -105,6 +105,9 @@ class Orbit:
     source: dict
     options: dict
     _dense: dict = field(repr=False, default_factory=dict)
+    contact_force: np.ndarray = None
+    """With a contact model: the magnitude of the contact force (eta gammadot d^2) at each
+    sample, once filled (chainslit.dynamics.contact_dynamics.contact_forces); else None."""
 
     def at(self, times):
         """Dense output (4th order) at ``times`` in [t[0], t[-1]]: dict t, r, p, theta, phi, gap."""

@@ -133,7 +133,9 @@ FIGURES = {**{k: f"paper Fig. {int(k[3:])}: {v[0]}" for k, v in PAPER_FIGURES.it
            "brownian": "beyond the paper: Brownian chains, steady <S_xy>, N1, N2 vs Pe at "
                        "H/(Nd) = 1.2-3 and in free space (--trajectories per run)",
            "poiseuille": "beyond the paper: spheres and chains in plane Poiseuille flow "
-                         "(slip, rotation, orbits, flow-rate change, Brownian profiles)"}
+                         "(slip, rotation, orbits, flow-rate change, Brownian profiles)",
+           "contact": "beyond the paper: the stress against a hard-core contact model, N = 2-5 "
+                      "at H/(Nd) = 1.2-3 (--trajectories per run, at most 10^4)"}
 
 
 def _table1(out_dir, tiny=False):
@@ -185,6 +187,14 @@ def run_figure(name, out_dir, trajectories=10000, threads=None, tiny=False, tabl
                                      trajectories=min(trajectories, 2000), threads=threads,
                                      tiny=tiny, table_dir=table_dir)
         return f"brownian: {', '.join(files)} ({time.perf_counter() - start:.0f} s)"
+    if name == "contact":
+        from chainslit.figures.contact_figs import contact_figure
+
+        start = time.perf_counter()
+        with style.style_context():
+            files = contact_figure(out_dir or "figures-out", trajectories=min(trajectories, 10000),
+                                   threads=threads, tiny=tiny)
+        return f"contact: {', '.join(files)} ({time.perf_counter() - start:.0f} s)"
     if name == "poiseuille":
         from chainslit.figures.poiseuille_figs import channel_figure, orientation_figure
 

@@ -214,3 +214,25 @@ def test_orbit_and_stress_views_in_poiseuille_flow(shipped, tmp_path, monkeypatc
     stress.flow = "simple shear"
     assert "flow-rate change" not in stress.summary.object
     data._TABLES.clear()
+
+
+def test_orbit_explorer_contact_switch(shipped):
+    """A hard core in the Orbit explorer: the orbit's gap stays at or above delta, the samples
+    where the contact force acts are in the frame (red on the gap panel) and the summary
+    says how long and how hard it acts; a system without a mobility table says so; back to
+    none, the contact line goes."""
+    view = orbit.OrbitExplorer(shipped)
+    view.n, view.h_text = 3, "4.5"
+    view.param.update(x0=0.8, theta0=85.0, phi0=80.0, periods=1.0)
+    assert view.orbit is not None and view.orbit.eps_min < 1e-3
+    view.contact = "hard core, δ = 1e-3 d"
+    assert view.orbit is not None, view.summary.object
+    assert view.orbit.eps_min > 1e-3 * (1 - 1e-5)
+    frame = view.orbit_frame()
+    assert (frame["contact_force"] > 0).any() and (frame["contact_force"] == 0).any()
+    assert "**contact** hard core, δ = 1e-3 d: acts" in view.summary.object
+    assert len(view._curves.contact.data["t"]) == int((frame["contact_force"] > 0).sum())
+    view.n, view.h_text = 2, "2.2"
+    assert view.orbit is None and "mobility table" in view.summary.object
+    view.contact = "none"
+    assert view.orbit is not None and "**contact**" not in view.summary.object

@@ -1,5 +1,6 @@
 """Every paper figure runs (on a tiny configuration) and writes its complete file set."""
 import csv
+import math
 import re
 
 import pytest
@@ -95,3 +96,19 @@ def test_poiseuille_figure_writes_its_file_set(tmp_path, monkeypatch):
         rows = list(csv.reader(fh))
     assert {r[0] for r in rows[1:]} == {"brownian", "smoluchowski"}
     assert {r[2] for r in rows[1:]} == {"pxpy", "pxpx"}
+
+
+def test_contact_figure_writes_its_file_set(tmp_path):
+    """``chainslit figures contact`` (tiny): the study's rows hold every system and delta, the
+    hard core keeps every trajectory, and the caption names what is not shown (H < Nd)."""
+    out = tmp_path / "figs"
+    text = paper.run_figure("contact", str(out), trajectories=256, tiny=True)
+    assert "contact_study.png" in text and (out / "contact_study.svg").is_file()
+    with open(out / "contact_study.csv") as fh:
+        rows = list(csv.DictReader(fh))
+    assert {(r["N"], r["delta"]) for r in rows} == {(n, d) for n in ("2", "3")
+                                                     for d in ("0.0001", "0.01")}
+    assert all(int(r["kept"]) == 64 for r in rows)
+    assert all(math.isfinite(float(r["rel_change_Sxy_long"])) for r in rows)
+    cap = (out / "contact_study.md").read_text()
+    assert "**Not shown**: H < Nd" in cap and "chainslit figures contact" in cap
