@@ -14,7 +14,10 @@ GUIDE = """\
   time reverse, so an orbit is symmetric in time about each crossing of the flow–vorticity
   plane (p_x = 0) and consecutive crossings are exactly T/2 apart; the summary shows the
   orbit's deviation from that symmetry and T from the half period. A chain along z
-  log-rolls: it is a fixed point, φ is undefined, and the stresslet is constant.
+  log-rolls: it is a fixed point, φ is undefined, and the stresslet is constant. A **wall
+  contact model** (for systems with a mobility table) keeps the spheres off the walls: a
+  hard core of δ or an exponential repulsion; red dots on the gap panel mark where its
+  force acts, and a chain that touches no longer returns to its orbit exactly.
 - **Period distribution** (paper Fig. 6): the periods of an ensemble of chains started from
   random heights and orientations; the dashed lines are the free-space Jeffery periods **T∞**.
 - **Stress decay** (Figs. 15–17): the mean stresslet of that ensemble after the shear

@@ -176,6 +176,9 @@ class OrbitExplorer(SystemView):
         from chainslit.dynamics.contact_dynamics import summarise
 
         st = summarise(orb.t, orb.contact_force, np.asarray(orb.gap))
+        if st["max_force"] == 0.0:
+            return (f"**contact** {self.contact}: never acts on this orbit (its smallest gap "
+                    f"stays above the model's reach)  \n")
         return (f"**contact** {self.contact}: acts {100 * st['fraction']:.2f} % of the time "
                 f"(red dots on the gap panel), largest force {st['max_force']:.3g} ηγ̇d²; the "
                 f"orbit no longer closes exactly (closure error {orb.closure_error:.1e})  \n")

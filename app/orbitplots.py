@@ -66,11 +66,8 @@ class OrbitFigures:
                 self.kept.append(kept)
                 src = ColumnDataSource({"t": [], "y": []})
                 fig.line("t", "y", source=src, color="black", line_width=1.2)
-                if col == "gap":
-                    fig.scatter("t", "y", source=self.contact, color="#d62728", size=4,
-                                legend_label="contact force acts")
-                    fig.legend.location = "bottom_right"
-                    fig.legend.label_text_font_size = "8pt"
+                if col == "gap":     # no legend on the data: the summary names the dots
+                    fig.scatter("t", "y", source=self.contact, color="#d62728", size=4)
                 if col == "x":
                     # a chain that does not drift moves by round-off (1e-10 d): show at
                     # least 0.01 d of height, not ticks of 2.00000000015

@@ -38,6 +38,7 @@ import numpy as np
 from numba import njit, prange
 
 from chainslit.chain.geometry import S_INF
+from chainslit.dynamics.contact_kernel import repulsion_force
 from chainslit.tables.kernel import (
     FACTOR_SIZE,
     MOB_FUNCTIONS,
@@ -156,20 +157,6 @@ def _clear(x, h, half, px, gap):
 
 
 @njit(cache=True)
-def _repulsion(x, px, py, pz, n, h, strength, length, out):
-    """The generalized force (6,) of chainslit.contacts.Repulsion on the chain at (x, p)."""
-    half = 0.5 * (n - 1.0)
-    fs, ms = 0.0, 0.0
-    for k in range(int(n)):
-        xk = x + (k - half) * px
-        fk = strength * (math.exp(-(xk - 0.5) / length) - math.exp(-(h - xk - 0.5) / length))
-        fs += fk
-        ms += (k - half) * fk
-    out[0], out[1], out[2] = fs, 0.0, 0.0
-    out[3], out[4], out[5] = 0.0, ms * pz, -ms * py
-
-
-@njit(cache=True)
 def _stresses(x, px, py, pz, scoef, sgeom, mcoef, mgeom, kt, shear, sbuf, mbuf, row):
     """row[0:3] = hydrodynamic (S_xy, S1, S2)/S_INF (times ``shear``), row[3:6] the
     Brownian kT (B_xy, B1, B2)/S_INF.  Returns False where a table has no value."""
@@ -261,7 +248,7 @@ def _trajectory(i, x0, p0, seed, scoef, vcoef, nv, sgeom, mcoef, mgeom, par, n_s
         for r in range(6):
             base[r] = (shear * sbuf[r] + drift * kt * fac[16 + r]) * dt
         if kind == CONTACT_REPULSION:          # the drift of the repulsion, M F
-            _repulsion(x, px, py, pz, n, h, par[8], par[9], frc)
+            repulsion_force(x, px, py, pz, n, h, par[8], par[9], frc)
             factor_apply(fac, frc, mf)
             for r in range(6):
                 base[r] += mf[r] * dt

@@ -132,6 +132,22 @@ def lab_fields(x, px, py, pz, mcoef, mgeom, f, mob, sf):
 
 
 @njit(cache=True)
+def repulsion_force(x, px, py, pz, n, h, strength, length, out):
+    """The generalized force (6,) of chainslit.contacts.Repulsion on the chain at (x, p):
+    strength exp(-gap / length) on each sphere from each wall; torque about the centre
+    (s p) x e_x = s (0, p_z, -p_y) per unit force on sphere s."""
+    half = 0.5 * (n - 1.0)
+    fs, ms = 0.0, 0.0
+    for k in range(int(n)):
+        xk = x + (k - half) * px
+        fk = strength * (math.exp(-(xk - 0.5) / length) - math.exp(-(h - xk - 0.5) / length))
+        fs += fk
+        ms += (k - half) * fk
+    out[0], out[1], out[2] = fs, 0.0, 0.0
+    out[3], out[4], out[5] = 0.0, ms * pz, -ms * py
+
+
+@njit(cache=True)
 def _end_constraint(n, px, py, pz, upper, out):
     """G (6,) of the end sphere nearest to the lower (upper) wall (chainslit.contacts)."""
     sg = 1.0 if px >= 0.0 else -1.0
@@ -227,16 +243,10 @@ def contact_point(x, px, py, pz, coef, geom, out):
     for i in range(6):
         total[i] = geom[H_EXT + i]
     if kind == KIND_REPULSION:
-        a, lam_d = geom[H_A], geom[H_B]
-        fs, ms = 0.0, 0.0
-        for k in range(int(n)):
-            xk = x + (k - half) * px
-            fk = a * (math.exp(-(xk - 0.5) / lam_d) - math.exp(-(h - xk - 0.5) / lam_d))
-            fs += fk
-            ms += (k - half) * fk
-        total[0] += fs
-        total[4] += ms * pz        # (s p) x e_x = s (0, p_z, -p_y)
-        total[5] -= ms * py
+        frc = np.empty(6)
+        repulsion_force(x, px, py, pz, n, h, geom[H_A], geom[H_B], frc)
+        for i in range(6):
+            total[i] += frc[i]
     v = np.empty(6)
     for i in range(6):
         acc = out[i]

@@ -209,6 +209,14 @@ def test_dashboard_in_browser(served, tmp_path, shots):
             for _ in range(3):
                 page.keyboard.press("PageUp")
             assert _canvas_changes(page, scrubbed)
+            # a wall contact model (N = 2, H/d = 4 has a mobility table)
+            page.get_by_label(re.compile("^wall contact model")).filter(visible=True).select_option(
+                label="hard core, δ = 1e-2 d")
+            expect(summary).to_contain_text("hard core, δ = 1e-2 d:", timeout=30000)
+            _check_figures(page, shots, "1g-orbit-contact", count=10)
+            page.get_by_label(re.compile("^wall contact model")).filter(visible=True).select_option(
+                label="none")
+            expect(summary).not_to_contain_text("hard core", timeout=30000)
             other = "2.5"            # a shipped H/d typed into the H box
             _set_h(page, other)
             expect(summary).to_contain_text(f"H/d={other}", timeout=15000)

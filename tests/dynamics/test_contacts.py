@@ -172,8 +172,15 @@ def test_startup_with_contact(trimer):
 def test_factor_apply_is_the_mobility_times_a_force():
     """chainslit.tables.kernel.factor_apply (M F from the Brownian step's Cholesky factors)
     against the lab-frame M of mobility_point, on both halves of the slit."""
-    from chainslit.tables.kernel import FACTOR_SIZE, MOB_OUT, _factors, _fold, _interpolate, \
-        factor_apply, mobility_point
+    from chainslit.tables.kernel import (
+        FACTOR_SIZE,
+        MOB_OUT,
+        _factors,
+        _fold,
+        _interpolate,
+        factor_apply,
+        mobility_point,
+    )
 
     mob_t = chainslit.open_mobility(3, 4.5)
     rng = np.random.default_rng(5)
