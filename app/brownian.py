@@ -22,7 +22,7 @@ import panel as pn
 import param
 
 from chainslit.app import data, workers
-from chainslit.app.components import PROGRESS_POLL_S, check_seed, show_progress
+from chainslit.app.components import HIDDEN, PROGRESS_POLL_S, check_seed, set_shown, show_progress
 
 PE_CHOICES = (0.0, 0.3, 1.0, 3.0, 10.0, 30.0, 100.0)
 SIZES = (250, 1000, 2000)
@@ -172,7 +172,7 @@ class BrownianView(param.Parameterized):
         self.root = pn.Column(pn.pane.Markdown("Loading the systems with mobility tables…"))
         self.result = None
         self.cancel_event = threading.Event()
-        self.progress = pn.indicators.Progress(value=0, max=1000, width=220, visible=False)
+        self.progress = pn.indicators.Progress(value=0, max=1000, width=220, styles=HIDDEN)
         self.status = pn.pane.Markdown("Choose a system and Pe, then **Run**.", width=330)
         self.summary = pn.pane.Markdown("", width=330)
         self.run_button = pn.widgets.Button(label="Run", width=100)
@@ -224,7 +224,8 @@ class BrownianView(param.Parameterized):
             counter.update(done=done, total=total)
 
         self.run_button.disabled, self.cancel_button.disabled = True, False
-        self.progress.value, self.progress.visible = 0, True
+        self.progress.value = 0
+        set_shown((self.progress,), True)
         loop = asyncio.get_running_loop()
         try:
             if not await self._table_ready(n, h, self.flow):
@@ -246,7 +247,7 @@ class BrownianView(param.Parameterized):
             self.status.object = "cancelled (the plots show the previous run, if any)"
             return
         finally:
-            self.progress.visible = False
+            set_shown((self.progress,), False)
             self.run_button.disabled, self.cancel_button.disabled = False, True
         self._show(key, res)
 

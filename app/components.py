@@ -119,6 +119,21 @@ PROGRESS_POLL_S = 0.25
 """Seconds between looks at a running job's progress."""
 
 
+HIDDEN = {"visibility": "hidden"}
+SHOWN = {"visibility": "visible"}
+
+
+def set_shown(widgets, shown):
+    """Show or hide progress widgets by their CSS visibility, keeping their place: toggling
+    a Panel component's ``visible`` changes the page's layout, and BokehJS then lays out the
+    whole document again (every built tab: about 8 s on the 2-core test machine once most
+    tabs were open, while a sweep of ensembles started); a style change does not."""
+    for w in widgets:
+        style = SHOWN if shown else HIDDEN
+        if w.styles != style:
+            w.styles = style
+
+
 def show_progress(bar, line, value, text):
     """Set a progress bar's value and its status line, each only when it changed: every
     change is a document patch sent to the browser (a Markdown pane re-renders), and a
@@ -139,11 +154,11 @@ class EnsembleRunner:
     """
 
     def __init__(self):
-        self.progress = pn.indicators.Progress(value=0, max=1000, width=220, visible=False,
-                                               bar_color="info")
+        self.progress = pn.indicators.Progress(value=0, max=1000, width=220, bar_color="info",
+                                               styles=HIDDEN)
         self.status = pn.pane.Markdown("", margin=(0, 10))
-        self.cancel_button = pn.widgets.Button(label="Cancel", width=100, visible=False,
-                                               color="warning")
+        self.cancel_button = pn.widgets.Button(label="Cancel", width=100, color="warning",
+                                               styles=HIDDEN)
         self.cancel_event = threading.Event()
         self.cancel_button.on_click(lambda event: self.cancel_event.set())
         self.closed = False
@@ -175,7 +190,7 @@ class EnsembleRunner:
         self.cancel_event.clear()
         if missing:
             self.progress.value = 0
-            self.progress.visible = self.cancel_button.visible = True
+            set_shown((self.progress, self.cancel_button), True)
         try:
             for i, key in enumerate(missing):
                 if (wanted is not None and not wanted()) or self.closed:
@@ -204,7 +219,7 @@ class EnsembleRunner:
                     break
         finally:
             if not self.closed:
-                self.progress.visible = self.cancel_button.visible = False
+                set_shown((self.progress, self.cancel_button), False)
                 if missing:
                     self.status.object = "cancelled" if self.cancelled else ""
         return {k: data.cached_ensemble(*k) for k in keys}

@@ -114,7 +114,7 @@ def test_brownian_refuses_a_negative_seed():
     assert "Not run: seed must be an integer >= 0, got -1" in view.status.object
     asyncio.run(view._run())             # refused before anything runs
     assert view.result is None and "got -1" in view.status.object
-    assert not view.progress.visible and not view.run_button.disabled
+    assert view.progress.styles == {"visibility": "hidden"} and not view.run_button.disabled
     view.seed = 3
     assert "got -1" not in view.status.object
 
