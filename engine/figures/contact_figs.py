@@ -27,12 +27,12 @@ DELTAS = (1e-6, 1e-5, 1e-4, 1e-3, 1e-2)
 T_MAX = 300.0
 
 
-def _runs(n, h, trajectories, deltas, threads, progress):
+def _runs(n, h, trajectories, deltas, threads, progress, table_dir=None):
     """{None or delta: Startup} of one system."""
     import chainslit
     from chainslit import contacts as ct
 
-    tab = chainslit.open_table(n, h)
+    tab = chainslit.open_table(n, h, path=table_dir)
     out = {None: chainslit.startup(tab, trajectories, T_MAX, seed=3, n_times=301,
                                    threads=threads, progress=progress)}
     for d in deltas:
@@ -58,7 +58,8 @@ def _near_fraction(res, delta):
     return float(below / total)
 
 
-def contact_figure(out, trajectories=4000, threads=None, tiny=False, progress=False):
+def contact_figure(out, trajectories=4000, threads=None, tiny=False, table_dir=None,
+                   progress=False):
     """The four panels (module docstring); returns the file names written."""
     ns = NS[:2] if tiny else NS
     ratios = RATIOS[:2] if tiny else RATIOS
@@ -68,7 +69,7 @@ def contact_figure(out, trajectories=4000, threads=None, tiny=False, progress=Fa
     for n in ns:
         for r in ratios:
             h = round(r * n, 6)
-            data[(n, r)] = runs = _runs(n, h, size, deltas, threads, progress)
+            data[(n, r)] = runs = _runs(n, h, size, deltas, threads, progress, table_dir)
             base = runs[None]
             lines.append(f"N={n}, H={h:g} (H/(Nd) = {r:g}): contact-free kept {base.kept} of "
                          f"{size} (dropped {sum(base.excluded.values())}), long-time <S_xy> "

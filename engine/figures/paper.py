@@ -138,6 +138,17 @@ FIGURES = {**{k: f"paper Fig. {int(k[3:])}: {v[0]}" for k, v in PAPER_FIGURES.it
                       "at H/(Nd) = 1.2-3 (--trajectories per run, at most 10^4)"}
 
 
+BEYOND = {
+    "brownian": ("chainslit.figures.brownian_figs", ("pe_sweep", "startup_damping"), 2000),
+    "poiseuille": ("chainslit.figures.poiseuille_figs", ("channel_figure", "orientation_figure"),
+                   4096),
+    "contact": ("chainslit.figures.contact_figs", ("contact_figure",), 10000),
+}
+"""The figure sets beyond the paper: name -> (module, its figure functions, most trajectories
+per run); each function takes (out_dir, trajectories=, threads=, tiny=, table_dir=) and
+returns the file names it wrote."""
+
+
 def _table1(out_dir, tiny=False):
     heights = (2.4, 10.0) if tiny else None
     rows = table1_rows(heights=heights)
@@ -176,36 +187,19 @@ def run_figure(name, out_dir, trajectories=10000, threads=None, tiny=False, tabl
         return text
     if name == "table1":
         return _table1(out_dir, tiny)
-    if name == "brownian":
-        from chainslit.figures.brownian_figs import pe_sweep, startup_damping
+    if name in BEYOND:
+        import importlib
 
+        module, functions, most = BEYOND[name]
+        mod = importlib.import_module(module)
         start = time.perf_counter()
+        files = []
         with style.style_context():
-            files = pe_sweep(out_dir or "figures-out", trajectories=min(trajectories, 2000),
-                             threads=threads, tiny=tiny, table_dir=table_dir)
-            files += startup_damping(out_dir or "figures-out",
-                                     trajectories=min(trajectories, 2000), threads=threads,
-                                     tiny=tiny, table_dir=table_dir)
-        return f"brownian: {', '.join(files)} ({time.perf_counter() - start:.0f} s)"
-    if name == "contact":
-        from chainslit.figures.contact_figs import contact_figure
-
-        start = time.perf_counter()
-        with style.style_context():
-            files = contact_figure(out_dir or "figures-out", trajectories=min(trajectories, 10000),
-                                   threads=threads, tiny=tiny)
-        return f"contact: {', '.join(files)} ({time.perf_counter() - start:.0f} s)"
-    if name == "poiseuille":
-        from chainslit.figures.poiseuille_figs import channel_figure, orientation_figure
-
-        start = time.perf_counter()
-        with style.style_context():
-            files = channel_figure(out_dir or "figures-out", trajectories=min(trajectories, 4096),
-                                   threads=threads, tiny=tiny, table_dir=table_dir)
-            files += orientation_figure(out_dir or "figures-out",
-                                        trajectories=min(trajectories, 4096), threads=threads,
-                                        tiny=tiny, table_dir=table_dir)
-        return f"poiseuille: {', '.join(files)} ({time.perf_counter() - start:.0f} s)"
+            for fn in functions:
+                files += getattr(mod, fn)(out_dir or "figures-out",
+                                          trajectories=min(trajectories, most), threads=threads,
+                                          tiny=tiny, table_dir=table_dir)
+        return f"{name}: {', '.join(files)} ({time.perf_counter() - start:.0f} s)"
     names = GROUPS.get(name, (name,))
     unknown = [k for k in names if k not in PAPER_FIGURES and k != "table1"]
     if unknown:
