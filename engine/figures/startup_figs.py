@@ -162,22 +162,40 @@ def fig11(ens, out, tiny=False):
         q, f, k = (np.array(v) for v in zip(*pts, strict=True))
         err = 100 * np.sqrt(np.maximum(f / 100 * (1 - f / 100), 1e-12) / k)
         ax.errorbar(q, f, err, fmt="o-", ms=3, capsize=2, color=st.colour(n), label=f"N = {n}")
-        rows += list(zip([n] * len(q), q, f, err, strict=True))
-        paper.append(f"N={n}: " + ", ".join(f"{a:g}: {b:.2f}%" for a, b in zip(q, f, strict=True)))
+        # the paper's gap is the lower wall's (Sec. IV B): by the midplane symmetry S4 half of
+        # the trajectories that come near a wall come near the lower one (no orbit comes
+        # within 1e-3 d of both: scripts/near_contact_definition.py, 0 of 4000 per system)
+        ax.errorbar(q, f / 2, err / 2, fmt="o--", ms=3, capsize=2, color=st.colour(n),
+                    mfc="white", lw=0.8)
+        rows += list(zip([n] * len(q), q, f, err, f / 2, err / 2, strict=True))
+        paper.append(f"N={n}: " + ", ".join(f"{a:g}: {b:.2f}% (lower wall only {b / 2:.2f}%)"
+                                            for a, b in zip(q, f, strict=True)))
     ax.set_xlabel(st.LABELS["confinement"])
     ax.set_ylabel(r"trajectories with $\epsilon_{\min} < 10^{-3}$ (%)")
+    ax.plot([], [], "o-", ms=3, color="0.35", label="gap to either wall")
+    ax.plot([], [], "o--", ms=3, color="0.35", mfc="white", lw=0.8,
+            label="gap to the lower wall\n(the paper's $\\epsilon$)")
     st.legend_outside(ax)
     paper.append("Paper: a few percent at strong confinement, falling with H/(Nd), larger for "
-                 "longer chains. H/(Nd) = 1.1 (chains longer than the slit) uses the shipped "
-                 "tables of those slits (see Sources). Error bars: binomial standard error.")
+                 "longer chains, at most 3 % for H/d >= N and N <= 5. The paper's gap eps is "
+                 "the lower wall's (Sec. IV B); counting either wall (filled) doubles the "
+                 "count, since by the midplane symmetry half of the near approaches are to "
+                 "the upper wall: the lower-wall fractions (open, dashed) are below the 3 % "
+                 "bound everywhere, the either-wall ones are not (python "
+                 "scripts/near_contact_definition.py counts both directly from replayed "
+                 "orbits and finds no orbit within 1e-3 d of both walls). H/(Nd) = 1.1 uses "
+                 "the shipped tables of those slits (see Sources). Error bars: binomial "
+                 "standard error.")
     text = st.caption(11, "near-contact fraction", "Percentage of closed trajectories whose "
                       "smallest gap falls below 1e-3 d, against the confinement H/(Nd), one "
-                      "curve per N.",
+                      "colour per N: filled, the gap to either wall; open and dashed, the gap "
+                      "to the lower wall, the paper's definition.",
                       [("H/(Nd)", ", ".join(f"{q:g}" for q in (RATIOS[:2] if tiny
                                                                 else RATIOS_11))),
                        ("N", "2, 3, 4, 5" if not tiny else "2")], ens.sources(), paper)
     return st.save(fig, out, "fig11_near_contact_fraction",
-                   ("N", "H_over_Nd", "percent_eps_min_lt_1e-3", "binomial_se"), rows, text)
+                   ("N", "H_over_Nd", "percent_eps_min_lt_1e-3", "binomial_se",
+                    "percent_lower_wall", "binomial_se_lower_wall"), rows, text)
 
 
 def fig13(ens, out, tiny=False):
