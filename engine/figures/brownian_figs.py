@@ -34,13 +34,12 @@ PART_STYLE = {"hydro": ("--", "hydrodynamic"), "brownian": (":", "Brownian"),
 
 def plot_runs(results, out, stem="brownian"):
     """Transient <S_xy> and steady distributions of ``results`` {pe: Brownian} (one (N, H))."""
-    p = st.plt()
-    fig, axes = p.subplots(1, 3, figsize=(10.5, 3.2))
+    fig, axes = st.subplots(1, 3, "double", 2.5)
     rows = []
     first = next(iter(results.values()))
     n, h = first.info["n"], first.info["h"]
     for k, (pe, r) in enumerate(sorted(results.items())):
-        col = st.CYCLE[k % len(st.CYCLE)]
+        col = st.pe_colour(pe)
         for part, (ls, label) in PART_STYLE.items():
             axes[0].plot(r.t, r.mean[part]["Sxy"], ls, color=col,
                          label=f"Pe = {pe:g}, {label}" if k == 0 or part == "total" else None)
@@ -54,13 +53,13 @@ def plot_runs(results, out, stem="brownian"):
     unit = first.info["time_unit"]
     axes[0].set_xlabel(r"$\dot\gamma t$" if unit == "1/gammadot" else r"$D_r^0 t$")
     axes[0].set_ylabel(st.LABELS["sxy"])
-    axes[0].legend(fontsize=6)
+    axes[0].legend(fontsize=7)
     axes[1].set_xlabel(r"$x / H$")
     axes[1].set_ylabel("probability density (steady)")
     axes[2].set_xlabel(r"$p_x$ (tilt cosine)")
     axes[2].set_ylabel("probability density (steady)")
-    axes[2].legend(fontsize=6)
-    fig.suptitle(f"Brownian chains, N = {n}, H = {h:g} d", fontsize=9)
+    axes[2].legend(fontsize=7)
+    fig.suptitle(f"Brownian chains, N = {n}, H = {h:g} d", fontsize=8)
     header = ("Pe", "t", *(f"{part}_{q}" for part in PART_STYLE for q in ("Sxy", "S1", "S2")))
     text = (f"# Brownian chains N = {n}, H = {h:g}\n\nLeft: ensemble mean <S_xy>/S_INF after the "
             f"onset of shear from the equilibrium distribution (hydrodynamic dashed, Brownian "
@@ -95,8 +94,7 @@ def pe_sweep(out, trajectories=1000, threads=None, tiny=False, table_dir=None, p
     ns = (2,) if tiny else (2, 3, 4, 5)
     ratios = RATIOS[1:2] if tiny else RATIOS
     pes = PE_SWEEP[:2] if tiny else PE_SWEEP
-    p = st.plt()
-    fig, axes = p.subplots(len(ns), 3, figsize=(10.5, 2.6 * len(ns)), squeeze=False)
+    fig, axes = st.subplots(len(ns), 3, "double", 1.9 * len(ns) + 0.6, squeeze=False)
     rows = []
     lines = []
     jobs = [(n, q, pe) for n in ns for q in ratios for pe in pes]
@@ -108,7 +106,7 @@ def pe_sweep(out, trajectories=1000, threads=None, tiny=False, table_dir=None, p
                             label="free space (Smoluchowski)")
         rows += [(n, "inf", pe, q, g[f"total.{q}"], 0.0, "galerkin") for pe, g in zip(pes, gal, strict=True)
                  for q in ("Sxy", "S1", "S2")]
-        for k, ratio in enumerate(ratios):
+        for ratio in ratios:
             h = round(ratio * n, 1)
             src = open_table(n, h, path=table_dir)
             vals = {q: [] for q in ("Sxy", "S1", "S2")}
@@ -131,7 +129,7 @@ def pe_sweep(out, trajectories=1000, threads=None, tiny=False, table_dir=None, p
             for j, q in enumerate(("Sxy", "S1", "S2")):
                 m, s = np.array(vals[q]).T
                 axes[i, j].errorbar(pes, m, s, fmt="o-", ms=3, capsize=2,
-                                    color=st.CYCLE[k % len(st.CYCLE)], label=f"H/(Nd) = {ratio:g}")
+                                    color=st.confinement_colour(ratio), label=f"H/(Nd) = {ratio:g}")
         axes[i, 0].set_ylabel(f"N = {n}\n" + r"$\langle S_{xy}\rangle / S_\infty$")
         axes[i, 1].set_ylabel(r"$N_1 = \langle S_1\rangle / S_\infty$")
         axes[i, 2].set_ylabel(r"$N_2 = \langle S_2\rangle / S_\infty$")
@@ -139,7 +137,7 @@ def pe_sweep(out, trajectories=1000, threads=None, tiny=False, table_dir=None, p
     for ax in axes.ravel():
         ax.set_xscale("log")
         ax.set_xlabel(r"Pe $= \dot\gamma / D_r^0$")
-    axes[0, 2].legend(fontsize=6)
+    axes[0, 2].legend(fontsize=7)
     header = ("N", "H", "Pe", "quantity", "mean", "se", "method")
     text = ("# Brownian chains: steady shear rheology against Pe\n\nSteady ⟨S_xy⟩, N1 = ⟨S_yy - "
             "S_xx⟩ and N2 = ⟨S_xx - S_zz⟩ per chain over S_INF (hydrodynamic plus Brownian "
@@ -164,16 +162,15 @@ def startup_damping(out, n=2, h=3.0, pes=(10.0, 100.0, 1000.0), trajectories=200
     if tiny:
         pes, trajectories, t_max = pes[:1], 128, 10.0
     det = chainslit.startup(src, max(trajectories, 2), t_max, seed=3, threads=threads)
-    p = st.plt()
-    fig, axes = p.subplots(1, 2, figsize=(9.0, 3.2))
+    fig, axes = st.subplots(1, 2, "double", 2.6)
     rows = [(math.inf, t, a, b) for t, a, b in zip(det.t, det.Sxy, det.S1, strict=True)]
     axes[0].plot(det.t, det.Sxy, color="black", lw=1.0, label="non-Brownian (paper)")
     axes[1].plot(det.t, det.S1, color="black", lw=1.0, label="non-Brownian (paper)")
     lines = [f"non-Brownian: {det.kept} kept of {trajectories}"]
-    for k, pe in enumerate(pes):
+    for pe in pes:
         r = chainslit.brownian(src, pe, trajectories, t_max, seed=3, threads=threads,
                                records=400 if not tiny else 50, t_steady=0.75 * t_max)
-        col = st.CYCLE[k % len(st.CYCLE)]
+        col = st.pe_colour(pe)
         axes[0].plot(r.t, r.mean["total"]["Sxy"], color=col, label=f"Pe = {pe:g}")
         axes[1].plot(r.t, r.mean["total"]["S1"], color=col, label=f"Pe = {pe:g}")
         rows += [(pe, t, a, b) for t, a, b in zip(r.t, r.mean["total"]["Sxy"],
@@ -184,8 +181,8 @@ def startup_damping(out, n=2, h=3.0, pes=(10.0, 100.0, 1000.0), trajectories=200
     for ax, key in zip(axes, ("sxy", "s1"), strict=True):
         ax.set_xlabel(st.LABELS["t"])
         ax.set_ylabel(st.LABELS[key])
-    axes[1].legend(fontsize=6)
-    fig.suptitle(f"start-up with Brownian motion, N = {n}, H = {h:g} d", fontsize=9)
+    axes[1].legend(fontsize=7)
+    fig.suptitle(f"start-up with Brownian motion, N = {n}, H = {h:g} d", fontsize=8)
     text = (f"# Start-up with Brownian motion, N = {n}, H = {h:g}\n\nEnsemble means of the total "
             f"stresslet (hydrodynamic plus Brownian, over S_INF) after the onset of shear from "
             f"rho_eq, at Pe = {', '.join(f'{q:g}' for q in pes)}, and the paper's non-Brownian "

@@ -84,8 +84,7 @@ def contact_figure(out, trajectories=4000, threads=None, tiny=False, table_dir=N
     header = ("N", "H", "H_over_Nd", "delta", "kept", "Sxy_long", "Sxy_long_se",
               "rel_change_Sxy_long", "rel_change_se", "N1_amplitude", "rel_change_N1",
               "near_contact_fraction")
-    p = st.plt()
-    fig, axes = p.subplots(2, 2, figsize=(7.0, 5.2))
+    fig, axes = st.subplots(2, 2, "double", 5.0)
     ax_a, ax_b, ax_c, ax_d = axes.ravel()
     r0 = ratios[0]
     small, large = deltas[0], deltas[-1]

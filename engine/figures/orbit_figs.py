@@ -18,6 +18,9 @@ from chainslit.figures import style as st
 from chainslit.figures.plotting import pyplot as _plt
 
 BUILD_RESOLUTION = "coarse"
+FIG09_MODEL = "slit-fts"
+"""Fig. 9's one model: N = 6-8 have no converged tables, so every N uses slit-fts (the
+caption measures the difference from the converged tables where they exist)."""
 THETAS = (30.0, 60.0, 80.0, 85.0, 89.0, 90.0)
 
 
@@ -97,11 +100,12 @@ class SceneSources:
             self._cache[key] = None if src is None else _replay(src, x, theta, periods)
         return self._cache[key]
 
-    def get(self, n, h):
-        """Table of (n, h) or None (with a note saying why)."""
+    def get(self, n, h, model=None):
+        """Table of (n, h) or None (with a note saying why); ``model``: only tables of that
+        model (default: the best there is, the converged one where it exists)."""
         from chainslit.tables.table import TableNotFoundError, find_table
 
-        key = (n, float(h))
+        key = (n, float(h)) if model is None else (n, float(h), model)
         if key in self._cache:
             self.touched[key] = self._what[key]
             return self._cache[key]
@@ -109,7 +113,7 @@ class SceneSources:
             if d is not None and not os.path.isdir(d):
                 continue
             try:
-                table = find_table(n, h, path=d)
+                table = find_table(n, h, path=d, model=model)
             except (TableNotFoundError, FileNotFoundError, ValueError):
                 continue
             g = table.grid
@@ -121,12 +125,12 @@ class SceneSources:
             self._model[key] = _model_name(table)
             self.touched[key] = self._what[key]
             return table
-        self._cache[key] = self._build(n, h)
+        self._cache[key] = self._build(n, h, key)
         self._what[key] = self.notes[-1]
         self.touched[key] = self._what[key]
         return self._cache[key]
 
-    def _build(self, n, h):
+    def _build(self, n, h, key):
         from chainslit.chain.orient import body_functions
         from chainslit.tables.build import build_table, make_grid
         from chainslit.tables.table import find_table
@@ -150,7 +154,7 @@ class SceneSources:
         res = build_table(n, h, resolution=self.resolution, out=self.cache, scheduler="serial",
                           check_samples=64, progress=False)
         table = find_table(n, h, path=res["path"])
-        self._model[(n, float(h))] = _model_name(table)
+        self._model[key] = _model_name(table)
         self.notes.append(f"N={n}, H={h:g}: table {table.path.name} built ({self.resolution}, "
                           f"{table.grid.n_gap}x{table.grid.n_tilt} nodes, interpolation error "
                           f"measured on 64 samples) in {res['seconds']:.1f} s into OUT/tables")
@@ -187,21 +191,20 @@ def fig04(srcs, out, tiny=False):
     panels = [(4.0, 2.0), (4.0, 1.0), (2.5, 1.25)][: 1 if tiny else 3]
     thetas = (30.0, 75.0) if tiny else (15.0, 30.0, 45.0, 60.0, 75.0, 89.0)
     rows, done = [], []
-    p = st.plt()
-    fig, ax = p.subplots(len(panels), 2, figsize=(7.5, 2.2 * len(panels) + 0.6), squeeze=False,
-                         sharex="row")
+    fig, ax = st.subplots(len(panels), 2, "double", 1.75 * len(panels) + 0.8, squeeze=False,
+                          sharex="row")
     for k, (h, x) in enumerate(panels):
         src = srcs.get(2, h)
         if src is None:
             continue
         periods = []
-        for j, th in enumerate(thetas):
+        for th in thetas:
             o = _replay(src, x, th)
             periods.append(o.period)
             rows += [(h, x, th, t, math.degrees(a), math.degrees(b))
                      for t, a, b in zip(o.t, o.phi, o.theta, strict=True)]
-            ax[k, 0].plot(o.t, np.degrees(o.phi), color=st.CYCLE[j], label=f"{th:g}°")
-            ax[k, 1].plot(o.t, np.degrees(o.theta), color=st.CYCLE[j])
+            ax[k, 0].plot(o.t, np.degrees(o.phi), color=st.theta_colour(th), label=f"{th:g}°")
+            ax[k, 1].plot(o.t, np.degrees(o.theta), color=st.theta_colour(th))
         ax[k, 0].set_ylabel(st.LABELS["phi"])
         ax[k, 1].set_ylabel(st.LABELS["theta"])
         ax[k, 0].set_title(f"$H/d = {h:g}$, $x_\\parallel/d = {x:g}$", loc="left")
@@ -209,7 +212,7 @@ def fig04(srcs, out, tiny=False):
                      / min(periods)))
     for a in ax[-1]:
         a.set_xlabel(st.LABELS["t"])
-    st.legend_outside(ax[0, 1], handles=ax[0, 0].get_lines(), title=st.LABELS["theta_par"])
+    st.legend_below(fig, ax[0, 0], ncol=len(thetas), title=st.LABELS["theta_par"])
     paper = [f"N=2, H={h:g}, x_par={x:g}: T from {lo:.3f} to {hi:.3f} over theta_par "
              f"{thetas[0]:g}–{thetas[-1]:g}° (spread {100 * s:.2f}%)" for h, x, lo, hi, s in done]
     paper.append("Paper: in the middle of the H = 4 channel the periods hardly depend on "
@@ -229,9 +232,8 @@ def fig05(srcs, out, tiny=False):
     h = 6.0
     xs = (0.6, 1.5, 3.0) if tiny else (0.55, 0.6, 0.7, 0.8, 1.0, 1.25, 1.5, 2.0, 2.5, 3.0)
     ns = (2, 3) if tiny else (2, 3, 4, 5)
-    rows, mid, paper = [], {}, []
-    p = st.plt()
-    fig, ax = p.subplots(1, 2, figsize=(8, 3.2))
+    rows, mid, paper, missing = [], {}, [], []
+    fig, ax = st.subplots(1, 2, "double", 2.6)
     for n in ns:
         src = srcs.get(n, h)
         if src is None:
@@ -247,11 +249,24 @@ def fig05(srcs, out, tiny=False):
                 mid[n] = o.period
                 ax[1].plot(o.t, np.degrees(o.phi), color=st.colour(n), label=f"N = {n}")
         ax[0].plot(*zip(*ts, strict=True), "o-", ms=3, color=st.colour(n), label=f"N = {n}")
+        lost = [x for x, t in ts if not np.isfinite(t)]
+        if lost:   # gap at the integration floor: no period (not data), marked at the foot
+            ax[0].plot(lost, [0.04] * len(lost), "v", mfc="none", color=st.colour(n),
+                       transform=ax[0].get_xaxis_transform(), clip_on=False)
+            missing.append((n, lost))
     ax[0].set_xlabel(st.LABELS["x_par"])
     ax[0].set_ylabel(st.LABELS["T"])
     ax[1].set_xlabel(st.LABELS["t"] + r"  ($x_\parallel = H/2$)")
     ax[1].set_ylabel(st.LABELS["phi"])
     st.legend_outside(ax[1])
+    if missing:
+        ax[0].plot([], [], "v", mfc="none", color="0.35", label="gap reached $10^{-10}d$:\nno period")
+        ax[0].legend(handles=ax[0].get_lines()[-1:], loc="upper right")
+        paper.append("Open triangles at the foot of the left panel: starts whose gap fell to "
+                     "the integration floor 1e-10 d before the chain flipped, so the orbit and "
+                     "its period are not defined there (hydrodynamics alone; a contact model "
+                     "decides, see `chainslit figures contact`): " + "; ".join(
+                         f"N={n} at x∥ = {', '.join(f'{x:g}' for x in xx)}" for n, xx in missing))
     if len(mid) >= 2:
         nn = np.array(sorted(mid))
         tt = np.array([mid[k] for k in nn])
@@ -280,16 +295,15 @@ def fig08(srcs, out, tiny=False):
     left = (1.2,) if tiny else (1.0, 1.2, 1.5, 2.0, 3.0)
     right = (2, 4) if tiny else (2, 3, 4, 5)
     rows, paper, at90 = [], [], []
-    p = st.plt()
-    fig, ax = p.subplots(1, 2, figsize=(8.5, 3.2), sharey=True)
+    fig, ax = st.subplots(1, 2, "double", 2.6, sharey=True)
     sets = [(0, 4, x) for x in left] + [(1, n, 1.2) for n in right]
-    for j, (panel, n, x) in enumerate(sets):
+    for (panel, n, x) in sets:
         src = srcs.get(n, 6.0)
         if src is None:
             continue
         em = [_replay(src, x, th, periods=0.5).eps_min for th in thetas]
         rows += [(panel, n, x, th, e) for th, e in zip(thetas, em, strict=True)]
-        col = st.CYCLE[j % len(st.CYCLE)] if panel == 0 else st.colour(n)
+        col = st.x_colour(x) if panel == 0 else st.colour(n)
         lab = f"$x_\\parallel/d = {x:g}$" if panel == 0 else f"N = {n}"
         ax[panel].semilogy(thetas, em, "o-", ms=3, color=col, label=lab)
         if panel == 1:
@@ -319,30 +333,34 @@ def fig09(srcs, out, tiny=False, h=100.0):
     """Fig. 9: eps_min vs N^2 at H = 100 for x_par = 1..5, aligned and 15 deg off."""
     ns = (2, 3, 4) if tiny else (2, 3, 4, 5, 6, 7, 8)
     xs = (1.0, 2.0) if tiny else (5.0, 4.0, 3.0, 2.0, 1.0)
-    rows, paper = [], []
-    p = st.plt()
-    fig, ax = p.subplots(1, 2, figsize=(8.5, 3.2), sharey=True)
+    rows, paper, check = [], [], []
+    fig, ax = st.subplots(1, 2, "double", 2.6, sharey=True)
     floor = 1e-10
     for panel, th in enumerate((90.0, 75.0)):
-        for j, x in enumerate(xs):
+        for x in xs:
             pts = []
             for n in ns:
-                src = srcs.get(n, h)
+                src = srcs.get(n, h, model=FIG09_MODEL)
                 if src is None:
                     continue
                 o = _replay(src, x, th, periods=0.5)
                 pts.append((n, o.eps_min, o.status))
                 rows.append((th, x, n, n * n, o.eps_min, o.status))
+                best = srcs.get(n, h) if not tiny and n <= 5 else None
+                if best is not None and o.status != "gap_floor":
+                    ob = _replay(best, x, th, periods=0.5)
+                    if ob.status != "gap_floor":
+                        check.append(abs(math.log(ob.eps_min / o.eps_min)))
             if not pts:
                 continue
             nn = np.array([q[0] for q in pts])
             em = np.array([q[1] for q in pts])
             at_floor = np.array([q[2] == "gap_floor" for q in pts])
-            ax[panel].semilogy(nn[~at_floor] ** 2, em[~at_floor], "o-", ms=3, color=st.CYCLE[j],
+            ax[panel].semilogy(nn[~at_floor] ** 2, em[~at_floor], "o-", ms=3, color=st.x_colour(x),
                                label=f"$x_\\parallel/d = {x:g}$")
             if at_floor.any():
                 ax[panel].semilogy(nn[at_floor] ** 2, np.full(at_floor.sum(), floor), "v",
-                                   mfc="none", color=st.CYCLE[j])
+                                   mfc="none", color=st.x_colour(x))
             ok = (~at_floor) & (nn > 2 * x)
             if ok.sum() >= 2:
                 alpha = -np.polyfit(nn[ok] ** 2, np.log(em[ok]), 1)[0]
@@ -356,11 +374,17 @@ def fig09(srcs, out, tiny=False, h=100.0):
                  "sharp maximum of the slope alpha at theta_par = 90° and a much smaller slope "
                  "15° off; open triangles mark orbits that reached the integration floor "
                  "eps = 1e-10 (not data).")
+    if check:
+        paper.append(f"One model for all N: {FIG09_MODEL} (no converged tables for N = 6–8). "
+                     f"Against the converged tables of N = 2–5, eps_min differs by a factor "
+                     f"of at most {math.exp(max(check)):.3f} (median "
+                     f"{math.exp(float(np.median(check))):.3f}) over {len(check)} orbits.")
     text = st.caption(9, "smallest gap against chain length", "ε_min over half a period "
                       "against N² in a wide channel (H = 100d) for chains starting at heights "
                       "x∥ (top to bottom 5 … 1 d), aligned with the flow (left) and 15° out of "
                       "the flow–gradient plane (right).",
-                      [("H/d", h), ("N", ", ".join(map(str, ns))), ("model", srcs.model_text() + "; "
-                       "missing ones built coarse (slit-fts) when cheap")], source_lines(srcs), paper)
+                      [("H/d", h), ("N", ", ".join(map(str, ns))),
+                       ("model", f"{FIG09_MODEL} for every N (the tables found, or built "
+                                 "coarse when missing)")], source_lines(srcs), paper)
     return st.save(fig, out, "fig09_eps_min_vs_n2",
                    ("theta_par_deg", "x_par", "N", "N2", "eps_min", "status"), rows, text)

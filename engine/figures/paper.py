@@ -199,7 +199,10 @@ def run_figure(name, out_dir, trajectories=10000, threads=None, tiny=False, tabl
                 files += getattr(mod, fn)(out_dir or "figures-out",
                                           trajectories=min(trajectories, most), threads=threads,
                                           tiny=tiny, table_dir=table_dir)
-        return f"{name}: {', '.join(files)} ({time.perf_counter() - start:.0f} s)"
+        notes = [f"  layout of {f[:-4]}: {p}" for f in files if f.endswith(".png")
+                 for p in style.LAYOUT.get(f[:-4], [])]
+        return "\n".join([f"{name}: {', '.join(files)} ({time.perf_counter() - start:.0f} s)",
+                          *notes])
     names = GROUPS.get(name, (name,))
     unknown = [k for k in names if k not in PAPER_FIGURES and k != "table1"]
     if unknown:
@@ -220,6 +223,7 @@ def run_figure(name, out_dir, trajectories=10000, threads=None, tiny=False, tabl
         with style.style_context():
             files = func(*ctx, out_dir, tiny=tiny)
         lines.append(f"{key}: {', '.join(files)} ({time.perf_counter() - t0:.1f} s)")
+        lines += [f"  layout: {p}" for p in style.LAYOUT.get(files[0][:-4], [])]
     if gallery:
         lines.append(write_gallery(out_dir, gallery, list(PAPER_FIGURES)))
     lines.append(f"wrote into {out_dir} in {time.perf_counter() - start:.0f} s")

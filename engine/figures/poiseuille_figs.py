@@ -56,8 +56,7 @@ def channel_figure(out, trajectories=2000, threads=None, tiny=False, table_dir=N
     systems = SYSTEMS[:1] if tiny else SYSTEMS
     pes = PES[:2] if tiny else PES
     tabs, pois = _tables(systems, table_dir, progress)
-    p = st.plt()
-    fig, axes = p.subplots(2, 3, figsize=(7.0, 4.4))
+    fig, axes = st.subplots(2, 3, "double", 4.6)
     (ax_slip, ax_rot, ax_orb), (ax_ens, ax_prof, ax_q) = axes
     rows = []
     lines = []
@@ -69,9 +68,9 @@ def channel_figure(out, trajectories=2000, threads=None, tiny=False, table_dir=N
         sel = [r for r in srows if r[0] == model]
         x = np.array([r[1] for r in sel])
         ax_slip.plot(x / SPHERE_H, [r[2] for r in sel], "-" if k == 0 else "o", ms=2.5,
-                     color=st.CYCLE[k], label=model + (" L = 4" if k else ""))
+                     color=st.MODEL_GREYS[model], label=model + (" L = 4" if k else ""))
         ax_rot.plot(x / SPHERE_H, [r[3] for r in sel], "-" if k == 0 else "o", ms=2.5,
-                    color=st.CYCLE[k], label=model + (" L = 4" if k else ""))
+                    color=st.MODEL_GREYS[model], label=model + (" L = 4" if k else ""))
         rows += [("sphere", model, SPHERE_H, r[1], "slip", r[2]) for r in sel]
         rows += [("sphere", model, SPHERE_H, r[1], "Omega_z", r[3]) for r in sel]
     xx = np.linspace(0.5, SPHERE_H / 2, 50)
@@ -82,17 +81,17 @@ def channel_figure(out, trajectories=2000, threads=None, tiny=False, table_dir=N
     ax_slip.set_ylabel(r"$(v(x) - U_y)/(\dot\gamma_w d)$")
     ax_rot.set_xlabel(r"$x/H$ (sphere, $H = 4d$)")
     ax_rot.set_ylabel(r"$\Omega_z/\dot\gamma_w$")
-    ax_slip.legend(fontsize=6)
-    ax_rot.legend(fontsize=6)
+    ax_slip.legend(fontsize=7)
+    ax_rot.legend(fontsize=7)
     # (c): orbits of the first system from several heights
     n0, h0 = systems[0]
     t0 = tabs[(n0, h0)]
     p0 = chainslit.orientation(math.radians(60), math.radians(30))
     starts = (0.9, 1.2, 1.45) if not tiny else (0.9, 1.45)
     t_end = 60.0 if tiny else 200.0
-    for k, x0 in enumerate(starts):
+    for x0 in starts:
         o = chainslit.replay(t0, x0, p0, t_end)
-        ax_orb.plot(o.t, o.r[:, 0], color=st.CYCLE[k], lw=0.9,
+        ax_orb.plot(o.t, o.r[:, 0], color=st.x_colour(x0), lw=0.9,
                     label=rf"$x_0 = {x0:g}d$: drift {o.r[-1, 1] / o.t[-1]:.3f}")
         rows += [("orbit", f"N={n0} H={h0:g} x0={x0:g}", h0, float(t), "x", float(xv))
                  for t, xv in zip(o.t[::4], o.r[::4, 0], strict=True)]
@@ -103,7 +102,7 @@ def channel_figure(out, trajectories=2000, threads=None, tiny=False, table_dir=N
     ax_orb.set_ylabel(rf"centre height $x/d$ (N = {n0}, H = {h0:g}d)")
     lo, hi = ax_orb.get_ylim()
     ax_orb.set_ylim(lo, hi + 0.45 * (hi - lo))          # room for the legend above the curves
-    ax_orb.legend(fontsize=5.5, loc="upper left", ncol=1)
+    ax_orb.legend(fontsize=7, loc="upper left", ncol=1)
     # (d): ensembles' first moment -> flow-rate change in time; (f) their long-time values
     ens = {}
     for (n, h), tab in tabs.items():
@@ -125,13 +124,13 @@ def channel_figure(out, trajectories=2000, threads=None, tiny=False, table_dir=N
                      f"{ch['per_density_long_all'][0] / phi:.3f} if the others add nothing")
     ax_ens.set_xlabel(r"$\dot\gamma_w t$")
     ax_ens.set_ylabel(r"$(\Delta Q/Q_0)/\phi$ (no Brownian motion)")
-    ax_ens.legend(fontsize=6)
+    ax_ens.legend(fontsize=7)
     # (e), (f): Brownian chains
     from chainslit.dynamics.brownian_runs import default_t_max
 
     for (n, h), tab in tabs.items():
         qs = []
-        for j, pe in enumerate(pes):
+        for pe in pes:
             t_max = default_t_max(n, h, pe, cap=300.0) * (0.1 if tiny else 1.0)
             r = chainslit.brownian(tab, pe, max(64, trajectories // (8 if tiny else 2)), t_max,
                                    seed=5, threads=threads)
@@ -141,7 +140,7 @@ def channel_figure(out, trajectories=2000, threads=None, tiny=False, table_dir=N
             edges, dens = r.height
             mid = 0.5 * (edges[1:] + edges[:-1])
             if (n, h) == systems[0]:
-                ax_prof.plot(mid, dens, color=st.CYCLE[j], lw=1.0, label=f"Pe = {pe:g}")
+                ax_prof.plot(mid, dens, color=st.pe_colour(pe), lw=1.0, label=f"Pe = {pe:g}")
             rows += [("brownian profile", f"N={n} H={h:g} Pe={pe:g}", h, float(m_), "density",
                       float(d_)) for m_, d_ in zip(mid, dens, strict=True)]
             rows.append(("brownian", f"N={n} H={h:g}", h, pe, "dQ/Q0 per phi", qs[-1][0]))
@@ -158,11 +157,11 @@ def channel_figure(out, trajectories=2000, threads=None, tiny=False, table_dir=N
     ax_prof.axhline(1.0, color="0.6", lw=0.6, ls=":")
     ax_prof.set_xlabel(rf"$x/H$ (N = {n0}, H = {h0:g}d)")
     ax_prof.set_ylabel("concentration / mean over the gap")
-    ax_prof.legend(fontsize=6)
+    ax_prof.legend(fontsize=7)
     ax_q.set_xscale("log")
     ax_q.set_xlabel(r"Pe $= \dot\gamma_w / D_r^0$")
     ax_q.set_ylabel(r"$(\Delta Q/Q_0)/\phi$")
-    ax_q.legend(fontsize=6)
+    ax_q.legend(fontsize=7)
     for ax, tag in zip(axes.ravel(), "abcdef", strict=True):
         ax.set_title(f"({tag})", loc="left", fontsize=8)
     header = ("panel", "series", "H", "x_or_t_or_pe", "quantity", "value")
@@ -211,11 +210,10 @@ def orientation_figure(out, trajectories=2048, threads=None, tiny=False, table_d
     tab = open_table(n, h, path=table_dir, flow=pois, build="coarse", model="free",
                      progress=progress)
     mob = open_mobility(n, h, path=table_dir, model="free", build="coarse")
-    p = st.plt()
-    fig, axes = p.subplots(1, 2, figsize=(7.0, 2.6))
+    fig, axes = st.subplots(1, 2, "double", 2.6)
     xs = np.linspace(0.5 * n, h - 0.5 * n, 61)
     rows, lines = [], []
-    for j, pe in enumerate(PES[:2] if tiny else PES):
+    for pe in PES[:2] if tiny else PES:
         t_max = max(8.0 * pe, 150.0) * (0.2 if tiny else 1.0)
         r = chainslit.brownian(tab, pe, max(256, trajectories // (8 if tiny else 1)), t_max,
                                seed=11, mobility=mob, flow=pois, threads=threads,
@@ -224,12 +222,12 @@ def orientation_figure(out, trajectories=2048, threads=None, tiny=False, table_d
         pred = local_orientation(n, h, pe, xs, pois)
         for ax, name in zip(axes, ("pxpy", "pxpx"), strict=True):
             mean, se = prof[name]
-            ax.errorbar(prof["x"], mean, se, fmt="o", ms=2.5, capsize=1.5, color=st.CYCLE[j],
+            ax.errorbar(prof["x"], mean, se, fmt="o", ms=2.5, capsize=1.5, color=st.pe_colour(pe),
                         label=f"Pe = {pe:g}")
             inside = (xs >= n) & (xs <= h - n)
-            ax.plot(np.where(inside, xs, np.nan), pred[name], color=st.CYCLE[j], lw=0.9)
+            ax.plot(np.where(inside, xs, np.nan), pred[name], color=st.pe_colour(pe), lw=0.9)
             for side in (xs <= n, xs >= h - n):
-                ax.plot(xs[side], pred[name][side], color=st.CYCLE[j], lw=0.6, ls="--")
+                ax.plot(xs[side], pred[name][side], color=st.pe_colour(pe), lw=0.6, ls="--")
             rows += [("brownian", f"Pe={pe:g}", name, float(x), float(m_), float(s_))
                      for x, m_, s_ in zip(prof["x"], mean, se, strict=True)]
             rows += [("smoluchowski", f"Pe={pe:g}", name, float(x), float(v), "")
@@ -245,7 +243,7 @@ def orientation_figure(out, trajectories=2048, threads=None, tiny=False, table_d
         ax.set_xlim(0.0, h)
     axes[0].axhline(0.0, color="0.6", lw=0.6)
     axes[1].axhline(1.0 / 3.0, color="0.6", lw=0.6, ls="--")
-    axes[0].legend(fontsize=6, loc="upper right")
+    axes[0].legend(fontsize=7, loc="upper right")
     for ax, tag in zip(axes, "ab", strict=True):
         ax.set_title(f"({tag})", loc="left", fontsize=8)
     header = ("source", "series", "quantity", "x", "value", "se")

@@ -16,8 +16,7 @@ def fig01(out, tiny=False, n=4, h=6.0, x=2.4, theta=70.0, phi=55.0):
     """Fig. 1: geometry and angles (chain of n spheres at height x, orientation theta, phi)."""
     from matplotlib.patches import Arc, Circle, FancyArrowPatch
 
-    p = st.plt()
-    fig, ax = p.subplots(1, 2, figsize=(8.5, 3.6), gridspec_kw={"width_ratios": [1.5, 1]})
+    fig, ax = st.subplots(1, 2, "double", 3.0, gridspec_kw={"width_ratios": [1.5, 1]})
     a = ax[0]
     a.axhline(0, color="0.2", lw=2)
     a.axhline(h, color="0.2", lw=2)
@@ -45,8 +44,8 @@ def fig01(out, tiny=False, n=4, h=6.0, x=2.4, theta=70.0, phi=55.0):
     lo = min(cy for _, cy in centres) - 0.5
     a.annotate("", xy=(2.6, 0.0), xytext=(2.6, lo), arrowprops={"arrowstyle": "<->", "lw": 0.6})
     a.text(2.7, lo / 2, r"$\epsilon d$", fontsize=8)
-    a.text(-4.3, -0.25, "$x = 0$", fontsize=7, va="top")
-    a.text(-4.3, h + 0.05, "$x = H$", fontsize=7, va="bottom")
+    a.text(-4.4, 0.1, "$x = 0$", fontsize=7, va="bottom")
+    a.text(-4.4, h - 0.1, "$x = H$", fontsize=7, va="top")
     a.set_xlabel(r"$y$ (flow) $/ d$")
     a.set_ylabel(r"$x$ (velocity gradient) $/ d$")
     a.set_xlim(-4.5, 4.5)

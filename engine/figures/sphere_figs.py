@@ -15,6 +15,12 @@ from chainslit.figures import style as st
 FIG_H = (1.2, 1.6, 2.4, 3.5, 10.0)
 SPHERE_MODELS = ("free", "superposition", "slit-fts", "slit-multipole")
 STYLES = {"free": ":", "superposition": "--", "slit-fts": "-", "slit-multipole": "-."}
+PROFILE_L = 10
+"""Multipole order of the slit-multipole profiles (the paper's highest order)."""
+MEAN_TOL = 1e-3
+"""Fig. 3 (right): the slit-multipole channel average is raised in order L = 6, 8, ... until
+two successive orders differ by less than this (relative), at most :data:`MAX_L`."""
+MAX_L = 30
 
 
 @functools.lru_cache(maxsize=4)
@@ -31,24 +37,43 @@ def sphere_profiles(models=SPHERE_MODELS, heights=FIG_H, points=41):
         g[0] = 1e-8
         xs = np.concatenate((0.5 + g, (h - 0.5 - g[::-1])[1:]))  # both walls, graded
         for x in xs:
-            u, om, s = sphere_state(h, x, m)
+            u, om, s = sphere_state(h, x, m, **({"L": PROFILE_L} if m == "slit-multipole"
+                                                 else {}))
             rows.append((m, h, x, (x - 0.5) / (h - 1.0), u, om, s))
     return rows
 
 
+def converged_mean(h, tol=MEAN_TOL, first=6, most=MAX_L):
+    """(<S>/S_INF, L, relative change from L - 2) of slit-multipole, raising L by 2 from
+    ``first`` until the change is below ``tol`` or L reaches ``most``."""
+    from chainslit.chain.sphere_results import mean_stresslet
+
+    prev = mean_stresslet(h, "slit-multipole", L=first - 2)
+    for order in range(first, most + 1, 2):
+        val = mean_stresslet(h, "slit-multipole", L=order)
+        change = abs(val / prev - 1.0)
+        if change < tol:
+            break
+        prev = val
+    return val, order, change
+
+
 def mean_stress_curve(models=SPHERE_MODELS, h_minus_1=None):
-    """Rows (model, H, <S>/S_INF) for paper Fig. 3 (right)."""
+    """Rows (model, H, <S>/S_INF, L, change) for paper Fig. 3 (right): slit-multipole
+    converged in L (:func:`converged_mean`; L and the last relative change), the other
+    models at their defaults (nan)."""
     from chainslit.chain.sphere_results import mean_stresslet
 
     if h_minus_1 is None:
         h_minus_1 = np.geomspace(0.01, 10.0, 13)
     jobs = [(m, 1.0 + e) for m in models for e in h_minus_1]
-    return [(m, h, mean_stresslet(h, m)) for m, h in tqdm(jobs, desc="<S>(H)", unit="H",
-                                                          leave=False)]
+    return [(m, h, *(converged_mean(h) if m == "slit-multipole"
+                     else (mean_stresslet(h, m), np.nan, np.nan)))
+            for m, h in tqdm(jobs, desc="<S>(H)", unit="H", leave=False)]
 
 
 def _colours(heights):
-    return dict(zip(heights, st.CYCLE, strict=False))  # the first len(heights) colours
+    return {h: st.confinement_colour(h) for h in heights}   # a sphere: H/(Nd) = H/d
 
 
 def _style_legend(ax, models):
@@ -64,8 +89,7 @@ def fig02(out, tiny=False):
     heights = FIG_H[:2] if tiny else FIG_H
     prof = sphere_profiles(models, heights, 9 if tiny else 41)
     cols = _colours(heights)
-    p = st.plt()
-    fig, ax = p.subplots(1, 2, figsize=(8.5, 3.3))
+    fig, ax = st.subplots(1, 2, "double", 2.7)
     for m in models:
         for h in heights:
             sel = [r for r in prof if r[0] == m and r[1] == h]
@@ -77,10 +101,8 @@ def fig02(out, tiny=False):
         a.set_xlabel(r"$(x - d/2)/(H - d)$")
     ax[0].set_ylabel(r"$U'_y / \dot\gamma d$,  $U' = U - \dot\gamma x$")
     ax[1].set_ylabel(r"$\Omega_z / \dot\gamma$")
-    leg = st.legend_outside(ax[1], handles=ax[0].get_lines()[-len(heights):], title="colour")
-    ax[1].add_artist(leg)
-    ax[1].legend(handles=_style_legend(ax[1], models), title="line: model", loc="lower left",
-                 bbox_to_anchor=(1.02, 0.0))
+    st.legend_below(fig, handles=ax[0].get_lines()[-len(heights):] + _style_legend(ax[1], models),
+                    ncol=5, title="colour: wall separation; line: model")
     mid = {h: r[4] for r in prof if r[0] == "slit-fts" for h in [r[1]] if abs(r[3] - 0.5) < 1e-9}
     paper = ["slit-fts, midplane U'_y/(gammadot d): " + ", ".join(
         f"H={h:g}: {v:.4f}" for h, v in sorted(mid.items())) + " (paper: zero by symmetry in "
@@ -99,15 +121,16 @@ def fig02(out, tiny=False):
 
 def fig03(out, tiny=False):
     """Fig. 3: sphere stresslet across the channel and its channel average against H."""
-    from chainslit.chain.sphere_results import TABLE1
+    from chainslit.chain.sphere_results import TABLE1, TABLE1_L
 
     models = ("free", "slit-fts") if tiny else SPHERE_MODELS
     heights = FIG_H[:2] if tiny else FIG_H
     prof = sphere_profiles(models, heights, 9 if tiny else 41)
-    means = mean_stress_curve(models, np.geomspace(0.05, 10.0, 4) if tiny else None)
+    grid = np.geomspace(0.05, 10.0, 4) if tiny else np.unique(np.round(np.concatenate(
+        (np.geomspace(0.01, 10.0, 13), [h - 1.0 for h in TABLE1])), 10))
+    means = mean_stress_curve(models, grid)
     cols = _colours(heights)
-    p = st.plt()
-    fig, ax = p.subplots(1, 2, figsize=(8.5, 3.3))
+    fig, ax = st.subplots(1, 2, "double", 2.7)
     for m in models:
         for h in heights:
             sel = [r for r in prof if r[0] == m and r[1] == h]
@@ -131,20 +154,39 @@ def fig03(out, tiny=False):
     st.legend_outside(ax[1])
     paper = []
     for h, vals in sorted(TABLE1.items()):
-        ours = [r[2] for r in means if r[0] == "slit-fts" and abs(r[1] - h) < 1e-9]
-        if ours:
-            paper.append(f"H={h:g}: ours {ours[0]:.4f}, paper {vals[-1]:.4f}")
+        fts = [r[2] for r in means if r[0] == "slit-fts" and abs(r[1] - h) < 1e-9]
+        mp = [r for r in means if r[0] == "slit-multipole" and abs(r[1] - h) < 1e-9]
+        if fts or mp:
+            line = f"H={h:g}: paper (L = {TABLE1_L[len(vals) - 1]}) {vals[-1]:.4f}"
+            if mp:
+                v, order, change = mp[0][2:]
+                line += (f", slit-multipole converged {v:.4f} (L = {order:d}, last change "
+                         f"{100 * change:.2f}%; {100 * (vals[-1] / v - 1):+.2f}% paper vs ours)")
+            if fts:
+                line += f", slit-fts {fts[0]:.4f}"
+            paper.append(line)
     paper.append("Paper: the stresslet grows without bound as the gap closes (lubrication) and "
                  "the channel average rises steeply as H → d; Table I (stars) lists the "
-                 "average; `chainslit figures table1` compares every cell.")
-    rows = [("profile", *r) for r in prof] + [("mean", m, h, np.nan, np.nan, np.nan, np.nan, s)
-                                              for m, h, s in means]
+                 "average at its highest order; `chainslit figures table1` compares every "
+                 "cell.")
+    diffs = [(h, vals[-1] / r[2] - 1.0) for h, vals in TABLE1.items() for r in means
+             if r[0] == "slit-multipole" and abs(r[1] - h) < 1e-9]
+    if diffs:
+        worst = max(diffs, key=lambda d: abs(d[1]))
+        paper.append(f"Table I against converged slit-multipole: largest difference "
+                     f"{100 * worst[1]:+.2f}% at H/d = {worst[0]:g}; "
+                     + ", ".join(f"{h:g}: {100 * d:+.2f}%" for h, d in sorted(diffs)))
+    rows = [("profile", *r, np.nan, np.nan) for r in prof] + [
+        ("mean", m, h, np.nan, np.nan, np.nan, np.nan, s, order, change)
+        for m, h, s, order, change in means]
     text = st.caption(3, "sphere stresslet", "Left: S_xy of a sphere against the scaled gap "
                       "for several H (colour) and models (line style); right: its average over "
                       "uniformly distributed centres against H/d − 1 (log–log), with the "
-                      "paper's Table I (highest L).",
+                      "paper's Table I (highest L). slit-multipole: the profiles at "
+                      f"L = {PROFILE_L}, the averages raised in L until two successive orders "
+                      f"agree to {MEAN_TOL:g} (relative; L and the last change in the CSV).",
                       [("H/d", ", ".join(f"{h:g}" for h in heights)),
                        ("models", ", ".join(models))], ["direct engine (no tables)"], paper)
     return st.save(fig, out, "fig03_sphere_stresslet",
                    ("kind", "model", "H", "x", "gap_over_H_minus_1", "Uprime_y", "Omega_z",
-                    "Sxy_over_SINF"), rows, text)
+                    "Sxy_over_SINF", "L", "last_relative_change"), rows, text)

@@ -26,10 +26,12 @@ RATIOS = (1.2, 1.5, 2.0, 3.0, 4.0)
 """H/(N d) of the shipped tables."""
 RATIOS_11 = (1.1, *RATIOS)
 """H/(N d) of Fig. 11: also 1.1 (chains longer than the gap; shipped tables too)."""
-RATIO_16 = 1.4
-"""H/(N d) of Fig. 16: the paper's N = 5 chains in H = 7 d."""
-SAMPLE_GREYS = ("0.25", "0.5", "0.7")
-"""Line colours of single trajectories (broken lines), distinct from the colours of N."""
+SYSTEMS_16 = ((2, 3.0), (3, 4.5), (4, 6.0), (5, 7.0))
+"""(N, H/d) of Figs. 16 and 6 (right): "a similar degree of confinement", H/(Nd) = 1.5 for
+N = 2-4 and the paper's N = 5 chains in H = 7d (1.4), all with shipped converged tables."""
+SAMPLE_GREYS = st.SAMPLE_GREYS
+BATCHES = 16
+"""Independent sub-ensembles (own seeds) behind the measured spread of Fig. 19."""
 
 
 class Ensembles:
@@ -79,58 +81,91 @@ SERIES = ("system", "t", "Sxy", "Sxy_se", "S1", "S1_se", "S2", "S2_se", "Sxz", "
           "Syz", "Syz_se")
 
 
+def _density(values, edges):
+    """Probability density of ``values`` on the bins ``edges`` (per unit of the binned
+    variable; normalised over all ``values``, also those outside the bins)."""
+    counts, _ = np.histogram(values, bins=edges)
+    return counts / (max(values.size, 1) * np.diff(edges))
+
+
+def _common_bins(samples, width, lead=3):
+    """Bins of ``width`` shared by every sample of a panel, starting ``lead`` bins below the
+    smallest value (so the onset shows as a rise from zero, not as a step at the first bin)
+    and ending at the largest 99.5th percentile."""
+    lo = min(float(v.min()) for v in samples) - lead * width
+    hi = max(float(np.quantile(v, 0.995)) for v in samples) + width
+    return lo + width * np.arange(math.ceil((hi - lo) / width) + 1)
+
+
 def fig06(ens, out, tiny=False):
-    """Fig. 6: period distributions p(T)/p_max (left: dumbbells vs H, log T - T_inf;
-    right: N = 2..5 at H/(N d) = 1.5)."""
+    """Fig. 6: period distributions as probability densities on common bins per panel (left:
+    dumbbells against log10(T - T_inf) for several H; right: N = 2..5 at H/(N d) = 1.4-1.5,
+    the Fig. 16 systems)."""
     from chainslit.chain.freechains import bretherton_constant, jeffery_from_b
 
     left = ((2, 4.0),) if tiny else ((2, 2.5), (2, 4.0), (2, 7.0))
-    right = ((2, 3.0),) if tiny else tuple((n, 1.5 * n) for n in (2, 3, 4, 5))
-    p = st.plt()
-    fig, ax = p.subplots(1, 2, figsize=(8.5, 3.3))
+    right = ((2, 3.0),) if tiny else SYSTEMS_16
+    fig, ax = st.subplots(1, 2, "double", 2.6)
     rows, paper = [], []
     t_inf = jeffery_from_b(bretherton_constant(2, "free"))[1]
-    for j, (n, h) in enumerate(left):
-        r = ens.get(n, h)
-        if r is None or not r.periods.size:
-            continue
-        d = np.log10(np.maximum(r.periods - t_inf, 1e-6))
-        counts, edges = np.histogram(d, bins=60 if not tiny else 10)
+    got = [(n, h, r) for n, h in left for r in [ens.get(n, h)] if r is not None and r.periods.size]
+    logs = [np.log10(np.maximum(r.periods - t_inf, 1e-6)) for _, _, r in got]
+    if got:
+        edges = _common_bins(logs, 0.25 if tiny else 0.02)
         mid = 0.5 * (edges[1:] + edges[:-1])
-        ax[0].plot(mid, counts / counts.max(), drawstyle="steps-mid", color=st.CYCLE[j],
-                   label=f"$H/d = {h:g}$")
-        rows += [("left", n, h, m, c / counts.max()) for m, c in zip(mid, counts, strict=True)]
-        paper.append(f"N=2, H={h:g}: median T − T∞ = {np.median(r.periods) - t_inf:.3g}, "
-                     f"{100 * np.mean(r.periods - t_inf < 10 ** (mid[np.argmax(counts)] + 0.3)):.0f}"
-                     "% within 0.3 decades of the mode")
-    for n, h in right:
-        r = ens.get(n, h)
-        if r is None or not r.periods.size:
-            continue
-        counts, edges = np.histogram(r.periods, bins=80 if not tiny else 10)
+        for (n, h, r), d in zip(got, logs, strict=True):
+            dens = _density(d, edges)
+            ax[0].plot(mid, dens, drawstyle="steps-mid", color=st.confinement_colour(h / n),
+                       label=f"$H/d = {h:g}$")
+            rows += [("left", n, h, m, v) for m, v in zip(mid, dens, strict=True)]
+            q10, q50, q90 = np.quantile(r.periods - t_inf, (0.1, 0.5, 0.9))
+            paper.append(f"N=2, H={h:g}: T − T∞ from {np.min(r.periods) - t_inf:.3g} (shortest) "
+                         f"with median {q50:.3g}; 10–90% range {q10:.3g}–{q90:.3g}: "
+                         f"{q90 - q10:.2f} γ̇⁻¹ wide in T, {np.log10(q90 / q10):.2f} decades "
+                         "in T − T∞")
+        ax[0].set_xlim(edges[0], edges[-1])
+    got = [(n, h, r) for n, h in right for r in [ens.get(n, h)] if r is not None and r.periods.size]
+    if got:
+        edges = _common_bins([r.periods for _, _, r in got], 1.0 if tiny else 0.1)
         mid = 0.5 * (edges[1:] + edges[:-1])
-        ax[1].plot(mid, counts / counts.max(), drawstyle="steps-mid", color=st.colour(n),
-                   label=f"N = {n}, $H/d = {h:g}$")
-        rows += [("right", n, h, m, c / counts.max()) for m, c in zip(mid, counts, strict=True)]
-        paper.append(f"N={n}, H={h:g}: T from {r.periods.min():.2f} (sharp onset) to "
-                     f"{np.quantile(r.periods, 0.99):.1f} (99th percentile), mode "
-                     f"{mid[np.argmax(counts)]:.2f}")
+        for n, h, r in got:
+            dens = _density(r.periods, edges)
+            ax[1].plot(mid, dens, drawstyle="steps-mid", color=st.colour(n),
+                       label=f"N = {n}, $H/d = {h:g}$")
+            rows += [("right", n, h, m, v) for m, v in zip(mid, dens, strict=True)]
+            rise = mid[np.argmax(dens)] - r.periods.min()
+            q10, q90 = np.quantile(r.periods, (0.1, 0.9))
+            paper.append(f"N={n}, H={h:g}: T from {r.periods.min():.2f}, mode "
+                         f"{mid[np.argmax(dens)]:.2f} ({rise:.2f}, {rise / (edges[1] - edges[0]):.0f} bins above "
+                         f"the shortest period), 10–90% range {q10:.2f}–{q90:.2f} "
+                         f"({q90 - q10:.2f}), 99th percentile {np.quantile(r.periods, 0.99):.1f}")
+        ax[1].set_xlim(edges[0], edges[-1])
     ax[0].set_xlabel(r"$\log_{10}[\dot\gamma (T - T^\infty)]$")
+    ax[0].set_ylabel(r"probability density per decade")
     ax[1].set_xlabel(st.LABELS["T"])
+    ax[1].set_ylabel(r"$p(T)$, density per unit $\dot\gamma T$")
     for a in ax:
-        a.set_ylabel(r"$p(T)/p_{\max}$")
         a.legend(loc="upper right")
+        a.set_ylim(bottom=0)
     paper.append(f"T∞ = {t_inf:.4f} (free dumbbell). Paper: a sharp peak just above the "
-                 "shortest period with a long tail; narrower (and closer to T∞) in the wider "
-                 "slit; longer chains have longer periods with similar widths.")
-    text = st.caption(6, "period distributions", "Distribution of orbit periods of chains "
-                      "with the equilibrium initial distribution ρ_eq, normalised by its "
-                      "maximum: dumbbells at several H against log10(T − T∞) (left), chains of "
-                      "several N at H/(Nd) = 1.5 against T (right).",
+                 "shortest period, not discontinuous, with a long tail; narrower and closer "
+                 "to T∞ in the wider slit; longer chains have longer periods with similar "
+                 "widths. The paper normalises by the peak value; here the densities are "
+                 "normalised to one (the peak heights compare the sharpness). 'Narrower in "
+                 "the wider slit' holds for the width in T (γ̇⁻¹, above); on the left panel's "
+                 "logarithmic axis the wider slit's distribution spans more decades because "
+                 "its T − T∞ is smaller.")
+    text = st.caption(6, "period distributions", "Probability densities of the orbit periods "
+                      "of chains with the equilibrium initial distribution ρ_eq, on bins "
+                      "common to each panel that start below the shortest period: dumbbells "
+                      "at several H per decade of T − T∞ (left), chains of several N at "
+                      "H/(Nd) ≈ 1.5 (the Fig. 16 systems) per unit γ̇T (right). Axes end at "
+                      "the largest 99.5th percentile.",
                       [("systems", ", ".join(f"N={n} H={h:g}" for n, h in left + right)),
-                       ("bins", "60 (left, log), 80 (right, linear)")], ens.sources(), paper)
+                       ("bins", "0.02 decades (left), 0.1 γ̇⁻¹ (right), common per panel")],
+                      ens.sources(), paper)
     return st.save(fig, out, "fig06_period_distributions",
-                   ("panel", "N", "H", "bin_centre", "p_over_pmax"), rows, text)
+                   ("panel", "N", "H", "bin_centre", "density"), rows, text)
 
 
 def _confinement(ens, tiny, ratios=RATIOS):
@@ -152,8 +187,7 @@ def _by_n(data):
 
 def fig11(ens, out, tiny=False):
     """Fig. 11: percentage of trajectories with eps_min < 1e-3 against H/(N d)."""
-    p = st.plt()
-    fig, ax = p.subplots(figsize=(4.8, 3.3))
+    fig, ax = st.subplots(1, 1, "single", 2.9)
     rows, paper = [], []
     data = _confinement(ens, tiny, RATIOS if tiny else RATIOS_11)   # tiny: no table builds
     for n in sorted({d[0] for d in data}):
@@ -175,7 +209,8 @@ def fig11(ens, out, tiny=False):
     ax.plot([], [], "o-", ms=3, color="0.35", label="gap to either wall")
     ax.plot([], [], "o--", ms=3, color="0.35", mfc="white", lw=0.8,
             label="gap to the lower wall\n(the paper's $\\epsilon$)")
-    st.legend_outside(ax)
+    ax.legend(ncol=2, loc="upper right", fontsize=7)
+    ax.set_ylim(0, None)
     paper.append("Paper: a few percent at strong confinement, falling with H/(Nd), larger for "
                  "longer chains, at most 3 % for H/d >= N and N <= 5. The paper's gap eps is "
                  "the lower wall's (Sec. IV B); counting either wall (filled) doubles the "
@@ -202,8 +237,7 @@ def fig13(ens, out, tiny=False):
     """Fig. 13: S_xz, S_yz of three trajectories (broken) and the ensemble means (solid)."""
     n, h = (2, 4.0) if tiny else (5, 7.0)
     r = ens.get(n, h)
-    p = st.plt()
-    fig, ax = p.subplots(1, 2, figsize=(8.5, 3.2), sharex=True)
+    fig, ax = st.subplots(1, 2, "double", 2.6, sharex=True)
     rows, paper = _series_rows(f"N={n} H={h:g}", r) if r is not None else [], []
     if r is not None:
         sel = r.t <= 100.0
@@ -219,7 +253,7 @@ def fig13(ens, out, tiny=False):
             paper.append(f"<{name}>/S_INF: |mean| ≤ {np.abs(getattr(r, name)).max():.3g}, "
                          f"largest |mean|/s.e. {z.max():.2f} over {len(r.t)} times (zero "
                          "within statistics)")
-        st.legend_outside(ax[1])
+        st.legend_below(fig, ax[0], ncol=4)
         paper.append(f"single-trajectory time averages of S1, S2, S_xz, S_yz vanish to "
                      f"{r.time_average_residual:.1e} (symmetry S3; spline error only)")
     paper.append("Paper: individual S_xz, S_yz are non-zero; their ensemble averages and each "
@@ -234,8 +268,7 @@ def fig13(ens, out, tiny=False):
 def fig14(ens, out, tiny=False):
     """Fig. 14: <S_xy>/S_INF after onset in free space, N = 1..5 (exactly periodic)."""
     ns = (1, 2) if tiny else (1, 2, 3, 4, 5)
-    p = st.plt()
-    fig, ax = p.subplots(figsize=(6, 3.3))
+    fig, ax = st.subplots(1, 1, "double", 2.4)
     rows, paper = [], []
     for n in ns:
         r = ens.get(n, math.inf, t_max=150.0)
@@ -269,12 +302,11 @@ def _zoom(ins, r, colour, window, samples=False):
 def fig15(ens, out, tiny=False):
     """Fig. 15: dumbbells in H = 2.5 and H = 7, insets at the onset and at long times."""
     systems = ((2, 4.0),) if tiny else ((2, 2.5), (2, 7.0))
-    p = st.plt()
     mosaic = [[f"M{k}", f"M{k}"] for k in range(len(systems))]
     mosaic = [[name for row in mosaic for name in row],
               [name for k in range(len(systems)) for name in (f"o{k}", f"l{k}")]]
-    fig, ax = p.subplot_mosaic(mosaic, figsize=(4.3 * len(systems), 4.6),
-                               height_ratios=[2, 1])
+    fig, ax = st.mosaic(mosaic, "double" if len(systems) > 1 else "single", 4.0,
+                        height_ratios=[2, 1])
     rows, paper = [], []
     for k, (n, h) in enumerate(systems):
         r = ens.get(n, h)
@@ -286,6 +318,8 @@ def fig15(ens, out, tiny=False):
         _zoom(ax[f"o{k}"], r, st.colour(n), (0, 30)).set_title("onset", loc="left")
         _zoom(ax[f"l{k}"], r, st.colour(n), (r.t[-1] - 100, r.t[-1])).set_title("late",
                                                                                 loc="left")
+        ax[f"o{k}"].set_ylabel(st.LABELS["sxy"])
+        ax[f"l{k}"].set_ylabel(st.LABELS["sxy"])
         late = r.t > r.t[-1] - 100
         rows += _series_rows(f"N={n} H={h:g}", r)
         paper.append(f"H={h:g}: <S_xy>(0) = {r.sxy_t0[0]:.3f} ± {r.sxy_t0[1]:.3f}, long-time "
@@ -303,9 +337,8 @@ def fig15(ens, out, tiny=False):
 
 def fig16(ens, out, tiny=False):
     """Fig. 16: chains N = 2..5 at H/(N d) = 1.4 (N = 5: H = 7); inset N = 5 onset + samples."""
-    systems = ((2, 4.0),) if tiny else tuple((n, round(RATIO_16 * n, 6)) for n in (2, 3, 4, 5))
-    p = st.plt()
-    fig, axd = p.subplot_mosaic([["M", "M", "I"]], figsize=(8.5, 3.4))
+    systems = ((2, 4.0),) if tiny else SYSTEMS_16
+    fig, axd = st.mosaic([["M", "M", "I"]], "double", 2.7)
     ax = axd["M"]
     rows, paper, last = [], [], None
     for n, h in systems:
@@ -320,19 +353,22 @@ def fig16(ens, out, tiny=False):
         last = (n, r)
     if last is not None:
         _zoom(axd["I"], last[1], st.colour(last[0]), (0, 40), samples=True).set_title(
-            f"onset, N = {last[0]}: mean and 3 trajectories", loc="left")
+            f"onset, N = {last[0]}: mean, 3 trajectories", loc="left")
+        axd["I"].set_ylabel(st.LABELS["sxy"])
     ax.set_xlabel(st.LABELS["t"])
     ax.set_ylabel(st.LABELS["sxy"])
     ax.legend(loc="upper right")
     paper.append("Paper: at similar confinement, longer chains start higher and oscillate with "
                  "longer periods; the decay is slower for longer chains.")
     text = st.caption(16, "start-up of chains at similar confinement", "⟨S_xy⟩/S_INF for "
-                      f"N = 2 … 5 at H/(Nd) = {RATIO_16:g} (the paper's N = 5, H = 7d); right "
+                      "N = 2 … 5 at a similar confinement, H/(Nd) = 1.5 for N = 2–4 and the "
+                      "paper's N = 5 chains in H = 7d (1.4); right "
                       "(the paper's inset): "
                       "the onset for the longest chain with three individual trajectories "
                       "(broken).", [("systems", ", ".join(f"N={n} H={h:g}" for n, h in systems)),
-                                    ("H/(Nd)", f"{RATIO_16:g} (tables for N = 2–4 built coarse "
-                                               "when not found)")], ens.sources(), paper)
+                                    ("H/(Nd)", "1.5, 1.5, 1.5, 1.4: every system has a shipped "
+                                               "converged table (one model in the panel)")],
+                      ens.sources(), paper)
     return st.save(fig, out, "fig16_startup_chains", SERIES, rows, text)
 
 
@@ -340,9 +376,7 @@ def fig17(ens, out, tiny=False):
     """Fig. 17: <S1>, <S2> for N = 5, H = 7, insets: onset with three trajectories."""
     n, h = (2, 4.0) if tiny else (5, 7.0)
     r = ens.get(n, h)
-    p = st.plt()
-    fig, axd = p.subplot_mosaic([["S1", "S2"], ["i1", "i2"]], figsize=(8.5, 4.6),
-                                height_ratios=[2, 1])
+    fig, axd = st.mosaic([["S1", "S2"], ["i1", "i2"]], "double", 4.0, height_ratios=[2, 1])
     paper = []
     for k, (name, col, lab) in enumerate((("S1", 1, "s1"), ("S2", 2, "s2"))):
         a = axd[name]
@@ -352,6 +386,7 @@ def fig17(ens, out, tiny=False):
         ins = axd[f"i{k + 1}"]
         ins.set_title("onset: mean and 3 trajectories (broken)", loc="left")
         ins.set_xlabel(st.LABELS["t"])
+        ins.set_ylabel(st.LABELS[lab].replace(r"\langle ", "").replace(r"\rangle", ""))
         sel = r.t <= 40
         for j, s in enumerate(r.samples.values()):
             ins.plot(r.t[sel], s[sel, col], "--", lw=0.7, color=SAMPLE_GREYS[j % 3])
@@ -373,8 +408,7 @@ def fig17(ens, out, tiny=False):
 def fig18(ens, out, tiny=False):
     """Fig. 18: short (dashed) and long-time (solid) shear stress vs H/(N d); dotted: N = 5 with
     eps_min < 1e-3 excluded; inset: the free-space limits against N."""
-    p = st.plt()
-    fig, axd = p.subplot_mosaic([["M", "M", "I"]], figsize=(8.8, 3.6))
+    fig, axd = st.mosaic([["M", "M", "I"]], "double", 2.8)
     ax, ins = axd["M"], axd["I"]
     rows, paper = [], []
     data = _confinement(ens, tiny)
@@ -412,11 +446,12 @@ def fig18(ens, out, tiny=False):
     ins.plot(fn, fs, "o--", ms=2.5, color="0.3", lw=0.8)
     ins.plot(fn, fl, "s-", ms=2.5, color="0.3", lw=0.8)
     ins.set_xlabel("N")
+    ins.set_ylabel(r"$\langle S_{xy}\rangle / (N \langle S^H_{sphere}\rangle)$")
     ins.set_title(r"free space, $H/(Nd) \to \infty$", loc="left")
     rows += [(n, "free", math.inf, a, np.nan, b, np.nan) for n, a, b in free]
     ax.set_xlabel(st.LABELS["confinement"])
     ax.set_ylabel(r"$\langle S_{xy}\rangle / (N \langle S^H_{sphere}\rangle)$")
-    ax.legend(title="dashed: t = 0, solid: long time", loc="best")
+    st.legend_below(fig, ax, ncol=5, title="dashed: t = 0, solid: long time")
     paper.append("free-space limits (inset, N = 1…): short " + ", ".join(f"{v:.3f}" for v in fs)
                  + "; long " + ", ".join(f"{v:.3f}" for v in fl))
     paper.append("Paper: the initial response grows as the channel narrows; the long-time "
@@ -445,43 +480,104 @@ def _amplitude_se(r, comp):
     return float(math.hypot(s[np.argmax(m)], s[np.argmin(m)]))
 
 
+def _batch_spread(ens, n, h, batches):
+    """Standard deviation of the normalised N1 and N2 amplitudes of one ensemble of
+    ``ens.trajectories`` chains, measured from ``batches`` independent sub-ensembles (own
+    seeds, ``ens.trajectories // batches`` chains each): SD over the batches / sqrt(batches)."""
+    from chainslit.dynamics.ensembles import startup
+
+    src = ens.srcs.get(n, h)
+    size = max(ens.trajectories // batches, 2)
+    amps = []
+    for k in range(batches):
+        r = startup(src, size, ens.t_max, ens.seed + 1 + k, threads=ens.threads)
+        c = confinement_summary(r)
+        amps.append((c["N1_amplitude"], c["N2_amplitude"]))
+    return np.std(np.array(amps), axis=0, ddof=1) / math.sqrt(batches)
+
+
 def fig19(ens, out, tiny=False):
-    """Fig. 19: initial oscillation amplitudes of N1 and N2 against H/(N d), with error bars."""
-    p = st.plt()
-    fig, ax = p.subplots(1, 2, figsize=(8.5, 3.3))
+    """Fig. 19: initial oscillation amplitudes of N1 and N2 against H/(N d); error bars one
+    standard deviation of the amplitude (the paper's convention), measured from independent
+    sub-ensembles."""
+    fig, ax = st.subplots(1, 2, "double", 2.6)
     rows, paper = [], []
     data = _confinement(ens, tiny)
+    batches = 4 if tiny else BATCHES
+    ratio1, ratio2, free = [], [], {}
     for n, runs in _by_n(data):
         pts = []
         for q, r in runs:
             c = confinement_summary(r)
             scale = c["N1_amplitude"] / r.s1_amplitude if r.s1_amplitude else math.nan
-            pts.append((q, c["N1_amplitude"], _amplitude_se(r, "S1") * scale,
-                        c["N2_amplitude"], _amplitude_se(r, "S2") * scale))
-        q, a1, e1, a2, e2 = (np.array(v) for v in zip(*pts, strict=True))
-        ax[0].errorbar(q, a1, e1, fmt="o-", ms=3, capsize=2, color=st.colour(n), label=f"N = {n}")
-        ax[1].errorbar(q, a2, e2, fmt="o-", ms=3, capsize=2, color=st.colour(n))
-        rows += list(zip([n] * len(q), q, a1, e1, a2, e2, strict=True))
-        paper.append(f"N={n}: N1 amplitude " + ", ".join(f"{a:g}: {b:.3f}" for a, b in
-                                                         zip(q, a1, strict=True))
-                     + "; N2 " + ", ".join(f"{b:.3f}±{c:.3f}" for b, c in zip(a2, e2, strict=True)))
+            sd1, sd2 = _batch_spread(ens, n, round(q * n, 6), batches)
+            pts.append((q, c["N1_amplitude"], sd1, _amplitude_se(r, "S1") * scale,
+                        c["N2_amplitude"], sd2, _amplitude_se(r, "S2") * scale))
+        q, a1, d1, e1, a2, d2, e2 = (np.array(v) for v in zip(*pts, strict=True))
+        ax[0].errorbar(q, a1, d1, fmt="o-", ms=3, capsize=2, color=st.colour(n), label=f"N = {n}")
+        ax[1].errorbar(q, a2, d2, fmt="o-", ms=3, capsize=2, color=st.colour(n))
+        rows += list(zip([n] * len(q), q, a1, d1, e1, a2, d2, e2, strict=True))
+        paper.append(f"N={n}: ΔN1 " + ", ".join(f"{a:g}: {b:.3f}±{c:.3f}" for a, b, c in
+                                                zip(q, a1, d1, strict=True))
+                     + "; ΔN2 " + ", ".join(f"{b:.3f}±{c:.3f}" for b, c in zip(a2, d2, strict=True)))
+        paper.append(f"N={n}: measured SD / propagated standard error, ΔN1 "
+                     + ", ".join(f"{a / b:.2f}" for a, b in zip(d1, e1, strict=True)) + "; ΔN2 "
+                     + ", ".join(f"{a / b:.2f}" for a, b in zip(d2, e2, strict=True)))
+        ratio1.extend(d1 / e1)
+        ratio2.extend(d2 / e2)
+        c = confinement_summary(ens.get(n, math.inf, t_max=150.0))
+        free[n] = (c["N1_amplitude"], c["N2_amplitude"])
+        for a, v in zip(ax, free[n], strict=True):
+            a.axhline(v, color=st.colour(n), ls=":", lw=0.8)
+        rows.append((n, math.inf, *free[n][:1], np.nan, np.nan, free[n][1], np.nan, np.nan))
     for a, lab in zip(ax, (r"$\Delta N_1$", r"$\Delta N_2$"), strict=True):
         a.set_xlabel(st.LABELS["confinement"])
         a.set_ylabel(lab + r" $/ (N \langle S^H_{sphere}\rangle)$")
-    st.legend_outside(ax[1], handles=ax[0].get_legend_handles_labels()[0],
-                      labels=ax[0].get_legend_handles_labels()[1])
+    ax[0].plot([], [], ":", color="0.35", lw=0.8, label="free space")
+    st.legend_below(fig, ax[0], ncol=5)
+    paper.append("free space (dotted, H/(Nd) → ∞; N ⟨S^H_sphere⟩ → N S_INF): " + ", ".join(
+        f"N={n}: ΔN1 {a:.3f}, ΔN2 {b:.3f}" for n, (a, b) in free.items()))
+    if 2 in free:
+        lo = min(data, key=lambda d: d[1] if d[0] == 2 else math.inf)
+        c = confinement_summary(lo[2])
+        paper.append(
+            f"N = 2, ΔN1 ≈ ΔN2 and ΔN2 rising with confinement: the near-equality is already "
+            f"there in free space ({free[2][0]:.3f} and {free[2][1]:.3f}), so it is a property "
+            "of the dumbbell's own stresslet, not of the walls: the part of the stresslet "
+            "linear in pp (pp·E + E·pp) has S_xx = S_yy and adds to N2 only, the quartic part "
+            "pp(pp:E) gives N1; for a short, nearly isotropic particle the two are comparable, "
+            "for longer chains the quartic part wins (ΔN1/ΔN2 = " + ", ".join(
+                f"{a / b:.2f}" for n, (a, b) in free.items()) + " for N = " + ", ".join(
+                map(str, free)) + " in free space). The walls then raise ΔN2 of "
+            f"dumbbells to {c['N2_amplitude']:.3f} at H/(Nd) = {lo[1]:g} "
+            f"({100 * (c['N2_amplitude'] / free[2][1] - 1):+.0f}% on free space) while they "
+            "lower it for N ≥ 3.")
     paper.append("Paper: both amplitudes are reduced by confinement; error bars (one standard "
-                 "deviation) matter for N2 only.")
+                 "deviation) matter for N2 only. The paper's 'one standard deviation' is taken "
+                 "here as that of the amplitude estimate over repeated ensembles, measured from "
+                 f"{batches} independent sub-ensembles (its own uncertainty about "
+                 f"{100 / math.sqrt(2 * (batches - 1)):.0f}%). Against the standard error "
+                 "propagated from the ensemble's standard errors at the two extremes "
+                 "(hypot of the two), the measured SD is "
+                 f"{min(ratio2):.2f}–{max(ratio2):.2f} times it for ΔN2 and "
+                 f"{min(ratio1):.2f}–{max(ratio1):.2f} times it for ΔN1: the propagation treats "
+                 "the errors at the maximum and the minimum as independent, and for N1 they "
+                 "are likely anticorrelated (the same chains make the peak and the trough), "
+                 "so it underestimates. The CSV has both. The other convention, the spread of "
+                 "single chains' contributions, is sqrt(trajectories) times larger and says "
+                 "nothing about the accuracy of the mean.")
     text = st.caption(19, "normal-stress amplitudes against confinement", "Initial oscillation "
                       "amplitudes (max − min over the first two median periods) of the first "
                       "and second normal stress differences, per sphere and normalised as in "
-                      "paper Eq. 21, against H/(Nd); error bars: one standard error (from the "
-                      "ensemble standard errors at the extremes).",
-                      [("H/(Nd)", ", ".join(f"{q:g}" for q in (RATIOS[:2] if tiny else RATIOS)))],
+                      "paper Eq. 21, against H/(Nd); error bars: one standard deviation of the "
+                      f"amplitude, from {batches} independent sub-ensembles.",
+                      [("H/(Nd)", ", ".join(f"{q:g}" for q in (RATIOS[:2] if tiny else RATIOS))),
+                       ("error bars", f"SD over {batches} sub-ensembles of "
+                                      f"{ens.trajectories // batches} chains / sqrt({batches})")],
                       ens.sources(), paper)
     return st.save(fig, out, "fig19_normal_stress_amplitudes",
-                   ("N", "H_over_Nd", "N1_amplitude", "N1_se", "N2_amplitude", "N2_se"), rows,
-                   text)
+                   ("N", "H_over_Nd", "N1_amplitude", "N1_sd", "N1_se", "N2_amplitude", "N2_sd",
+                    "N2_se"), rows, text)
 
 
 def warm(ens, tiny=False):

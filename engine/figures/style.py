@@ -1,25 +1,54 @@
-"""One style for every figure: mathtext labels, a fixed colour per chain length N, file sets.
+"""One style for every figure: print sizes, text sizes, one colour map per quantity, file sets.
 
-Every paper figure is written as a file set ``figNN_<slug>.{png,svg,csv,md}``: the PNG at
-:data:`DPI` dots per inch, the SVG (vector), the plotted data as CSV and a caption in
-Markdown (what is shown, the command, the sources, the parameters, and what the paper
-says with our numbers beside it).  Units follow docs/contract.md: lengths in d, times in
-1/gammadot, stresslets over S_INF.
+Every figure is drawn at the size it prints at in a two-column journal: :data:`SINGLE`
+(one column, 3.4 in) or :data:`DOUBLE` (two columns, 7.0 in) wide, chosen per figure
+(:func:`subplots`, :func:`mosaic`); text is at least :data:`MIN_PT` points at that size.
+Colours carry meaning and keep it across figures: chain length N has a fixed qualitative
+palette (:func:`colour`); the initial angle θ∥, the start height x∥, the confinement H/(Nd)
+and the Péclet number each have their own sequential map keyed by the value
+(:func:`theta_colour`, :func:`x_colour`, :func:`confinement_colour`, :func:`pe_colour`), so
+θ∥ = 30° is the same colour wherever it appears.  Single trajectories are grey
+(:data:`SAMPLE_GREYS`).
+
+Every figure is written as a file set ``<stem>.{png,svg,csv,md}``: the PNG at :data:`DPI`
+dots per inch, the SVG (vector), the plotted data as CSV and a caption in Markdown.
+Before writing, :func:`chainslit.figures.layout.problems` checks the drawn figure (width,
+text sizes, legends and notes clear of the data, labelled axes); what it finds is kept in
+:data:`LAYOUT` and printed by ``chainslit figures``.  Units follow docs/contract.md:
+lengths in d, times in 1/γ̇, stresslets over S_INF.
 """
+import math
 import os
 
 from chainslit.figures.plotting import pyplot, write_csv
 
-DPI = 200
-"""Resolution of the PNGs."""
+DPI = 300
+"""Resolution of the PNGs (dots per inch at print size)."""
+SINGLE = 3.4
+"""Width of a one-column figure (inches)."""
+DOUBLE = 7.0
+"""Width of a two-column figure (inches)."""
+MIN_PT = 7.0
+"""Smallest text size at print size (points)."""
 
 N_COLOURS = {1: "#4d4d4d", 2: "#1f77b4", 3: "#ff7f0e", 4: "#2ca02c", 5: "#d62728",
              6: "#9467bd", 7: "#8c564b", 8: "#e377c2"}
 """Colour of a chain of N spheres, the same in every figure."""
-
-CYCLE = ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#17becf",
-         "#bcbd22")
-"""Colours of the other families (initial angles, positions, wall separations)."""
+SAMPLE_GREYS = ("0.25", "0.5", "0.7")
+"""Line colours of single trajectories, distinct from every colour map."""
+MODEL_GREYS = {"free": "0.6", "superposition": "0.45", "slit-fts": "0.15",
+               "slit-multipole": "0.4"}
+"""Colours of the hydrodynamic models where a figure compares them (with line styles)."""
+THETA_NODES = (0.0, 5.0, 15.0, 30.0, 45.0, 60.0, 75.0, 80.0, 85.0, 89.0, 90.0)
+"""Initial angles θ∥ (deg) the figures use; the θ∥ map spaces them evenly (rank), so that
+85°, 89° and 90° stay apart."""
+X_NODES = (0.55, 1.0, 1.2, 1.5, 2.0, 3.0, 4.0, 5.0)
+"""Start heights x∥/d the figures colour by; spaced evenly like :data:`THETA_NODES`."""
+MAPS = {"theta": ("viridis", 0.0, 0.92), "x": ("plasma", 0.0, 0.85),
+        "confinement": ("YlGnBu", 0.35, 1.0), "pe": ("magma", 0.15, 0.8)}
+"""Colour map and the part of it used (from, to) per quantity."""
+PE_RANGE = (-1.0, 3.0)
+"""log10 Pe mapped onto the Pe map's ends (Pe = 0.1 … 1000)."""
 
 LABELS = {
     "t": r"$\dot\gamma t$",
@@ -37,21 +66,28 @@ LABELS = {
 }
 """Axis labels shared by the figures."""
 
-
 RC = {
-    "font.size": 9, "axes.titlesize": 9, "axes.labelsize": 9, "legend.fontsize": 7,
-    "xtick.labelsize": 8, "ytick.labelsize": 8, "lines.linewidth": 1.2,
-    "legend.frameon": False, "savefig.bbox": "tight", "svg.fonttype": "none",
-    "axes.spines.top": False, "axes.spines.right": False,
-    "figure.constrained_layout.use": True,
+    "font.size": 8, "axes.titlesize": 8, "axes.labelsize": 8, "legend.fontsize": 7,
+    "legend.title_fontsize": 7, "xtick.labelsize": 7, "ytick.labelsize": 7,
+    "lines.linewidth": 1.0, "lines.markersize": 3, "errorbar.capsize": 1.5,
+    "legend.frameon": False, "legend.handlelength": 1.6, "legend.borderaxespad": 0.3,
+    "savefig.bbox": "standard", "svg.fonttype": "none", "axes.spines.top": False,
+    "axes.spines.right": False, "axes.linewidth": 0.6, "xtick.major.width": 0.6,
+    "ytick.major.width": 0.6, "figure.constrained_layout.use": True,
+    "axes.titlelocation": "left",
 }
 """The project's matplotlib settings, applied per figure by :func:`style_context`."""
+
+LAYOUT = {}
+"""stem -> the layout problems :func:`save` found in that figure (empty list: none)."""
+LEGENDS = {}
+"""stem -> the (label, colour) of every legend entry of that figure (:func:`save`)."""
 
 
 def style_context():
     """A context in which figures are drawn in the project style (rcParams restored after)."""
     p = pyplot()
-    return p.rc_context({**RC, "axes.prop_cycle": p.cycler(color=CYCLE)})
+    return p.rc_context({**RC, "axes.prop_cycle": p.cycler(color=list(SAMPLE_GREYS))})
 
 
 def plt():
@@ -59,9 +95,71 @@ def plt():
     return pyplot()
 
 
+def _width(width):
+    if width not in ("single", "double"):
+        raise ValueError(f"width: 'single' or 'double', not {width!r}")
+    return SINGLE if width == "single" else DOUBLE
+
+
+def subplots(nrows=1, ncols=1, width="double", height=2.6, **kwargs):
+    """``pyplot.subplots`` at print size: ``width`` 'single' (3.4 in) or 'double' (7 in),
+    ``height`` in inches."""
+    return pyplot().subplots(nrows, ncols, figsize=(_width(width), height), **kwargs)
+
+
+def mosaic(layout, width="double", height=2.6, **kwargs):
+    """``pyplot.subplot_mosaic`` at print size (see :func:`subplots`)."""
+    return pyplot().subplot_mosaic(layout, figsize=(_width(width), height), **kwargs)
+
+
 def colour(n):
     """The colour of chain length n."""
     return N_COLOURS.get(int(n), "black")
+
+
+def _from_map(name, t):
+    import matplotlib
+
+    cmap, lo, hi = MAPS[name]
+    t = min(max(float(t), 0.0), 1.0)
+    return matplotlib.colors.to_hex(matplotlib.colormaps[cmap](lo + (hi - lo) * t))
+
+
+def _rank(value, nodes):
+    """Position of ``value`` among ``nodes`` in [0, 1], linear between neighbouring nodes."""
+    v = float(value)
+    if v <= nodes[0]:
+        return 0.0
+    for k in range(1, len(nodes)):
+        if v <= nodes[k]:
+            return (k - 1 + (v - nodes[k - 1]) / (nodes[k] - nodes[k - 1])) / (len(nodes) - 1)
+    return 1.0
+
+
+def theta_colour(theta_deg):
+    """The colour of an initial angle θ∥ (degrees)."""
+    return _from_map("theta", _rank(theta_deg, THETA_NODES))
+
+
+def x_colour(x):
+    """The colour of a start height x∥ (units of d)."""
+    return _from_map("x", _rank(x, X_NODES))
+
+
+def confinement_colour(ratio):
+    """The colour of a confinement H/(Nd) (``math.inf``: free space, the map's dark end):
+    linear in Nd/H from H/(Nd) = 0.75 to free space."""
+    r = float(ratio)
+    return _from_map("confinement", 1.0 if math.isinf(r) else 1.0 - 0.75 / max(r, 0.75))
+
+
+def pe_colour(pe):
+    """The colour of a Péclet number (log10 Pe from 0.1 to 1000 across the map; Pe = 0
+    grey)."""
+    if float(pe) <= 0.0:
+        return "0.55"
+    lo, hi = PE_RANGE
+    return _from_map("pe", (math.log10(float(pe)) - lo) / (hi - lo))
 
 
 def legend_outside(ax, **kwargs):
@@ -69,6 +167,13 @@ def legend_outside(ax, **kwargs):
     kwargs.setdefault("loc", "upper left")
     kwargs.setdefault("bbox_to_anchor", (1.02, 1.0))
     return ax.legend(**kwargs)
+
+
+def legend_below(fig, ax=None, ncol=4, **kwargs):
+    """One legend for the whole figure below its panels (handles from ``ax``, or ``handles=``)."""
+    if ax is not None:
+        kwargs.setdefault("handles", ax.get_legend_handles_labels()[0])
+    return fig.legend(loc="outside lower center", ncol=ncol, **kwargs)
 
 
 def caption(number, title, shown, parameters, sources, paper, command=None, extra=()):
@@ -90,12 +195,17 @@ def caption(number, title, shown, parameters, sources, paper, command=None, extr
 
 
 def save(fig, out_dir, stem, header, rows, text):
-    """Write ``stem``.png (DPI), .svg, .csv (header, rows) and .md (``text``); close ``fig``.
+    """Check ``fig``'s layout (kept in :data:`LAYOUT`), write ``stem``.png (DPI), .svg, .csv
+    (header, rows) and .md (``text``); close ``fig``.
 
     Returns the file names written (relative to ``out_dir``).
     """
+    from chainslit.figures.layout import legend_colours, problems
+
     os.makedirs(out_dir, exist_ok=True)
     p = pyplot()
+    LAYOUT[stem] = problems(fig)
+    LEGENDS[stem] = legend_colours(fig)
     names = []
     for ext, kw in (("png", {"dpi": DPI}), ("svg", {})):
         path = os.path.join(out_dir, f"{stem}.{ext}")

@@ -11,7 +11,8 @@ from chainslit.chain.geometry import S_INF
 from chainslit.figures import style as st
 from chainslit.figures.orbit_figs import source_lines
 
-THETAS = (30.0, 60.0, 80.0, 85.0, 89.0, 90.0)
+THETAS = (5.0, 30.0, 60.0, 80.0, 85.0, 89.0, 90.0)
+"""Initial angles θ∥ (deg): 5° is the near-vorticity start the paper discusses."""
 FLAT = 1e-6
 """A panel varying by less than this (d or deg) shows round-off only: drawn flat, said so."""
 
@@ -30,13 +31,21 @@ def _half(o):
 
 
 def _panel(ax, t, v, colour, label, name):
-    """Plot v(t); a panel whose whole range is below FLAT gets a flat line and a note."""
+    """Plot v(t); a curve varying by less than FLAT is drawn flat. Returns True if it was."""
     if np.ptp(v) < FLAT and name in ("x", "y'", "z", "theta"):
         ax.plot(t, np.full_like(v, v[0]), color=colour, label=label)
-        ax.text(0.02, 0.06, f"constant to {FLAT:g} (variation is round-off)",
-                transform=ax.transAxes, fontsize=6, color="0.35")
-        return
+        return True
     ax.plot(t, v, color=colour, label=label)
+    return False
+
+
+def _flat_titles(ax, names, flat):
+    """Name the curves drawn flat above their panels (never over the data)."""
+    for a, name in zip(ax.ravel(), names, strict=True):
+        if flat.get(name):
+            a.set_title(rf"flat to {FLAT:g} (round-off): $\theta_\parallel$ = "
+                        + ", ".join(f"{t:g}°" for t in flat[name]), loc="right", fontsize=7,
+                        color="0.35")
 
 
 YLAB = {"x": "$x/d$", "y'": "$y'/d$", "z": "$z/d$", "theta": st.LABELS["theta"],
@@ -45,26 +54,27 @@ YLAB = {"x": "$x/d$", "y'": "$y'/d$", "z": "$z/d$", "theta": st.LABELS["theta"],
 
 
 def _trajectory_figure(srcs, out, number, stem, title, n, h, x, names, thetas, paper_text):
-    p = st.plt()
-    fig, ax = p.subplots(2, 3, figsize=(9, 5), sharex=True)
-    rows, paper = [], []
-    for j, th in enumerate(thetas):
+    fig, ax = st.subplots(2, 3, "double", 4.4, sharex=True)
+    rows, paper, flat = [], [], {}
+    for th in thetas:
         o = srcs.orbit(n, h, x, th)
         if o is None:
             continue
         d = _half(o)
         for a, name in zip(ax.ravel(), names, strict=True):
-            _panel(a, d["t"], d[name], st.CYCLE[j], f"{th:g}°", name)
+            if _panel(a, d["t"], d[name], st.theta_colour(th), f"{th:g}°", name):
+                flat.setdefault(name, []).append(th)
         rows += [(th, *vals) for vals in zip(*(d[k] for k in ["t", *names]), strict=True)]
         paper.append(f"theta_par = {th:g}°: status {o.status}, T = {o.period:.4f}, eps_min "
                      f"{o.eps_min:.3g} at t = {o.t_eps_min:.3f}")
+    _flat_titles(ax, names, flat)
     for a, name in zip(ax.ravel(), names, strict=True):
         a.set_ylabel(YLAB[name])
         if name == "eps":
             a.set_yscale("log")
     for a in ax[-1]:
         a.set_xlabel(st.LABELS["t"])
-    st.legend_outside(ax[0, 2], title=st.LABELS["theta_par"])
+    st.legend_below(fig, ax[0, 0], ncol=len(thetas), title=st.LABELS["theta_par"])
     paper.append(paper_text)
     text = st.caption(number, title, f"Over the first half period (0 < t < T/2, between two "
                       f"crossings of the flow–vorticity plane): {', '.join(names)} of an N = {n} "
@@ -103,25 +113,25 @@ def fig12(srcs, out, tiny=False):
 def fig10(srcs, out, tiny=False):
     """Fig. 10: S_xy, S1, S2 of the Fig. 7 orbits over half a period, with insets."""
     thetas = (60.0, 89.0) if tiny else THETAS
-    p = st.plt()
-    fig, axd = p.subplot_mosaic([["sxy", "m"], ["s1", "n"], ["s2", "."]], figsize=(8.5, 6.5),
-                                width_ratios=[2, 1])
+    fig, axd = st.mosaic([["sxy", "m"], ["s1", "n"], ["s2", "."]], "double", 5.4,
+                         width_ratios=[2, 1], sharex=False)
     ax = [axd["sxy"], axd["s1"], axd["s2"]]
     rows, stats = [], []
-    for j, th in enumerate(thetas):
+    for th in thetas:
         o = srcs.orbit(4, 6.0, 1.2, th)
         if o is None:
             continue
         d = _half(o)
         for a, name in zip(ax, ("sxy", "s1", "s2"), strict=True):
-            a.plot(d["t"], d[name], color=st.CYCLE[j], label=f"{th:g}°")
+            a.plot(d["t"], d[name], color=st.theta_colour(th), label=f"{th:g}°")
         rows += [(th, *vals) for vals in zip(d["t"], d["sxy"], d["s1"], d["s2"], strict=True)]
         mean = np.trapezoid(d["sxy"], d["t"]) / (d["t"][-1] - d["t"][0])
         stats.append((th, d["sxy"].min(), mean, d["sxy"].max(), d["s1"].max(), d["s2"].max()))
     for a, name in zip(ax, ("sxy", "s1", "s2"), strict=True):
         a.set_ylabel(YLAB[name])
-    ax[-1].set_xlabel(st.LABELS["t"])
-    ax[0].legend(title=st.LABELS["theta_par"], loc="upper right", ncol=2)
+    for a in ax:
+        a.set_xlabel(st.LABELS["t"])
+    st.legend_below(fig, ax[0], ncol=len(thetas), title=st.LABELS["theta_par"])
     if stats:
         s = np.array(stats)
         ins = axd["m"]

@@ -62,6 +62,31 @@ def test_captions_state_the_comparison_in_numbers(tiny_all):
         assert re.search(r"\d\.\d", comparison), key
 
 
+def test_every_figure_meets_the_print_rules(tiny_all):
+    stems = [k for k in style.LAYOUT if k[:5] in paper.PAPER_FIGURES]
+    assert len(stems) >= len(paper.PAPER_FIGURES)
+    broken = {k: style.LAYOUT[k] for k in stems if style.LAYOUT[k]}
+    assert not broken, broken
+
+
+def test_legend_colours_keep_their_meaning_across_figures(tiny_all):
+    seen = {}
+    for stem, entries in style.LEGENDS.items():
+        for label, colour in entries:
+            m = re.match(r"N = (\d)\b", label)
+            if m:
+                assert colour == style.colour(int(m.group(1))), (stem, label, colour)
+            m = re.fullmatch(r"(\d+(?:\.\d+)?)°", label)
+            if m:
+                assert colour == style.theta_colour(float(m.group(1))), (stem, label)
+            m = re.search(r"Pe = ([\d.]+)", label)
+            if m:
+                assert colour == style.pe_colour(float(m.group(1))), (stem, label)
+            seen.setdefault(label, set()).add(colour)
+    assert seen
+    assert {k: v for k, v in seen.items() if len(v) > 1} == {}
+
+
 def test_fixed_colour_per_chain_length():
     assert len(set(style.N_COLOURS.values())) == len(style.N_COLOURS)
     assert style.colour(5) == style.N_COLOURS[5]
