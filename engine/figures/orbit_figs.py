@@ -8,12 +8,14 @@ the scene for tests.  Tables are looked up in ``--table-dir``, the lookup order 
 is below ``CHAINSLIT_BUILD_BUDGET`` seconds (default 120), else the figure says it skipped
 it.  Units: lengths d, time 1/gammadot, S over S_INF.
 """
+import itertools
 import math
 import os
 import time
 
 import numpy as np
 
+from chainslit.figures import claims
 from chainslit.figures import style as st
 from chainslit.figures.plotting import pyplot as _plt
 
@@ -210,7 +212,7 @@ def fig04(srcs, out, tiny=False):
         ax[k, 0].set_title(f"$H/d = {h:g}$, $x_\\parallel/d = {x:g}$", loc="left")
         done.append((h, x, min(periods), max(periods), (max(periods) - min(periods))
                      / min(periods)))
-    for a in ax[-1]:
+    for a in ax.ravel():
         a.set_xlabel(st.LABELS["t"])
     st.legend_below(fig, ax[0, 0], ncol=len(thetas), title=st.LABELS["theta_par"])
     paper = [f"N=2, H={h:g}, x_par={x:g}: T from {lo:.3f} to {hi:.3f} over theta_par "
@@ -222,7 +224,8 @@ def fig04(srcs, out, tiny=False):
                       "initial θ∥, one row per (H, x∥), over one period.",
                       [("N", 2), ("(H/d, x∥/d)", ", ".join(f"({h:g}, {x:g})" for h, x in panels)),
                        ("θ∥", ", ".join(f"{t:g}°" for t in thetas)), ("model", srcs.model_text()),
-                       ("integrator", "rtol 1e-8")], source_lines(srcs), paper)
+                       ("integrator", "rtol 1e-8")], source_lines(srcs), paper,
+                      claims=claims.fig04(done) if done else ())
     return st.save(fig, out, "fig04_dumbbell_angles",
                    ("H", "x_par", "theta_par_deg", "t", "phi_deg", "theta_deg"), rows, text)
 
@@ -232,7 +235,7 @@ def fig05(srcs, out, tiny=False):
     h = 6.0
     xs = (0.6, 1.5, 3.0) if tiny else (0.55, 0.6, 0.7, 0.8, 1.0, 1.25, 1.5, 2.0, 2.5, 3.0)
     ns = (2, 3) if tiny else (2, 3, 4, 5)
-    rows, mid, paper, missing = [], {}, [], []
+    rows, mid, paper, missing, flat = [], {}, [], [], {}
     fig, ax = st.subplots(1, 2, "double", 2.6)
     for n in ns:
         src = srcs.get(n, h)
@@ -247,6 +250,7 @@ def fig05(srcs, out, tiny=False):
             rows.append((n, x, o.period, o.eps_min, o.status))
             if x == xs[-1]:
                 mid[n] = o.period
+                flat[n] = claims.period_fraction_near(np.degrees(o.phi), o.t)
                 ax[1].plot(o.t, np.degrees(o.phi), color=st.colour(n), label=f"N = {n}")
         ax[0].plot(*zip(*ts, strict=True), "o-", ms=3, color=st.colour(n), label=f"N = {n}")
         lost = [x for x, t in ts if not np.isfinite(t)]
@@ -283,9 +287,19 @@ def fig05(srcs, out, tiny=False):
                       "of the chains started in the midplane.",
                       [("H/d", h), ("N", ", ".join(map(str, ns))),
                        ("x∥/d", ", ".join(f"{x:g}" for x in xs)), ("model", srcs.model_text())],
-                      source_lines(srcs), paper)
+                      source_lines(srcs), paper, claims=_fig05_claims(rows, mid, flat))
     return st.save(fig, out, "fig05_period_vs_position",
                    ("N", "x_par", "period", "eps_min", "status"), rows, text)
+
+
+def _fig05_claims(rows, mid, flat):
+    if len(mid) < 2:
+        return ()
+    near = {}
+    for n in mid:
+        first = min((r for r in rows if r[0] == n and np.isfinite(r[2])), key=lambda r: r[1])
+        near[n] = first[2] / mid[n]
+    return claims.fig05(mid, near, flat)
 
 
 def fig08(srcs, out, tiny=False):
@@ -294,7 +308,7 @@ def fig08(srcs, out, tiny=False):
         [np.arange(0.0, 90.0, 10.0), [85.0, 88.0, 89.0, 90.0]]))
     left = (1.2,) if tiny else (1.0, 1.2, 1.5, 2.0, 3.0)
     right = (2, 4) if tiny else (2, 3, 4, 5)
-    rows, paper, at90 = [], [], []
+    rows, paper, at90, found = [], [], [], {}
     fig, ax = st.subplots(1, 2, "double", 2.6, sharey=True)
     sets = [(0, 4, x) for x in left] + [(1, n, 1.2) for n in right]
     for (panel, n, x) in sets:
@@ -303,6 +317,7 @@ def fig08(srcs, out, tiny=False):
             continue
         em = [_replay(src, x, th, periods=0.5).eps_min for th in thetas]
         rows += [(panel, n, x, th, e) for th, e in zip(thetas, em, strict=True)]
+        found[(panel, n, x)] = (thetas, em)
         col = st.x_colour(x) if panel == 0 else st.colour(n)
         lab = f"$x_\\parallel/d = {x:g}$" if panel == 0 else f"N = {n}"
         ax[panel].semilogy(thetas, em, "o-", ms=3, color=col, label=lab)
@@ -324,16 +339,28 @@ def fig08(srcs, out, tiny=False):
                       "(φ = 90°) in H = 6d: N = 4 at several heights (left), several N at "
                       "x∥ = 1.2d (right).",
                       [("H/d", 6), ("θ∥", ", ".join(f"{t:g}°" for t in thetas)),
-                       ("model", srcs.model_text())], source_lines(srcs), paper)
+                       ("model", srcs.model_text())], source_lines(srcs), paper,
+                      claims=claims.fig08(found) if found else ())
     return st.save(fig, out, "fig08_eps_min_vs_theta",
                    ("panel", "N", "x_par", "theta_par_deg", "eps_min"), rows, text)
+
+
+def _ordered_by_height(rows):
+    """Whether eps_min rises with x_par at every (theta_par, N) of the Fig. 9 rows (orbits at
+    the integration floor left out)."""
+    groups = {}
+    for th, x, n, _, e, status in rows:
+        if status != "gap_floor":
+            groups.setdefault((th, n), []).append((x, e))
+    return all(all(b[1] > a[1] for a, b in itertools.pairwise(v))
+               for v in (sorted(g) for g in groups.values()))
 
 
 def fig09(srcs, out, tiny=False, h=100.0):
     """Fig. 9: eps_min vs N^2 at H = 100 for x_par = 1..5, aligned and 15 deg off."""
     ns = (2, 3, 4) if tiny else (2, 3, 4, 5, 6, 7, 8)
     xs = (1.0, 2.0) if tiny else (5.0, 4.0, 3.0, 2.0, 1.0)
-    rows, paper, check = [], [], []
+    rows, paper, check, alphas = [], [], [], {}
     fig, ax = st.subplots(1, 2, "double", 2.6, sharey=True)
     floor = 1e-10
     for panel, th in enumerate((90.0, 75.0)):
@@ -364,11 +391,14 @@ def fig09(srcs, out, tiny=False, h=100.0):
             ok = (~at_floor) & (nn > 2 * x)
             if ok.sum() >= 2:
                 alpha = -np.polyfit(nn[ok] ** 2, np.log(em[ok]), 1)[0]
+                alphas[(th, x)] = alpha
                 paper.append(f"theta_par = {th:g}°, x_par = {x:g}: ln eps_min falls by alpha = "
                              f"{alpha:.3f} per unit N² (fit over N = {', '.join(map(str, nn[ok]))})")
         ax[panel].set_title(f"$\\theta_\\parallel = {th:g}°$", loc="left")
         ax[panel].set_xlabel("$N^2$")
     ax[0].set_ylabel(st.LABELS["eps_min"])
+    if any(r[5] == "gap_floor" for r in rows):
+        ax[1].plot([], [], "v", mfc="none", color="0.35", label="gap reached\n$10^{-10}d$ (no data)")
     st.legend_outside(ax[1])
     paper.append("Paper (Eq. 12): ln eps_min decreases linearly in N² for long chains, with a "
                  "sharp maximum of the slope alpha at theta_par = 90° and a much smaller slope "
@@ -385,6 +415,7 @@ def fig09(srcs, out, tiny=False, h=100.0):
                       "the flow–gradient plane (right).",
                       [("H/d", h), ("N", ", ".join(map(str, ns))),
                        ("model", f"{FIG09_MODEL} for every N (the tables found, or built "
-                                 "coarse when missing)")], source_lines(srcs), paper)
+                                 "coarse when missing)")], source_lines(srcs), paper,
+                      claims=claims.fig09(alphas, _ordered_by_height(rows)))
     return st.save(fig, out, "fig09_eps_min_vs_n2",
                    ("theta_par_deg", "x_par", "N", "N2", "eps_min", "status"), rows, text)

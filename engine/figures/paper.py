@@ -10,7 +10,15 @@ import time
 
 from tqdm import tqdm
 
-from chainslit.figures import orbit_figs, schematic, sphere_figs, startup_figs, style, trajectories
+from chainslit.figures import (
+    confinement_figs,
+    orbit_figs,
+    schematic,
+    sphere_figs,
+    startup_figs,
+    style,
+    trajectories,
+)
 from chainslit.figures.plotting import write_csv as _write_csv
 from chainslit.figures.sphere_figs import SPHERE_MODELS
 
@@ -115,8 +123,9 @@ PAPER_FIGURES = {
     "fig15": ("start-up, dumbbells", "ensemble", startup_figs.fig15),
     "fig16": ("start-up, chains", "ensemble", startup_figs.fig16),
     "fig17": ("start-up, normal stresses", "ensemble", startup_figs.fig17),
-    "fig18": ("shear stress vs confinement", "ensemble", startup_figs.fig18),
-    "fig19": ("normal-stress amplitudes vs confinement", "ensemble", startup_figs.fig19),
+    "fig18": ("shear stress vs confinement", "ensemble", confinement_figs.fig18),
+    "fig19": ("normal-stress amplitudes vs confinement", "ensemble",
+              confinement_figs.fig19),
 }
 GROUPS = {"sphere": ("fig02", "fig03"),
           "orbits": ("fig04", "fig05", "fig07", "fig08", "fig09", "fig10", "fig12"),
@@ -244,7 +253,7 @@ def write_gallery(out_dir, gallery_dir, names, width=900):
              "Every figure of the paper as this project reproduces it "
              "(`chainslit figures all --out DIR --gallery docs`); full-size PNG, SVG, CSV and "
              "captions are written to DIR. Thumbnails below.", ""]
-    total = 0
+    total, claims = 0, []
     for key in names:
         stem = next((f[:-4] for f in sorted(os.listdir(out_dir))
                      if f.startswith(key + "_") and f.endswith(".png")), None)
@@ -260,6 +269,7 @@ def write_gallery(out_dir, gallery_dir, names, width=900):
             cap = fh.read().split("\n")
         parts += [f"## {cap[0].lstrip('# ')}", "", f"![{stem}](figures/{stem}.png)", ""]
         parts += [*cap[1:], ""]
+        claims += [(int(key[3:]), row) for row in claim_rows(cap)]
     keep = {f"{line.split('](figures/')[1][:-1]}" for line in parts if "](figures/" in line}
     for name in os.listdir(img_dir):      # thumbnails of figures no longer produced
         if name.endswith(".png") and name not in keep:
@@ -271,4 +281,38 @@ def write_gallery(out_dir, gallery_dir, names, width=900):
     with open(os.path.join(gallery_dir, "figures.md"), "w") as fh:
         fh.write("\n".join(parts))
     count = sum(1 for line in parts if line.startswith("## "))
-    return f"gallery: {gallery_dir}/figures.md, {count} figures, {total / 1e6:.2f} MB"
+    write_agreement(os.path.join(gallery_dir, "agreement.md"), claims)
+    return (f"gallery: {gallery_dir}/figures.md, {count} figures, {total / 1e6:.2f} MB; "
+            f"{len(claims)} claims in {gallery_dir}/agreement.md")
+
+
+def claim_rows(caption_lines):
+    """The rows (claim, paper, ours, verdict) of a caption's claims table."""
+    rows, inside = [], False
+    for line in caption_lines:
+        if line.strip() == style.CLAIMS_HEADING:
+            inside = True
+            continue
+        if inside and line.startswith("| ") and not line.startswith("| claim |"):
+            cells = [c.strip() for c in line.strip().strip("|").split(" | ")]
+            if len(cells) == 4:
+                rows.append(tuple(cells))
+        elif inside and line.startswith("**"):
+            break
+    return rows
+
+
+def write_agreement(path, claims):
+    """docs/agreement.md: every claim the paper makes about its figures, ours beside it."""
+    counts = {v: sum(1 for _, r in claims if r[3].split(":")[0] == v) for v in style.VERDICTS}
+    lines = ["# Agreement with the paper", "",
+             "Every checkable statement the paper makes about its figures and Table I, with "
+             "the number this project computes for it and the verdict. The rows are written "
+             "by the figure code from the numbers it has just drawn (`chainslit figures all "
+             "--out DIR --gallery docs`); each figure's caption in [figures.md](figures.md) "
+             "has the same rows and the details.", "",
+             "Verdicts: " + ", ".join(f"{v} {counts[v]}" for v in style.VERDICTS) + ".", "",
+             "| Fig. | claim | the paper | ours | verdict |", "|---:|---|---|---|---|"]
+    lines += [f"| {n} | {a} | {b} | {c} | {d} |" for n, (a, b, c, d) in claims]
+    with open(path, "w") as fh:
+        fh.write("\n".join(lines) + "\n")

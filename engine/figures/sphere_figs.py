@@ -6,6 +6,7 @@ Table I.  Colour: the wall separation H; line style: the model (legend).  Units:
 γ̇d, angular velocities γ̇, stresslets S_INF.
 """
 import functools
+import os
 
 import numpy as np
 from tqdm import tqdm
@@ -58,22 +59,52 @@ def converged_mean(h, tol=MEAN_TOL, first=6, most=MAX_L):
     return val, order, change
 
 
-def mean_stress_curve(models=SPHERE_MODELS, h_minus_1=None):
+def _cached_converged_mean(h, cache):
+    """:func:`converged_mean` of ``h``, kept in the JSON file ``cache`` (None: no cache)
+    under the rule's parameters, so a second ``chainslit figures`` run into the same
+    directory does not redo the high orders."""
+    import json
+    import os
+
+    key = f"H={h:.12g} tol={MEAN_TOL:g} L<={MAX_L}"
+    store = {}
+    if cache and os.path.isfile(cache):
+        with open(cache) as fh:
+            store = json.load(fh)
+    if key not in store:
+        store[key] = list(converged_mean(h))
+        if cache:
+            os.makedirs(os.path.dirname(cache), exist_ok=True)
+            with open(f"{cache}.tmp", "w") as fh:
+                json.dump(store, fh)
+            os.replace(f"{cache}.tmp", cache)
+    val, order, change = store[key]
+    return val, int(order), change
+
+
+def mean_stress_curve(models=SPHERE_MODELS, h_minus_1=None, cache=None):
     """Rows (model, H, <S>/S_INF, L, change) for paper Fig. 3 (right): slit-multipole
-    converged in L (:func:`converged_mean`; L and the last relative change), the other
-    models at their defaults (nan)."""
+    converged in L (:func:`converged_mean`; L and the last relative change; kept in the
+    JSON file ``cache`` if given), the other models at their defaults (nan)."""
     from chainslit.chain.sphere_results import mean_stresslet
 
     if h_minus_1 is None:
         h_minus_1 = np.geomspace(0.01, 10.0, 13)
     jobs = [(m, 1.0 + e) for m in models for e in h_minus_1]
-    return [(m, h, *(converged_mean(h) if m == "slit-multipole"
+    return [(m, h, *(_cached_converged_mean(h, cache) if m == "slit-multipole"
                      else (mean_stresslet(h, m), np.nan, np.nan)))
             for m, h in tqdm(jobs, desc="<S>(H)", unit="H", leave=False)]
 
 
 def _colours(heights):
     return {h: st.confinement_colour(h) for h in heights}   # a sphere: H/(Nd) = H/d
+
+
+def _height_legend(cols):
+    """Legend handles: one solid line per wall separation in its colour."""
+    from matplotlib.lines import Line2D
+
+    return [Line2D([], [], color=c, label=f"$H/d = {h:g}$") for h, c in cols.items()]
 
 
 def _style_legend(ax, models):
@@ -101,7 +132,7 @@ def fig02(out, tiny=False):
         a.set_xlabel(r"$(x - d/2)/(H - d)$")
     ax[0].set_ylabel(r"$U'_y / \dot\gamma d$,  $U' = U - \dot\gamma x$")
     ax[1].set_ylabel(r"$\Omega_z / \dot\gamma$")
-    st.legend_below(fig, handles=ax[0].get_lines()[-len(heights):] + _style_legend(ax[1], models),
+    st.legend_below(fig, handles=_height_legend(cols) + _style_legend(ax[1], models),
                     ncol=5, title="colour: wall separation; line: model")
     mid = {h: r[4] for r in prof if r[0] == "slit-fts" for h in [r[1]] if abs(r[3] - 0.5) < 1e-9}
     paper = ["slit-fts, midplane U'_y/(gammadot d): " + ", ".join(
@@ -113,10 +144,39 @@ def fig02(out, tiny=False):
                       "(line style).",
                       [("H/d", ", ".join(f"{h:g}" for h in heights)), ("models", ", ".join(models)),
                        ("points per curve", 9 if tiny else 41)], ["direct engine (no tables)"],
-                      paper)
+                      paper, claims=_fig02_claims(prof, models[-1], heights))
     return st.save(fig, out, "fig02_sphere_velocities",
                    ("model", "H", "x", "gap_over_H_minus_1", "Uprime_y", "Omega_z",
                     "Sxy_over_SINF"), prof, text)
+
+
+def _fig02_claims(prof, model, heights):
+    """The paper's statements on Fig. 2 checked on ``model``'s profiles (the best drawn)."""
+    from chainslit.chain.sphere_results import sphere_state
+    from chainslit.figures import claims
+
+    opts = {"L": PROFILE_L} if model == "slit-multipole" else {}
+    rows = {h: [r for r in prof if r[0] == model and r[1] == h] for h in heights}
+    centre = {h: next(r for r in rows[h] if abs(r[3] - 0.5) < 1e-9) for h in heights}
+    contact = {h: sphere_state(h, 0.5 * h, model, **opts)[1] for h in (1.01, 1.02, 1.05)}
+    return claims.fig02({h: c[5] for h, c in centre.items()},
+                        {h: rows[h][0][5] for h in heights},
+                        {h: c[4] for h, c in centre.items()}, contact)
+
+
+def _fig03_claims(prof, means, model, heights):
+    from chainslit.chain.sphere_results import TABLE1
+    from chainslit.figures import claims
+
+    best = [(r[1], r[2]) for r in means if r[0] == model]
+    rows = {h: [r for r in prof if r[0] == model and r[1] == h] for h in heights}
+    low = {h: min(r[6] for r in rows[h]) for h in heights}
+    wide = max(heights)
+    centre = next(r[6] for r in rows[wide] if abs(r[3] - 0.5) < 1e-9)
+    out = claims.fig03(best, {h: v[-1] for h, v in TABLE1.items()}, low, (wide, centre))
+    orders = {r[1]: int(r[3]) for r in means if r[0] == "slit-multipole"
+              and any(abs(r[1] - h) < 1e-9 for h in TABLE1)}
+    return out + (claims.table1(orders) if orders else [])
 
 
 def fig03(out, tiny=False):
@@ -128,7 +188,7 @@ def fig03(out, tiny=False):
     prof = sphere_profiles(models, heights, 9 if tiny else 41)
     grid = np.geomspace(0.05, 10.0, 4) if tiny else np.unique(np.round(np.concatenate(
         (np.geomspace(0.01, 10.0, 13), [h - 1.0 for h in TABLE1])), 10))
-    means = mean_stress_curve(models, grid)
+    means = mean_stress_curve(models, grid, os.path.join(out, "cache", "fig03_means.json"))
     cols = _colours(heights)
     fig, ax = st.subplots(1, 2, "double", 2.7)
     for m in models:
@@ -143,7 +203,7 @@ def fig03(out, tiny=False):
                label="paper, Table I")
     ax[0].set_xlabel(r"$(x - d/2)/(H - d)$")
     ax[0].set_ylabel(r"$S_{xy} / S_\infty$")
-    ax[0].legend(loc="upper center")
+    ax[0].legend(handles=_height_legend(cols), loc="upper center")
     from matplotlib.ticker import FormatStrFormatter, LogLocator
 
     ax[1].yaxis.set_major_locator(LogLocator(subs=(1.0, 2.0, 5.0)))
@@ -186,7 +246,8 @@ def fig03(out, tiny=False):
                       f"L = {PROFILE_L}, the averages raised in L until two successive orders "
                       f"agree to {MEAN_TOL:g} (relative; L and the last change in the CSV).",
                       [("H/d", ", ".join(f"{h:g}" for h in heights)),
-                       ("models", ", ".join(models))], ["direct engine (no tables)"], paper)
+                       ("models", ", ".join(models))], ["direct engine (no tables)"], paper,
+                      claims=_fig03_claims(prof, means, models[-1], heights))
     return st.save(fig, out, "fig03_sphere_stresslet",
                    ("kind", "model", "H", "x", "gap_over_H_minus_1", "Uprime_y", "Omega_z",
                     "Sxy_over_SINF", "L", "last_relative_change"), rows, text)

@@ -10,6 +10,7 @@ import math
 import numpy as np
 from tqdm import tqdm
 
+from chainslit.figures import claims
 from chainslit.figures import style as st
 
 
@@ -108,7 +109,9 @@ def fig06(ens, out, tiny=False):
     fig, ax = st.subplots(1, 2, "double", 2.6)
     rows, paper = [], []
     t_inf = jeffery_from_b(bretherton_constant(2, "free"))[1]
+    right_data, first_bin = {}, {}
     got = [(n, h, r) for n, h in left for r in [ens.get(n, h)] if r is not None and r.periods.size]
+    left_data = {h: r.periods for _, h, r in got}
     logs = [np.log10(np.maximum(r.periods - t_inf, 1e-6)) for _, _, r in got]
     if got:
         edges = _common_bins(logs, 0.25 if tiny else 0.02)
@@ -133,11 +136,17 @@ def fig06(ens, out, tiny=False):
             ax[1].plot(mid, dens, drawstyle="steps-mid", color=st.colour(n),
                        label=f"N = {n}, $H/d = {h:g}$")
             rows += [("right", n, h, m, v) for m, v in zip(mid, dens, strict=True)]
+            width = edges[1] - edges[0]
+            orbit = ens.srcs.orbit(n, h, 0.5 * h, 90.0)
+            t_mid = orbit.period if orbit is not None else math.nan
+            right_data[(n, h)] = (r.periods, mid[np.argmax(dens)], t_mid, width)
+            first_bin[(n, h)] = float(dens[np.nonzero(dens)[0][0]] / dens.max())
             rise = mid[np.argmax(dens)] - r.periods.min()
             q10, q90 = np.quantile(r.periods, (0.1, 0.9))
             paper.append(f"N={n}, H={h:g}: T from {r.periods.min():.2f}, mode "
-                         f"{mid[np.argmax(dens)]:.2f} ({rise:.2f}, {rise / (edges[1] - edges[0]):.0f} bins above "
-                         f"the shortest period), 10–90% range {q10:.2f}–{q90:.2f} "
+                         f"{mid[np.argmax(dens)]:.2f} ({rise:.2f}, "
+                         f"{rise / (edges[1] - edges[0]):.0f} bins above the shortest period), "
+                         f"10–90% range {q10:.2f}–{q90:.2f} "
                          f"({q90 - q10:.2f}), 99th percentile {np.quantile(r.periods, 0.99):.1f}")
         ax[1].set_xlim(edges[0], edges[-1])
     ax[0].set_xlabel(r"$\log_{10}[\dot\gamma (T - T^\infty)]$")
@@ -163,7 +172,9 @@ def fig06(ens, out, tiny=False):
                       "the largest 99.5th percentile.",
                       [("systems", ", ".join(f"N={n} H={h:g}" for n, h in left + right)),
                        ("bins", "0.02 decades (left), 0.1 γ̇⁻¹ (right), common per panel")],
-                      ens.sources(), paper)
+                      ens.sources(), paper, claims=claims.fig06(left_data, right_data, t_inf,
+                                                                first_bin)
+                      if left_data and right_data else ())
     return st.save(fig, out, "fig06_period_distributions",
                    ("panel", "N", "H", "bin_centre", "density"), rows, text)
 
@@ -188,7 +199,7 @@ def _by_n(data):
 def fig11(ens, out, tiny=False):
     """Fig. 11: percentage of trajectories with eps_min < 1e-3 against H/(N d)."""
     fig, ax = st.subplots(1, 1, "single", 2.9)
-    rows, paper = [], []
+    rows, paper, either, lower = [], [], {}, {}
     data = _confinement(ens, tiny, RATIOS if tiny else RATIOS_11)   # tiny: no table builds
     for n in sorted({d[0] for d in data}):
         pts = [(q, 100 * r.near_contact_fraction(1e-3), r.eps_min.size) for m, q, r in data
@@ -202,6 +213,8 @@ def fig11(ens, out, tiny=False):
         ax.errorbar(q, f / 2, err / 2, fmt="o--", ms=3, capsize=2, color=st.colour(n),
                     mfc="white", lw=0.8)
         rows += list(zip([n] * len(q), q, f, err, f / 2, err / 2, strict=True))
+        either[n] = list(zip(q, f, strict=True))
+        lower[n] = list(zip(q, f / 2, strict=True))
         paper.append(f"N={n}: " + ", ".join(f"{a:g}: {b:.2f}% (lower wall only {b / 2:.2f}%)"
                                             for a, b in zip(q, f, strict=True)))
     ax.set_xlabel(st.LABELS["confinement"])
@@ -227,7 +240,8 @@ def fig11(ens, out, tiny=False):
                       "to the lower wall, the paper's definition.",
                       [("H/(Nd)", ", ".join(f"{q:g}" for q in (RATIOS[:2] if tiny
                                                                 else RATIOS_11))),
-                       ("N", "2, 3, 4, 5" if not tiny else "2")], ens.sources(), paper)
+                       ("N", "2, 3, 4, 5" if not tiny else "2")], ens.sources(), paper,
+                      claims=claims.fig11(lower, either) if lower else ())
     return st.save(fig, out, "fig11_near_contact_fraction",
                    ("N", "H_over_Nd", "percent_eps_min_lt_1e-3", "binomial_se",
                     "percent_lower_wall", "binomial_se_lower_wall"), rows, text)
@@ -241,6 +255,7 @@ def fig13(ens, out, tiny=False):
     rows, paper = _series_rows(f"N={n} H={h:g}", r) if r is not None else [], []
     if r is not None:
         sel = r.t <= 100.0
+        zmax = peak = 0.0
         for k, (name, col) in enumerate((("Sxz", 3), ("Syz", 4))):
             for j, (lab, s) in enumerate(r.samples.items()):
                 ax[k].plot(r.t[sel], s[sel, col], "--", lw=0.9, color=SAMPLE_GREYS[j % 3],
@@ -250,6 +265,8 @@ def fig13(ens, out, tiny=False):
             ax[k].set_ylabel(rf"$S_{{{name[1:]}}} / S_\infty$")
             ax[k].set_xlabel(st.LABELS["t"])
             z = np.abs(getattr(r, name)) / np.maximum(getattr(r, name + "_se"), 1e-300)
+            zmax = max(zmax, float(z.max()))
+            peak = max([peak] + [float(np.abs(v[:, col]).max()) for v in r.samples.values()])
             paper.append(f"<{name}>/S_INF: |mean| ≤ {np.abs(getattr(r, name)).max():.3g}, "
                          f"largest |mean|/s.e. {z.max():.2f} over {len(r.t)} times (zero "
                          "within statistics)")
@@ -261,7 +278,9 @@ def fig13(ens, out, tiny=False):
     text = st.caption(13, "off-diagonal stresslets", "S_xz and S_yz (over S_INF) of three "
                       "individual trajectories (broken) and their ensemble means ± one standard "
                       "error (solid, band), first 100 γ̇⁻¹.",
-                      [("N", n), ("H/d", h)], ens.sources(), paper)
+                      [("N", n), ("H/d", h)], ens.sources(), paper,
+                      claims=claims.fig13(peak, zmax, r.time_average_residual)
+                      if r is not None else ())
     return st.save(fig, out, "fig13_off_diagonal_stresslets", SERIES, rows, text)
 
 
@@ -269,11 +288,15 @@ def fig14(ens, out, tiny=False):
     """Fig. 14: <S_xy>/S_INF after onset in free space, N = 1..5 (exactly periodic)."""
     ns = (1, 2) if tiny else (1, 2, 3, 4, 5)
     fig, ax = st.subplots(1, 1, "double", 2.4)
-    rows, paper = [], []
+    rows, paper, checks = [], [], []
     for n in ns:
         r = ens.get(n, math.inf, t_max=150.0)
         _band(ax, r.t, r.Sxy, r.Sxy_se, st.colour(n), f"N = {n}")
         rows += _series_rows(f"N={n} free", r)
+        half = 0.5 * r.periods[0]
+        first = np.ptp(r.Sxy[r.t <= half])
+        last = np.ptp(r.Sxy[r.t >= r.t[-1] - half])
+        checks.append((n, r.periods[0], r.sxy_long[0], first, last))
         paper.append(f"N={n}: T = {r.periods[0]:.3f}, time average {r.sxy_long[0]:.3f}, t = 0 "
                      f"{r.sxy_t0[0]:.3f}")
     ax.set_xlabel(st.LABELS["t"])
@@ -284,7 +307,7 @@ def fig14(ens, out, tiny=False):
     text = st.caption(14, "start-up in free space", "⟨S_xy⟩/S_INF after the onset of shear "
                       "in an unbounded suspension (no walls), one curve per N; bands: one "
                       "standard error.", [("N", ", ".join(map(str, ns))), ("γ̇t", "0–150")],
-                      ens.sources(), paper)
+                      ens.sources(), paper, claims=claims.fig14(checks))
     return st.save(fig, out, "fig14_startup_free_space", SERIES, rows, text)
 
 
@@ -299,6 +322,15 @@ def _zoom(ins, r, colour, window, samples=False):
     return ins
 
 
+def _swing(r, late=100.0):
+    """(amplitude of the <S_xy> oscillation over the first two median periods, over the last
+    ``late`` 1/gammadot, the noise floor of that last window): :func:`claims.oscillation`."""
+    period = float(np.median(r.periods)) if r.periods.size else r.t[-1]
+    early = claims.oscillation(r.t, r.Sxy, period, (0.0, 2.0 * period))[0]
+    last, floor = claims.oscillation(r.t, r.Sxy, period, (r.t[-1] - late, r.t[-1]))
+    return early, last, floor
+
+
 def fig15(ens, out, tiny=False):
     """Fig. 15: dumbbells in H = 2.5 and H = 7, insets at the onset and at long times."""
     systems = ((2, 4.0),) if tiny else ((2, 2.5), (2, 7.0))
@@ -307,7 +339,7 @@ def fig15(ens, out, tiny=False):
               [name for k in range(len(systems)) for name in (f"o{k}", f"l{k}")]]
     fig, ax = st.mosaic(mosaic, "double" if len(systems) > 1 else "single", 4.0,
                         height_ratios=[2, 1])
-    rows, paper = [], []
+    rows, paper, swings = [], [], {}
     for k, (n, h) in enumerate(systems):
         r = ens.get(n, h)
         a = ax[f"M{k}"]
@@ -321,6 +353,7 @@ def fig15(ens, out, tiny=False):
         ax[f"o{k}"].set_ylabel(st.LABELS["sxy"])
         ax[f"l{k}"].set_ylabel(st.LABELS["sxy"])
         late = r.t > r.t[-1] - 100
+        swings[h] = _swing(r)
         rows += _series_rows(f"N={n} H={h:g}", r)
         paper.append(f"H={h:g}: <S_xy>(0) = {r.sxy_t0[0]:.3f} ± {r.sxy_t0[1]:.3f}, long-time "
                      f"{r.sxy_long[0]:.3f} ± {r.sxy_long[1]:.3f}; peak-to-peak over the last 100 "
@@ -331,7 +364,8 @@ def fig15(ens, out, tiny=False):
                       "of shear (band: one standard error); below (the paper's insets): the "
                       "onset (γ̇t < 30) and the last 100 γ̇⁻¹.", [("systems", ", ".join(f"N={n} H={h:g}"
                                                                    for n, h in systems))],
-                      ens.sources(), paper)
+                      ens.sources(), paper, claims=claims.fig15(swings) if len(swings) > 1
+                      else ())
     return st.save(fig, out, "fig15_startup_dumbbells", SERIES, rows, text)
 
 
@@ -340,7 +374,7 @@ def fig16(ens, out, tiny=False):
     systems = ((2, 4.0),) if tiny else SYSTEMS_16
     fig, axd = st.mosaic([["M", "M", "I"]], "double", 2.7)
     ax = axd["M"]
-    rows, paper, last = [], [], None
+    rows, paper, last, kept = [], [], None, {}
     for n, h in systems:
         r = ens.get(n, h)
         if r is None:
@@ -351,13 +385,15 @@ def fig16(ens, out, tiny=False):
                      f"{r.sxy_long[0]:.3f} ± {r.sxy_long[1]:.3f}, median T "
                      f"{np.median(r.periods):.2f}")
         last = (n, r)
+        early, late, _ = _swing(r)
+        kept[n] = late / early
     if last is not None:
         _zoom(axd["I"], last[1], st.colour(last[0]), (0, 40), samples=True).set_title(
             f"onset, N = {last[0]}: mean, 3 trajectories", loc="left")
         axd["I"].set_ylabel(st.LABELS["sxy"])
     ax.set_xlabel(st.LABELS["t"])
     ax.set_ylabel(st.LABELS["sxy"])
-    ax.legend(loc="upper right")
+    st.legend_below(fig, ax, ncol=4)
     paper.append("Paper: at similar confinement, longer chains start higher and oscillate with "
                  "longer periods; the decay is slower for longer chains.")
     text = st.caption(16, "start-up of chains at similar confinement", "⟨S_xy⟩/S_INF for "
@@ -368,7 +404,7 @@ def fig16(ens, out, tiny=False):
                       "(broken).", [("systems", ", ".join(f"N={n} H={h:g}" for n, h in systems)),
                                     ("H/(Nd)", "1.5, 1.5, 1.5, 1.4: every system has a shipped "
                                                "converged table (one model in the panel)")],
-                      ens.sources(), paper)
+                      ens.sources(), paper, claims=claims.fig16(kept) if len(kept) > 1 else ())
     return st.save(fig, out, "fig16_startup_chains", SERIES, rows, text)
 
 
@@ -400,184 +436,12 @@ def fig17(ens, out, tiny=False):
                       "⟨S2⟩/S_INF (right) with one-standard-error bands; below (the paper's "
                       "insets): the onset with "
                       "three individual trajectories (broken).", [("N", n), ("H/d", h)],
-                      ens.sources(), paper)
+                      ens.sources(), paper, claims=claims.fig17(
+                          r.S1[0], r.S1_se[0],
+                          abs(np.trapezoid(r.S1, r.t) / (r.t[-1] - r.t[0])) / r.s1_amplitude,
+                          r.s1_amplitude / r.s2_amplitude))
     return st.save(fig, out, "fig17_startup_normal_stress", SERIES, _series_rows(
         f"N={n} H={h:g}", r), text)
-
-
-def fig18(ens, out, tiny=False):
-    """Fig. 18: short (dashed) and long-time (solid) shear stress vs H/(N d); dotted: N = 5 with
-    eps_min < 1e-3 excluded; inset: the free-space limits against N."""
-    fig, axd = st.mosaic([["M", "M", "I"]], "double", 2.8)
-    ax, ins = axd["M"], axd["I"]
-    rows, paper = [], []
-    data = _confinement(ens, tiny)
-    for n, runs in _by_n(data):
-        pts = []
-        for q, r in runs:
-            c = confinement_summary(r)
-            pts.append((q, *c["short"], *c["long"]))
-        q, s, ss, lo, ls = (np.array(v) for v in zip(*pts, strict=True))
-        ax.errorbar(q, s, ss, fmt="o--", ms=3, capsize=2, color=st.colour(n))
-        ax.errorbar(q, lo, ls, fmt="s-", ms=3, capsize=2, color=st.colour(n), label=f"N = {n}")
-        rows += [(n, "all", a, b, c, d, e) for a, b, c, d, e in zip(q, s, ss, lo, ls, strict=True)]
-        paper.append(f"N={n}: short " + ", ".join(f"{a:g}: {b:.3f}" for a, b in zip(q, s, strict=True))
-                     + "; long " + ", ".join(f"{a:g}: {b:.3f}" for a, b in zip(q, lo, strict=True)))
-    nmax = max({d[0] for d in data})
-    dots = []
-    for q in (RATIOS[:2] if tiny else RATIOS):
-        r = ens.get(nmax, round(q * nmax, 6), eps_cut=1e-3)
-        if r is not None:
-            c = confinement_summary(r)
-            dots.append((q, *c["long"]))
-    if dots:
-        q, lo, ls = (np.array(v) for v in zip(*dots, strict=True))
-        ax.plot(q, lo, ":", color=st.colour(nmax), lw=1.6,
-                label=rf"N = {nmax}, $\epsilon_{{\min}} < 10^{{-3}}$ excluded")
-        rows += [(nmax, "eps_min>=1e-3", a, np.nan, np.nan, b, c) for a, b, c in dots]
-        paper.append(f"N={nmax}, long-time without eps_min < 1e-3: " + ", ".join(
-            f"{a:g}: {b:.3f}" for a, b in zip(q, lo, strict=True)) + " (paper: nearly on the solid line)")
-    free = []
-    for n in ((1, 2) if tiny else (1, 2, 3, 4, 5)):
-        r = ens.get(n, math.inf, t_max=150.0)
-        c = confinement_summary(r)
-        free.append((n, c["short"][0], c["long"][0]))
-    fn, fs, fl = (np.array(v) for v in zip(*free, strict=True))
-    ins.plot(fn, fs, "o--", ms=2.5, color="0.3", lw=0.8)
-    ins.plot(fn, fl, "s-", ms=2.5, color="0.3", lw=0.8)
-    ins.set_xlabel("N")
-    ins.set_ylabel(r"$\langle S_{xy}\rangle / (N \langle S^H_{sphere}\rangle)$")
-    ins.set_title(r"free space, $H/(Nd) \to \infty$", loc="left")
-    rows += [(n, "free", math.inf, a, np.nan, b, np.nan) for n, a, b in free]
-    ax.set_xlabel(st.LABELS["confinement"])
-    ax.set_ylabel(r"$\langle S_{xy}\rangle / (N \langle S^H_{sphere}\rangle)$")
-    st.legend_below(fig, ax, ncol=5, title="dashed: t = 0, solid: long time")
-    paper.append("free-space limits (inset, N = 1…): short " + ", ".join(f"{v:.3f}" for v in fs)
-                 + "; long " + ", ".join(f"{v:.3f}" for v in fl))
-    paper.append("Paper: the initial response grows as the channel narrows; the long-time "
-                 "response grows for dumbbells but falls for longer chains.")
-    text = st.caption(18, "shear stress against confinement", "Short-time (t = 0, dashed) and "
-                      "long-time (solid) ⟨S_xy⟩ per sphere, normalised by the mean sphere "
-                      "stresslet in the same slit (paper Eq. 20), against H/(Nd); dotted: the "
-                      "longest chain's long-time value without the trajectories with "
-                      "ε_min < 1e-3; right (the paper's inset): the limits H/(Nd) → ∞ (free "
-                      "space) against N. "
-                      "Error bars: one standard error.",
-                      [("H/(Nd)", ", ".join(f"{q:g}" for q in (RATIOS[:2] if tiny else RATIOS))),
-                       ("exclusion", "ε_min ≤ 1e-5 (all), ε_min < 1e-3 (dotted)")],
-                      ens.sources(), paper)
-    return st.save(fig, out, "fig18_shear_stress_confinement",
-                   ("N", "set", "H_over_Nd", "short", "short_se", "long", "long_se"), rows, text)
-
-
-def _amplitude_se(r, comp):
-    """Standard error of max - min of a mean curve over the first two median periods."""
-    mean, se = getattr(r, comp), getattr(r, comp + "_se")
-    window = r.t <= 2 * np.median(r.periods) if r.periods.size else r.t < 0
-    if not window.any():
-        return math.nan
-    m, s = mean[window], se[window]
-    return float(math.hypot(s[np.argmax(m)], s[np.argmin(m)]))
-
-
-def _batch_spread(ens, n, h, batches):
-    """Standard deviation of the normalised N1 and N2 amplitudes of one ensemble of
-    ``ens.trajectories`` chains, measured from ``batches`` independent sub-ensembles (own
-    seeds, ``ens.trajectories // batches`` chains each): SD over the batches / sqrt(batches)."""
-    from chainslit.dynamics.ensembles import startup
-
-    src = ens.srcs.get(n, h)
-    size = max(ens.trajectories // batches, 2)
-    amps = []
-    for k in range(batches):
-        r = startup(src, size, ens.t_max, ens.seed + 1 + k, threads=ens.threads)
-        c = confinement_summary(r)
-        amps.append((c["N1_amplitude"], c["N2_amplitude"]))
-    return np.std(np.array(amps), axis=0, ddof=1) / math.sqrt(batches)
-
-
-def fig19(ens, out, tiny=False):
-    """Fig. 19: initial oscillation amplitudes of N1 and N2 against H/(N d); error bars one
-    standard deviation of the amplitude (the paper's convention), measured from independent
-    sub-ensembles."""
-    fig, ax = st.subplots(1, 2, "double", 2.6)
-    rows, paper = [], []
-    data = _confinement(ens, tiny)
-    batches = 4 if tiny else BATCHES
-    ratio1, ratio2, free = [], [], {}
-    for n, runs in _by_n(data):
-        pts = []
-        for q, r in runs:
-            c = confinement_summary(r)
-            scale = c["N1_amplitude"] / r.s1_amplitude if r.s1_amplitude else math.nan
-            sd1, sd2 = _batch_spread(ens, n, round(q * n, 6), batches)
-            pts.append((q, c["N1_amplitude"], sd1, _amplitude_se(r, "S1") * scale,
-                        c["N2_amplitude"], sd2, _amplitude_se(r, "S2") * scale))
-        q, a1, d1, e1, a2, d2, e2 = (np.array(v) for v in zip(*pts, strict=True))
-        ax[0].errorbar(q, a1, d1, fmt="o-", ms=3, capsize=2, color=st.colour(n), label=f"N = {n}")
-        ax[1].errorbar(q, a2, d2, fmt="o-", ms=3, capsize=2, color=st.colour(n))
-        rows += list(zip([n] * len(q), q, a1, d1, e1, a2, d2, e2, strict=True))
-        paper.append(f"N={n}: ΔN1 " + ", ".join(f"{a:g}: {b:.3f}±{c:.3f}" for a, b, c in
-                                                zip(q, a1, d1, strict=True))
-                     + "; ΔN2 " + ", ".join(f"{b:.3f}±{c:.3f}" for b, c in zip(a2, d2, strict=True)))
-        paper.append(f"N={n}: measured SD / propagated standard error, ΔN1 "
-                     + ", ".join(f"{a / b:.2f}" for a, b in zip(d1, e1, strict=True)) + "; ΔN2 "
-                     + ", ".join(f"{a / b:.2f}" for a, b in zip(d2, e2, strict=True)))
-        ratio1.extend(d1 / e1)
-        ratio2.extend(d2 / e2)
-        c = confinement_summary(ens.get(n, math.inf, t_max=150.0))
-        free[n] = (c["N1_amplitude"], c["N2_amplitude"])
-        for a, v in zip(ax, free[n], strict=True):
-            a.axhline(v, color=st.colour(n), ls=":", lw=0.8)
-        rows.append((n, math.inf, *free[n][:1], np.nan, np.nan, free[n][1], np.nan, np.nan))
-    for a, lab in zip(ax, (r"$\Delta N_1$", r"$\Delta N_2$"), strict=True):
-        a.set_xlabel(st.LABELS["confinement"])
-        a.set_ylabel(lab + r" $/ (N \langle S^H_{sphere}\rangle)$")
-    ax[0].plot([], [], ":", color="0.35", lw=0.8, label="free space")
-    st.legend_below(fig, ax[0], ncol=5)
-    paper.append("free space (dotted, H/(Nd) → ∞; N ⟨S^H_sphere⟩ → N S_INF): " + ", ".join(
-        f"N={n}: ΔN1 {a:.3f}, ΔN2 {b:.3f}" for n, (a, b) in free.items()))
-    if 2 in free:
-        lo = min(data, key=lambda d: d[1] if d[0] == 2 else math.inf)
-        c = confinement_summary(lo[2])
-        paper.append(
-            f"N = 2, ΔN1 ≈ ΔN2 and ΔN2 rising with confinement: the near-equality is already "
-            f"there in free space ({free[2][0]:.3f} and {free[2][1]:.3f}), so it is a property "
-            "of the dumbbell's own stresslet, not of the walls: the part of the stresslet "
-            "linear in pp (pp·E + E·pp) has S_xx = S_yy and adds to N2 only, the quartic part "
-            "pp(pp:E) gives N1; for a short, nearly isotropic particle the two are comparable, "
-            "for longer chains the quartic part wins (ΔN1/ΔN2 = " + ", ".join(
-                f"{a / b:.2f}" for n, (a, b) in free.items()) + " for N = " + ", ".join(
-                map(str, free)) + " in free space). The walls then raise ΔN2 of "
-            f"dumbbells to {c['N2_amplitude']:.3f} at H/(Nd) = {lo[1]:g} "
-            f"({100 * (c['N2_amplitude'] / free[2][1] - 1):+.0f}% on free space) while they "
-            "lower it for N ≥ 3.")
-    paper.append("Paper: both amplitudes are reduced by confinement; error bars (one standard "
-                 "deviation) matter for N2 only. The paper's 'one standard deviation' is taken "
-                 "here as that of the amplitude estimate over repeated ensembles, measured from "
-                 f"{batches} independent sub-ensembles (its own uncertainty about "
-                 f"{100 / math.sqrt(2 * (batches - 1)):.0f}%). Against the standard error "
-                 "propagated from the ensemble's standard errors at the two extremes "
-                 "(hypot of the two), the measured SD is "
-                 f"{min(ratio2):.2f}–{max(ratio2):.2f} times it for ΔN2 and "
-                 f"{min(ratio1):.2f}–{max(ratio1):.2f} times it for ΔN1: the propagation treats "
-                 "the errors at the maximum and the minimum as independent, and for N1 they "
-                 "are likely anticorrelated (the same chains make the peak and the trough), "
-                 "so it underestimates. The CSV has both. The other convention, the spread of "
-                 "single chains' contributions, is sqrt(trajectories) times larger and says "
-                 "nothing about the accuracy of the mean.")
-    text = st.caption(19, "normal-stress amplitudes against confinement", "Initial oscillation "
-                      "amplitudes (max − min over the first two median periods) of the first "
-                      "and second normal stress differences, per sphere and normalised as in "
-                      "paper Eq. 21, against H/(Nd); error bars: one standard deviation of the "
-                      f"amplitude, from {batches} independent sub-ensembles.",
-                      [("H/(Nd)", ", ".join(f"{q:g}" for q in (RATIOS[:2] if tiny else RATIOS))),
-                       ("error bars", f"SD over {batches} sub-ensembles of "
-                                      f"{ens.trajectories // batches} chains / sqrt({batches})")],
-                      ens.sources(), paper)
-    return st.save(fig, out, "fig19_normal_stress_amplitudes",
-                   ("N", "H_over_Nd", "N1_amplitude", "N1_sd", "N1_se", "N2_amplitude", "N2_sd",
-                    "N2_se"), rows, text)
 
 
 def warm(ens, tiny=False):

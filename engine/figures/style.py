@@ -44,8 +44,8 @@ THETA_NODES = (0.0, 5.0, 15.0, 30.0, 45.0, 60.0, 75.0, 80.0, 85.0, 89.0, 90.0)
 85°, 89° and 90° stay apart."""
 X_NODES = (0.55, 1.0, 1.2, 1.5, 2.0, 3.0, 4.0, 5.0)
 """Start heights x∥/d the figures colour by; spaced evenly like :data:`THETA_NODES`."""
-MAPS = {"theta": ("viridis", 0.0, 0.92), "x": ("plasma", 0.0, 0.85),
-        "confinement": ("YlGnBu", 0.35, 1.0), "pe": ("magma", 0.15, 0.8)}
+MAPS = {"theta": ("plasma", 0.0, 0.9), "x": ("cividis", 0.0, 0.8),
+        "confinement": ("viridis", 0.0, 0.85), "pe": ("magma", 0.15, 0.8)}
 """Colour map and the part of it used (from, to) per quantity."""
 PE_RANGE = (-1.0, 3.0)
 """log10 Pe mapped onto the Pe map's ends (Pe = 0.1 … 1000)."""
@@ -176,18 +176,45 @@ def legend_below(fig, ax=None, ncol=4, **kwargs):
     return fig.legend(loc="outside lower center", ncol=ncol, **kwargs)
 
 
-def caption(number, title, shown, parameters, sources, paper, command=None, extra=()):
+CLAIMS_HEADING = "**Claims of the paper, checked**"
+"""The caption section holding the claims table (collected into docs/agreement.md)."""
+VERDICTS = ("agrees", "agrees roughly", "differs", "not checked")
+"""What a claim's check can conclude (:func:`claim`)."""
+
+
+def claim(name, paper, ours, verdict):
+    """One claim of the paper about a figure: ``name`` (short), ``paper`` (its words or
+    value), ``ours`` (our number), ``verdict`` (one of :data:`VERDICTS`, optionally followed
+    by ': why')."""
+    if verdict.split(":")[0] not in VERDICTS:
+        raise ValueError(f"verdict: one of {', '.join(VERDICTS)}, not {verdict!r}")
+    return tuple(str(v).replace("|", "\\|").replace("\n", " ") for v in (name, paper, ours,
+                                                                        verdict))
+
+
+def agrees(ok, rough=False):
+    """The verdict of a check that passed (``ok``) or not; ``rough``: a qualitative match."""
+    return ("agrees roughly" if rough else "agrees") if ok else "differs"
+
+
+def caption(number, title, shown, parameters, sources, paper, command=None, extra=(),
+            claims=()):
     """The Markdown caption of paper figure ``number``.
 
     shown: what the panels plot; parameters: list of (name, value) including the ones we
     chose where the paper's text does not fix them; sources: tables / ensembles used;
-    paper: lines comparing the paper's statements with our numbers.
+    paper: lines comparing the paper's statements with our numbers; claims: :func:`claim`
+    rows, written as a table under :data:`CLAIMS_HEADING`.
     """
     command = command or f"chainslit figures fig{number:02d} --out DIR"
     lines = [f"# Fig. {number}: {title}", "", shown, "", "**Parameters**", ""]
     lines += [f"- {k}: {v}" for k, v in parameters]
     lines += ["", f"**Command**: `{command}`", "", "**Sources**", ""]
     lines += [f"- {s}" for s in sources] or ["- none (analytic or schematic)"]
+    if claims:
+        lines += ["", CLAIMS_HEADING, "", "| claim | the paper | ours | verdict |",
+                  "|---|---|---|---|"]
+        lines += [f"| {a} | {b} | {c} | {d} |" for a, b, c, d in claims]
     lines += ["", "**The paper and ours**", ""]
     lines += [f"- {s}" for s in paper] or ["- (no quantitative statement in the paper's text)"]
     lines += list(extra)

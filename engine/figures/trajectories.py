@@ -8,6 +8,7 @@ so, never amplified.  Units: lengths d, time 1/γ̇, S over S_INF.
 import numpy as np
 
 from chainslit.chain.geometry import S_INF
+from chainslit.figures import claims
 from chainslit.figures import style as st
 from chainslit.figures.orbit_figs import source_lines
 
@@ -53,14 +54,18 @@ YLAB = {"x": "$x/d$", "y'": "$y'/d$", "z": "$z/d$", "theta": st.LABELS["theta"],
         "s1": r"$S_1/S_\infty$", "s2": r"$S_2/S_\infty$"}
 
 
-def _trajectory_figure(srcs, out, number, stem, title, n, h, x, names, thetas, paper_text):
+def _trajectory_figure(srcs, out, number, stem, title, n, h, x, names, thetas, paper_text,
+                       check=None):
+    """One trajectory figure; ``check(runs)`` turns {theta_par: (orbit, half-period arrays)}
+    into the caption's claims."""
     fig, ax = st.subplots(2, 3, "double", 4.4, sharex=True)
-    rows, paper, flat = [], [], {}
+    rows, paper, flat, runs = [], [], {}, {}
     for th in thetas:
         o = srcs.orbit(n, h, x, th)
         if o is None:
             continue
         d = _half(o)
+        runs[th] = (o, d)
         for a, name in zip(ax.ravel(), names, strict=True):
             if _panel(a, d["t"], d[name], st.theta_colour(th), f"{th:g}°", name):
                 flat.setdefault(name, []).append(th)
@@ -84,8 +89,29 @@ def _trajectory_figure(srcs, out, number, stem, title, n, h, x, names, thetas, p
                       [("N", n), ("H/d", h), ("x∥/d", x), ("θ∥", ", ".join(f"{t:g}°" for t in
                                                                               thetas)),
                        ("model", srcs.model_text()), ("integrator", "rtol 1e-8")],
-                      source_lines(srcs), paper)
+                      source_lines(srcs), paper, claims=check(runs) if check and runs else ())
     return st.save(fig, out, stem, ("theta_par_deg", "t", *names), rows, text)
+
+
+def _fig07_claims(runs, x=1.2):
+    hi = max(runs)
+    d = runs[hi][1]
+    return claims.fig07({th: o.eps_min for th, (o, _) in runs.items()}, x - 0.5,
+                        float(d["phi"][np.argmin(d["eps"])]),
+                        {th: float(np.max(dd["x"]) - x) for th, (_, dd) in runs.items()})
+
+
+def _fig12_claims(srcs, runs):
+    peak = None
+    if 89.0 in runs:
+        near = srcs.orbit(4, 6.0, 1.2, 89.0)
+        if near is not None:
+            peak = float(np.max(runs[89.0][1]["sxy"]) / np.max(_half(near)["sxy"]))
+    r2 = None
+    if 90.0 in runs:
+        d = runs[90.0][1]
+        r2 = claims.double_exponential_r2(d["t"], d["eps"])
+    return claims.fig12({th: o.eps_min for th, (o, _) in runs.items()}, peak, r2)
 
 
 def fig07(srcs, out, tiny=False):
@@ -96,7 +122,7 @@ def fig07(srcs, out, tiny=False):
         ("x", "y'", "z", "theta", "phi", "eps"), thetas,
         "Paper: starting near the wall, chains close to the flow–vorticity plane (theta_par "
         "near 90°) pole-vault: the gap closes to very small values while the chain flips, "
-        "then it moves away from the wall.")
+        "then it moves away from the wall.", _fig07_claims)
 
 
 def fig12(srcs, out, tiny=False):
@@ -107,7 +133,7 @@ def fig12(srcs, out, tiny=False):
         3.0, 1.5, ("phi", "theta", "eps", "sxy", "s1", "s2"), thetas,
         "Paper: in the midplane the chain's centre does not move (x, y', z constant: not "
         "drawn); the chain turns slowly while nearly in the flow–vorticity plane and its "
-        "stresslet is smallest there.")
+        "stresslet is smallest there.", lambda runs: _fig12_claims(srcs, runs))
 
 
 def fig10(srcs, out, tiny=False):
@@ -158,6 +184,6 @@ def fig10(srcs, out, tiny=False):
                       "against θ∥.",
                       [("N", 4), ("H/d", 6), ("x∥/d", 1.2),
                        ("θ∥", ", ".join(f"{t:g}°" for t in thetas)), ("model", srcs.model_text())],
-                      source_lines(srcs), paper)
+                      source_lines(srcs), paper, claims=claims.fig10(stats) if stats else ())
     return st.save(fig, out, "fig10_stresslet_half_period",
                    ("theta_par_deg", "t", "Sxy/S_INF", "S1/S_INF", "S2/S_INF"), rows, text)

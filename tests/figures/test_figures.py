@@ -87,6 +87,23 @@ def test_legend_colours_keep_their_meaning_across_figures(tiny_all):
     assert {k: v for k, v in seen.items() if len(v) > 1} == {}
 
 
+def test_agreement_page_collects_every_figures_claims(tiny_all):
+    _, gallery, text = tiny_all
+    page = (gallery / "agreement.md").read_text()
+    rows = [r for r in page.splitlines() if re.match(r"\| \d+ \|", r)]
+    assert len(rows) >= 40 and "claims in" in text
+    figures = set()
+    for r in rows:
+        cells = [c.strip() for c in r.strip().strip("|").split(" | ")]
+        assert len(cells) == 5, r
+        assert cells[4].split(":")[0] in style.VERDICTS, r
+        figures.add(int(cells[0]))
+    # tiny runs draw one system in Figs. 15-16 (their claims compare systems)
+    assert set(range(2, 15)) | {17, 18, 19} <= figures
+    counted = re.search(r"Verdicts: agrees (\d+), agrees roughly (\d+), differs (\d+)", page)
+    assert sum(map(int, counted.groups())) == len(rows)
+
+
 def test_fixed_colour_per_chain_length():
     assert len(set(style.N_COLOURS.values())) == len(style.N_COLOURS)
     assert style.colour(5) == style.N_COLOURS[5]

@@ -100,3 +100,21 @@ def test_colour_maps_are_keyed_by_value():
             assert not a & b
     with pytest.raises(ValueError, match="width"):
         style.subplots(1, 1, "wide")
+
+
+def test_claim_verdicts_follow_the_numbers():
+    from chainslit.figures import claims
+
+    with pytest.raises(ValueError, match="verdict"):
+        style.claim("a", "b", "c", "fine")
+    line = claims.fig05({2: 16.0, 3: 21.0, 4: 26.0, 5: 31.0}, {n: 1.5 for n in (2, 3, 4, 5)},
+                        {2: 0.3, 3: 0.4, 4: 0.5, 5: 0.6})
+    assert [c[3].split(":")[0] for c in line] == ["agrees"] * 3
+    bent = claims.fig05({2: 16.0, 3: 30.0, 4: 31.0, 5: 60.0}, {n: 0.9 for n in (2, 3, 4, 5)},
+                        {2: 0.6, 3: 0.5, 4: 0.4, 5: 0.3})
+    assert [c[3].split(":")[0] for c in bent] == ["differs"] * 3
+    lower = {5: [(1.2, 2.0), (2.0, 1.0)]}
+    either = {5: [(1.2, 4.0), (2.0, 2.0)]}
+    rows = claims.fig11(lower, either)
+    assert rows[0][3] == "agrees" and rows[1][3] == "differs" and rows[2][3] == "agrees"
+    assert "\\|" in style.claim("max |x|", "p", "o", "agrees")[0]
