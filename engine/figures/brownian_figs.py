@@ -110,11 +110,13 @@ def pe_sweep(out, trajectories=1000, threads=None, tiny=False, table_dir=None, p
             h = round(ratio * n, 1)
             src = open_table(n, h, path=table_dir)
             vals = {q: [] for q in ("Sxy", "S1", "S2")}
+            unrelaxed = []
             for pe in pes:
                 t_max = default_t_max(n, h, pe, cap=T_CAP) * (0.05 if tiny else 1.0)
                 r = brownian(src, pe, max(64, trajectories // (8 if tiny else 1)), t_max,
                              seed=17, threads=threads)
                 tau_t = relaxation_times(n, h, pe)[1]
+                unrelaxed.append(t_max < 5 * tau_t)
                 for q in vals:
                     m, s = r.steady[f"total.{q}"]
                     vals[q].append((m, s))
@@ -128,8 +130,12 @@ def pe_sweep(out, trajectories=1000, threads=None, tiny=False, table_dir=None, p
                 bar.update()
             for j, q in enumerate(("Sxy", "S1", "S2")):
                 m, s = np.array(vals[q]).T
-                axes[i, j].errorbar(pes, m, s, fmt="o-", ms=3, capsize=2,
-                                    color=st.confinement_colour(ratio), label=f"H/(Nd) = {ratio:g}")
+                col = st.confinement_colour(ratio)
+                axes[i, j].errorbar(pes, m, s, fmt="-", capsize=2, color=col,
+                                    label=f"H/(Nd) = {ratio:g}")
+                ok = np.array([not u for u in unrelaxed])
+                axes[i, j].plot(np.array(pes)[ok], m[ok], "o", ms=3, color=col)
+                axes[i, j].plot(np.array(pes)[~ok], m[~ok], "o", ms=3, color=col, mfc="white")
         axes[i, 0].set_ylabel(f"N = {n}\n" + r"$\langle S_{xy}\rangle / S_\infty$")
         axes[i, 1].set_ylabel(r"$N_1 = \langle S_1\rangle / S_\infty$")
         axes[i, 2].set_ylabel(r"$N_2 = \langle S_2\rangle / S_\infty$")
@@ -137,12 +143,16 @@ def pe_sweep(out, trajectories=1000, threads=None, tiny=False, table_dir=None, p
     for ax in axes.ravel():
         ax.set_xscale("log")
         ax.set_xlabel(r"Pe $= \dot\gamma / D_r^0$")
-    axes[0, 2].legend(fontsize=7)
+    axes[0, 2].plot([], [], "o", ms=3, color="0.35", mfc="white",
+                    label="open: height distribution not relaxed ($t_{max} < 5\\tau_t$)")
+    st.legend_below(fig, axes[0, 2], ncol=3)
     header = ("N", "H", "Pe", "quantity", "mean", "se", "method")
     text = ("# Brownian chains: steady shear rheology against Pe\n\nSteady ⟨S_xy⟩, N1 = ⟨S_yy - "
             "S_xx⟩ and N2 = ⟨S_xx - S_zz⟩ per chain over S_INF (hydrodynamic plus Brownian "
             "stress), against Pe = γ̇/D_r0, for H/(Nd) = " + ", ".join(f"{q:g}" for q in ratios)
-            + " (coloured, one standard error) and in free space (black: the Galerkin solution "
+            + " (coloured, one standard error; open markers: runs shorter than five "
+            "translational relaxation times, whose height distribution has not relaxed, listed "
+            "below) and in free space (black: the Galerkin solution "
             "of the Smoluchowski equation, chainslit.dynamics.smoluchowski)." + EQUILIBRIUM_NOTE
             + "\n\n**Command**: "
             "`chainslit figures brownian --out DIR`\n\n**Runs**\n\n"
@@ -171,8 +181,10 @@ def startup_damping(out, n=2, h=3.0, pes=(10.0, 100.0, 1000.0), trajectories=200
         r = chainslit.brownian(src, pe, trajectories, t_max, seed=3, threads=threads,
                                records=400 if not tiny else 50, t_steady=0.75 * t_max)
         col = st.pe_colour(pe)
-        axes[0].plot(r.t, r.mean["total"]["Sxy"], color=col, label=f"Pe = {pe:g}")
-        axes[1].plot(r.t, r.mean["total"]["S1"], color=col, label=f"Pe = {pe:g}")
+        for ax, q in zip(axes, ("Sxy", "S1"), strict=True):
+            m, e = r.mean["total"][q], r.se["total"][q]
+            ax.fill_between(r.t, m - e, m + e, color=col, alpha=0.25, lw=0)
+            ax.plot(r.t, m, color=col, label=f"Pe = {pe:g}")
         rows += [(pe, t, a, b) for t, a, b in zip(r.t, r.mean["total"]["Sxy"],
                                                   r.mean["total"]["S1"], strict=True)]
         m, s = r.steady["total.Sxy"]
@@ -185,8 +197,9 @@ def startup_damping(out, n=2, h=3.0, pes=(10.0, 100.0, 1000.0), trajectories=200
     fig.suptitle(f"start-up with Brownian motion, N = {n}, H = {h:g} d", fontsize=8)
     text = (f"# Start-up with Brownian motion, N = {n}, H = {h:g}\n\nEnsemble means of the total "
             f"stresslet (hydrodynamic plus Brownian, over S_INF) after the onset of shear from "
-            f"rho_eq, at Pe = {', '.join(f'{q:g}' for q in pes)}, and the paper's non-Brownian "
-            f"start-up of the same system (black). {trajectories} chains each.\n\n"
+            f"rho_eq, at Pe = {', '.join(f'{q:g}' for q in pes)} (bands: one standard error), "
+            f"and the paper's non-Brownian start-up of the same system (black). {trajectories} "
+            "chains each.\n\n"
             "**Command**: `chainslit figures brownian --out DIR`\n\n"
             + "\n".join(f"- {line}" for line in lines) + "\n")
     return st.save(fig, out, "brownian_startup", ("Pe", "t", "Sxy", "S1"), rows, text)

@@ -82,7 +82,7 @@ def channel_figure(out, trajectories=2000, threads=None, tiny=False, table_dir=N
     ax_rot.set_xlabel(r"$x/H$ (sphere, $H = 4d$)")
     ax_rot.set_ylabel(r"$\Omega_z/\dot\gamma_w$")
     ax_slip.legend(fontsize=7)
-    ax_rot.legend(fontsize=7)
+    ax_rot.legend(handles=ax_rot.get_lines()[-1:], fontsize=7, loc="upper right")  # models: (a)
     # (c): orbits of the first system from several heights
     n0, h0 = systems[0]
     t0 = tabs[(n0, h0)]

@@ -183,7 +183,8 @@ def test_cli_and_figure_write_their_files(tmp_path, capsys):
     assert cli.main(["brownian", "--n", "2", "--h", "3", "--pe", "-1", "--out", str(out)]) == 2
     assert "pe must be >= 0" in capsys.readouterr().err
     fig = tmp_path / "fig"
-    run_figure("brownian", str(fig), trajectories=64, tiny=True)
+    text = run_figure("brownian", str(fig), trajectories=64, tiny=True)
+    assert "layout" not in text, text     # the print rules hold (chainslit.figures.layout)
     for ext in ("png", "svg", "csv", "md"):
         assert (fig / f"brownian_pe_sweep.{ext}").stat().st_size > 0
     assert "galerkin" in (fig / "brownian_pe_sweep.csv").read_text()

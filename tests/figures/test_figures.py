@@ -138,6 +138,8 @@ def test_poiseuille_figure_writes_its_file_set(tmp_path, monkeypatch):
         rows = list(csv.reader(fh))
     assert {r[0] for r in rows[1:]} == {"brownian", "smoluchowski"}
     assert {r[2] for r in rows[1:]} == {"pxpy", "pxpx"}
+    assert "layout" not in text     # the print rules hold (chainslit.figures.layout)
+    assert style.LAYOUT["poiseuille_channel"] == style.LAYOUT["poiseuille_orientation"] == []
 
 
 def test_contact_figure_writes_its_file_set(tmp_path):
@@ -146,6 +148,7 @@ def test_contact_figure_writes_its_file_set(tmp_path):
     out = tmp_path / "figs"
     text = paper.run_figure("contact", str(out), trajectories=256, tiny=True)
     assert "contact_study.png" in text and (out / "contact_study.svg").is_file()
+    assert style.LAYOUT["contact_study"] == []
     with open(out / "contact_study.csv") as fh:
         rows = list(csv.DictReader(fh))
     assert {(r["N"], r["delta"]) for r in rows} == {(n, d) for n in ("2", "3")
