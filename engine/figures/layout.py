@@ -2,8 +2,8 @@
 
 :func:`problems` draws the figure (Agg, no file) and returns one line per rule broken:
 
-- the width is one column (:data:`~.style.SINGLE`) or two (:data:`~.style.DOUBLE`);
-- every piece of text is at least :data:`~.style.MIN_PT` points and inside the figure;
+- the width is one column (:data:`SINGLE`) or two (:data:`DOUBLE`);
+- every piece of text is at least :data:`MIN_PT` points and inside the figure;
 - no legend and no note (``ax.text``/``ax.annotate``) covers plotted data of any panel: the
   data are the vertices of the lines drawn in data coordinates (densified along each segment
   to every two pixels, so a straight segment through a legend counts), the markers of
@@ -19,7 +19,12 @@ import itertools
 
 import numpy as np
 
-from chainslit.figures import style
+SINGLE = 3.4
+"""Width of a one-column figure (inches)."""
+DOUBLE = 7.0
+"""Width of a two-column figure (inches)."""
+MIN_PT = 7.0
+"""Smallest text size at print size (points)."""
 
 
 def _densify(xy, step=2.0):
@@ -94,9 +99,9 @@ def problems(fig):
 
     out = []
     width = fig.get_size_inches()[0]
-    if min(abs(width - style.SINGLE), abs(width - style.DOUBLE)) > 0.01:
-        out.append(f"width {width:.2f} in is neither one column ({style.SINGLE} in) nor two "
-                   f"({style.DOUBLE} in)")
+    if min(abs(width - SINGLE), abs(width - DOUBLE)) > 0.01:
+        out.append(f"width {width:.2f} in is neither one column ({SINGLE} in) nor two "
+                   f"({DOUBLE} in)")
     fig.draw_without_rendering()
     renderer = fig.canvas.get_renderer()
     page = fig.bbox
@@ -115,8 +120,8 @@ def problems(fig):
         text = t.get_text().strip()
         if not t.get_visible() or not text or (t.axes is not None and not t.axes.get_visible()):
             continue
-        if t.get_fontsize() < style.MIN_PT - 1e-6:
-            out.append(f"text {text[:30]!r} at {t.get_fontsize():.1f} pt < {style.MIN_PT} pt")
+        if t.get_fontsize() < MIN_PT - 1e-6:
+            out.append(f"text {text[:30]!r} at {t.get_fontsize():.1f} pt < {MIN_PT} pt")
         if id(t) not in ticks and outside(t.get_window_extent(renderer)):
             out.append(f"text {text[:30]!r} runs outside the figure")
     axes = [a for a in fig.axes if a.get_visible()]

@@ -1,8 +1,8 @@
 """One style for every figure: print sizes, text sizes, one colour map per quantity, file sets.
 
-Every figure is drawn at the size it prints at in a two-column journal: :data:`SINGLE`
-(one column, 3.4 in) or :data:`DOUBLE` (two columns, 7.0 in) wide, chosen per figure
-(:func:`subplots`, :func:`mosaic`); text is at least :data:`MIN_PT` points at that size.
+Every figure is drawn at the size it prints at in a two-column journal: one column (3.4 in)
+or two (7.0 in) wide, chosen per figure (:func:`subplots`, :func:`mosaic`); text is at least
+7 pt at that size (the rules and their check: :mod:`chainslit.figures.layout`).
 Colours carry meaning and keep it across figures: chain length N has a fixed qualitative
 palette (:func:`colour`); the initial angle θ∥, the start height x∥, the confinement H/(Nd)
 and the Péclet number each have their own sequential map keyed by the value
@@ -20,16 +20,11 @@ lengths in d, times in 1/γ̇, stresslets over S_INF.
 import math
 import os
 
+from chainslit.figures.layout import DOUBLE, SINGLE, legend_colours, problems
 from chainslit.figures.plotting import pyplot, write_csv
 
 DPI = 300
 """Resolution of the PNGs (dots per inch at print size)."""
-SINGLE = 3.4
-"""Width of a one-column figure (inches)."""
-DOUBLE = 7.0
-"""Width of a two-column figure (inches)."""
-MIN_PT = 7.0
-"""Smallest text size at print size (points)."""
 
 N_COLOURS = {1: "#4d4d4d", 2: "#1f77b4", 3: "#ff7f0e", 4: "#2ca02c", 5: "#d62728",
              6: "#9467bd", 7: "#8c564b", 8: "#e377c2"}
@@ -157,7 +152,7 @@ def pe_colour(pe):
     """The colour of a Péclet number (log10 Pe from 0.1 to 1000 across the map; Pe = 0
     grey)."""
     if float(pe) <= 0.0:
-        return "0.55"
+        return "#8c8c8c"
     lo, hi = PE_RANGE
     return _from_map("pe", (math.log10(float(pe)) - lo) / (hi - lo))
 
@@ -227,8 +222,6 @@ def save(fig, out_dir, stem, header, rows, text):
 
     Returns the file names written (relative to ``out_dir``).
     """
-    from chainslit.figures.layout import legend_colours, problems
-
     os.makedirs(out_dir, exist_ok=True)
     p = pyplot()
     LAYOUT[stem] = problems(fig)

@@ -93,7 +93,7 @@ def test_colour_maps_are_keyed_by_value():
     assert len(set(ratios)) == len(ratios)
     pes = [style.pe_colour(p) for p in (0.1, 1.0, 10.0, 100.0, 1000.0)]
     assert len(set(pes)) == len(pes)
-    assert style.pe_colour(0.0) == "0.55"
+    assert style.pe_colour(0.0) == "#8c8c8c"
     families = [set(thetas), set(xs), set(ratios), set(pes), set(style.N_COLOURS.values())]
     for i, a in enumerate(families):                    # no colour means two things
         for b in families[i + 1:]:
@@ -107,10 +107,10 @@ def test_claim_verdicts_follow_the_numbers():
 
     with pytest.raises(ValueError, match="verdict"):
         style.claim("a", "b", "c", "fine")
-    line = claims.fig05({2: 16.0, 3: 21.0, 4: 26.0, 5: 31.0}, {n: 1.5 for n in (2, 3, 4, 5)},
+    line = claims.fig05({2: 16.0, 3: 21.0, 4: 26.0, 5: 31.0}, dict.fromkeys((2, 3, 4, 5), 1.5),
                         {2: 0.3, 3: 0.4, 4: 0.5, 5: 0.6})
     assert [c[3].split(":")[0] for c in line] == ["agrees"] * 3
-    bent = claims.fig05({2: 16.0, 3: 30.0, 4: 31.0, 5: 60.0}, {n: 0.9 for n in (2, 3, 4, 5)},
+    bent = claims.fig05({2: 16.0, 3: 30.0, 4: 31.0, 5: 60.0}, dict.fromkeys((2, 3, 4, 5), 0.9),
                         {2: 0.6, 3: 0.5, 4: 0.4, 5: 0.3})
     assert [c[3].split(":")[0] for c in bent] == ["differs"] * 3
     lower = {5: [(1.2, 2.0), (2.0, 1.0)]}
