@@ -390,7 +390,8 @@ def fig18(curves, n4_h6, dotted_gap):
     rises = {n: [s for _, s, _ in sorted(curves[n])] for n in ns}
     ok = all(_mono(v, increasing=False) for v in rises.values())
     out.append(claim("short time rises as H decreases", "increases with decreasing H",
-                     "; ".join(f"N={n}: {v[0]:.3f} → {v[-1]:.3f}" for n, v in rises.items()),
+                     f"H/(Nd) {qs[-1]:g} → {qs[0]:g}: " + "; ".join(
+                         f"N={n}: {v[-1]:.3f} → {v[0]:.3f}" for n, v in rises.items()),
                      agrees(ok)))
     longs = {n: [lo for _, _, lo in sorted(curves[n])] for n in ns}
     if 2 in longs:
@@ -429,12 +430,16 @@ def fig19(amps, free):
     ns = sorted(amps)
     out = []
     qs = sorted({a[0] for pts in amps.values() for a in pts})
-    by_q = {q: [a[1] for n in ns for a in amps[n] if a[0] == q] for q in qs}
-    grow = len(ns) > 1 and all(len(v) == len(ns) and _mono(v) for v in by_q.values())
+    grow = len(ns) > 1
+    for k in (1, 3):                      # dN1 and dN2 at every confinement
+        by_q = {q: [a[k] for n in ns for a in amps[n] if a[0] == q] for q in qs}
+        grow = grow and all(len(v) == len(ns) and _mono(v) for v in by_q.values())
     out.append(claim("amplitudes grow with N", "significantly increases with N",
-                     "ΔN1 at H/(Nd) = 1.5: " + ", ".join(
-                         f"N={n}: {a[1]:.3f}" for n in ns for a in amps[n] if a[0] == 1.5),
-                     agrees(grow)))
+                     "at H/(Nd) = 1.5, ΔN1: " + ", ".join(
+                         f"N={n}: {a[1]:.3f}" for n in ns for a in amps[n] if a[0] == 1.5)
+                     + "; ΔN2: " + ", ".join(
+                         f"{a[3]:.3f}" for n in ns for a in amps[n] if a[0] == 1.5)
+                     + " (tested at every H/(Nd))", agrees(grow)))
     ratios = {n: [a[1] / a[3] for a in amps[n]] for n in ns}
     long_ok = all(min(ratios[n]) > 2 for n in ns if n >= 3)
     out.append(claim("|N1| ≫ |N2|", "much larger", "; ".join(
