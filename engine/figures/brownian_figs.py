@@ -154,9 +154,8 @@ def pe_sweep(out, trajectories=1000, threads=None, tiny=False, table_dir=None, p
             "translational relaxation times, whose height distribution has not relaxed, listed "
             "below) and in free space (black: the Galerkin solution "
             "of the Smoluchowski equation, chainslit.dynamics.smoluchowski)." + EQUILIBRIUM_NOTE
-            + "\n\n**Command**: "
-            "`chainslit figures brownian --out DIR`\n\n**Runs**\n\n"
-            + "\n".join(f"- {line}" for line in lines) + "\n")
+            + "\n\n")
+    text = st.with_runs(text, "chainslit figures brownian --out DIR", lines)
     return st.save(fig, out, "brownian_pe_sweep", header, rows, text)
 
 
@@ -199,7 +198,6 @@ def startup_damping(out, n=2, h=3.0, pes=(10.0, 100.0, 1000.0), trajectories=200
             f"stresslet (hydrodynamic plus Brownian, over S_INF) after the onset of shear from "
             f"rho_eq, at Pe = {', '.join(f'{q:g}' for q in pes)} (bands: one standard error), "
             f"and the paper's non-Brownian start-up of the same system (black). {trajectories} "
-            "chains each.\n\n"
-            "**Command**: `chainslit figures brownian --out DIR`\n\n"
-            + "\n".join(f"- {line}" for line in lines) + "\n")
+            "chains each.\n\n")
+    text = st.with_runs(text, "chainslit figures brownian --out DIR", lines)
     return st.save(fig, out, "brownian_startup", ("Pe", "t", "Sxy", "S1"), rows, text)

@@ -136,9 +136,8 @@ def contact_figure(out, trajectories=4000, threads=None, tiny=False, table_dir=N
             "hard core touches); (d) relative change of the first N1 oscillation amplitude "
             "(max - min over the first two median periods). Bars: one conservative standard "
             "error, sqrt(se_a^2 + se_b^2) (the runs share their starts, so the true error of "
-            "the difference is smaller).\n\n"
-            "**Command**: `chainslit figures contact --out DIR`\n\n"
-            "**Not shown**: H < Nd (jamming): the mobility tables do not cover slits "
-            "narrower than the chain yet.\n\n**Runs**\n\n"
-            + "\n".join(f"- {line}" for line in lines) + "\n")
+            "the difference is smaller).\n\n")
+    text = st.with_runs(text, "chainslit figures contact --out DIR", lines, not_shown=(
+        "H < Nd (jamming): the mobility tables do not cover slits narrower than the chain "
+        "yet."))
     return st.save(fig, out, "contact_study", header, rows, text)

@@ -181,12 +181,11 @@ def channel_figure(out, trajectories=2000, threads=None, tiny=False, table_dir=N
             "out, see the runs below). (e) Brownian concentration profiles across the channel "
             "at three Pe = gamma_w / D_r0. (f) The Brownian flow-rate change per unit volume "
             "fraction against Pe (total stress, hydrodynamic plus Brownian) with the "
-            "non-Brownian ensembles' long-time values (dashed).\n\n"
-            "**Command**: `chainslit figures poiseuille --out DIR`\n\n"
-            "**Not shown**: published values for a sphere between two walls in Poiseuille "
-            "flow (Ganatos et al. 1982; Staben et al. 2003): not available to this project; "
-            "docs/poiseuille.md states the checks used instead.\n\n**Runs**\n\n"
-            + "\n".join(f"- {line}" for line in lines) + "\n")
+            "non-Brownian ensembles' long-time values (dashed).\n\n")
+    text = st.with_runs(text, "chainslit figures poiseuille --out DIR", lines, not_shown=(
+        "published values for a sphere between two walls in Poiseuille flow (Ganatos et al. "
+        "1982; Staben et al. 2003): not available to this project; docs/poiseuille.md states "
+        "the checks used instead."))
     return st.save(fig, out, "poiseuille_channel", header, rows, text)
 
 
@@ -258,7 +257,6 @@ def orientation_figure(out, trajectories=2048, threads=None, tiny=False, table_d
             "walls restrict the orientations and the curves (dashed there) do not apply; the "
             "test suite checks the agreement between them at Pe = 10 within four standard "
             "errors. At Pe = 100 the bins next to the centre average the sharp peak of the "
-            "curve (a bin is 0.75 d wide).\n\n"
-            "**Command**: `chainslit figures poiseuille --out DIR`\n\n**Runs**\n\n"
-            + "\n".join(f"- {line}" for line in lines) + "\n")
+            "curve (a bin is 0.75 d wide).\n\n")
+    text = st.with_runs(text, "chainslit figures poiseuille --out DIR", lines)
     return st.save(fig, out, "poiseuille_orientation", header, rows, text)

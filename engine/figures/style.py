@@ -216,6 +216,17 @@ def caption(number, title, shown, parameters, sources, paper, command=None, extr
     return "\n".join(lines) + "\n"
 
 
+def with_runs(text, command, runs, not_shown=None):
+    """The caption of a figure beyond the paper: ``text`` (title and what is shown, ending in
+    a blank line) followed by the command, what is not shown (if anything) and one bullet per
+    run of ``runs``."""
+    parts = [text, f"**Command**: `{command}`\n\n"]
+    if not_shown:
+        parts.append(f"**Not shown**: {not_shown}\n\n")
+    parts += ["**Runs**\n\n", "\n".join(f"- {line}" for line in runs), "\n"]
+    return "".join(parts)
+
+
 def save(fig, out_dir, stem, header, rows, text):
     """Check ``fig``'s layout (kept in :data:`LAYOUT`), write ``stem``.png (DPI), .svg, .csv
     (header, rows) and .md (``text``); close ``fig``.
